@@ -1,0 +1,2 @@
+add_library(aquavis_bench STATIC bench_placeholder.cpp)
+add_library(aquavis::bench ALIAS aquavis_bench)

@@ -1,0 +1,110 @@
+// The device layer: one small interface, three implementations (CPU, Vulkan, OpenCL), chosen at run time.
+// The caller owns the Device; images, streams and ops it creates must not outlive it.
+#pragma once
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "aquavis/image.hpp"
+#include "aquavis/msrcr_params.hpp"
+
+namespace aquavis {
+
+enum class Backend { cpu, vulkan, opencl };
+std::string_view to_string(Backend backend);
+std::optional<Backend> parse_backend(std::string_view name);
+
+struct DeviceInfo {
+  Backend backend = Backend::cpu;
+  int index = 0;                  // index among the devices of its backend (--device N)
+  std::string name;
+  std::string vendor;
+  std::string driver;             // driver name and version
+  std::string api_version;        // Vulkan or OpenCL version the device offers
+  bool software = false;          // a CPU-emulated device (lavapipe, PoCL, the CPU backend)
+  bool gpu = false;               // a hardware GPU
+  std::uint64_t memory_bytes = 0;
+  std::uint64_t max_allocation_bytes = 0;
+  std::uint32_t max_workgroup_size = 0;
+  std::uint32_t compute_units = 0;
+  std::uint32_t subgroup_size = 0;  // 0 when unknown; never assumed by kernels
+  double timestamp_period_ns = 0;   // Vulkan: ns per timestamp tick
+};
+
+// A device-resident image: tightly packed rows; its layout is the backend's business.
+class DeviceImage {
+ public:
+  virtual ~DeviceImage() = default;
+  const ImageDesc& desc() const { return desc_; }
+
+ protected:
+  explicit DeviceImage(const ImageDesc& desc) : desc_(desc) {}
+
+ private:
+  ImageDesc desc_;
+};
+
+struct DispatchTiming {
+  std::string name;  // kernel or transfer name
+  double ms = 0;     // device time from timestamps / profiling events
+};
+
+// A queue of recorded work. Everything recorded between two submit() calls goes to the device at once
+// (Vulkan: one command buffer, one vkQueueSubmit). wait() throws Error(timeout) when it expires.
+class Stream {
+ public:
+  virtual ~Stream() = default;
+  virtual void submit() = 0;
+  virtual void wait(std::chrono::milliseconds timeout) = 0;
+  // Device time of each recorded step of the last completed submission (empty on the CPU backend).
+  virtual std::vector<DispatchTiming> timings() const = 0;
+  void finish(std::chrono::milliseconds timeout = std::chrono::seconds(30)) { submit(); wait(timeout); }
+};
+
+// Multi-scale retinex with colour restoration, planned for one input size; see reference/msrcr.hpp.
+class Msrcr {
+ public:
+  virtual ~Msrcr() = default;
+  // Records the enhancement of src (the plan's input desc) into dst (its output desc).
+  virtual void enqueue(Stream& stream, const DeviceImage& src, DeviceImage& dst) = 0;
+  // Records downloads of the float intermediates of the last enqueue, valid after stream.wait():
+  // blurred planes [c][s][y][x], retinex values [c][y][x], balance bounds [c][lo,hi].
+  virtual void enqueue_read_intermediates(Stream& stream, std::vector<float>& blurred, std::vector<float>& retinex,
+                                          std::vector<std::uint32_t>& bounds) = 0;
+  virtual ImageDesc input_desc() const = 0;
+  virtual ImageDesc output_desc() const = 0;
+};
+
+class Device {
+ public:
+  virtual ~Device() = default;
+  virtual const DeviceInfo& info() const = 0;
+  virtual std::unique_ptr<Stream> create_stream() = 0;
+  virtual std::unique_ptr<DeviceImage> create_image(const ImageDesc& desc) = 0;
+  // Reads `src` now (the caller may reuse it at once) and records the copy to `dst`.
+  virtual void upload(Stream& stream, ConstImageView src, DeviceImage& dst) = 0;
+  // Records the copy of `src`; `dst` holds the pixels after stream.wait() returns and must stay alive.
+  virtual void download(Stream& stream, const DeviceImage& src, ImageView dst) = 0;
+  virtual std::unique_ptr<Msrcr> create_msrcr(const MsrcrParams& params, const ImageDesc& input) = 0;
+};
+
+// Every device of every backend; backends that fail to load add a line to `problems` instead.
+std::vector<DeviceInfo> enumerate_devices(std::vector<std::string>* problems = nullptr);
+std::vector<DeviceInfo> enumerate_devices(Backend backend);
+// Throws Error(backend_unavailable) naming the backend and index when there is no such device.
+std::unique_ptr<Device> open_device(Backend backend, int index = 0);
+
+// The default choice: a hardware GPU through Vulkan, else through OpenCL, else the CPU backend.
+struct DefaultDevice {
+  std::unique_ptr<Device> device;
+  std::string reason;  // one line saying what was taken and why
+};
+DefaultDevice open_default_device();
+
+std::string describe(const DeviceInfo& info);  // one line: backend, index, name, kind, key limits
+
+}  // namespace aquavis

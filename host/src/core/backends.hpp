@@ -1,0 +1,16 @@
+// What each backend offers the device registry (host/src/core/device_registry.cpp).
+#pragma once
+#include <memory>
+#include <vector>
+
+#include "aquavis/device.hpp"
+
+namespace aquavis {
+std::vector<DeviceInfo> cpu_devices();
+std::unique_ptr<Device> open_cpu_device(int index);
+// The Vulkan and OpenCL lists throw Error when the API itself cannot be loaded; the registry reports it.
+std::vector<DeviceInfo> vulkan_devices();
+std::unique_ptr<Device> open_vulkan_device(int index);
+std::vector<DeviceInfo> opencl_devices();
+std::unique_ptr<Device> open_opencl_device(int index);
+}  // namespace aquavis

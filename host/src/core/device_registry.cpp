@@ -1,0 +1,98 @@
+#include <sstream>
+
+#include "aquavis/error.hpp"
+#include "backends.hpp"
+
+namespace aquavis {
+
+std::string_view to_string(Backend b) {
+  switch (b) {
+    case Backend::cpu: return "cpu";
+    case Backend::vulkan: return "vulkan";
+    case Backend::opencl: return "opencl";
+  }
+  return "unknown";
+}
+
+std::optional<Backend> parse_backend(std::string_view name) {
+  for (Backend b : {Backend::cpu, Backend::vulkan, Backend::opencl})
+    if (to_string(b) == name) return b;
+  return std::nullopt;
+}
+
+std::vector<DeviceInfo> enumerate_devices(Backend backend) {
+  switch (backend) {
+    case Backend::cpu: return cpu_devices();
+    case Backend::vulkan: return vulkan_devices();
+    case Backend::opencl: return opencl_devices();
+  }
+  return {};
+}
+
+std::vector<DeviceInfo> enumerate_devices(std::vector<std::string>* problems) {
+  std::vector<DeviceInfo> all;
+  for (Backend b : {Backend::cpu, Backend::vulkan, Backend::opencl}) {
+    try {
+      auto list = enumerate_devices(b);
+      if (list.empty() && problems) problems->push_back(std::string(to_string(b)) + ": no devices found");
+      all.insert(all.end(), list.begin(), list.end());
+    } catch (const Error& e) {
+      if (problems) problems->push_back(std::string(to_string(b)) + ": " + e.what());
+    }
+  }
+  return all;
+}
+
+std::unique_ptr<Device> open_device(Backend backend, int index) {
+  const auto list = enumerate_devices(backend);
+  if (index < 0 || index >= int(list.size())) {
+    std::ostringstream m;
+    m << "backend '" << to_string(backend) << "' has no device " << index << " (" << list.size() << " found";
+    if (backend == Backend::vulkan) m << "; is mesa-vulkan-drivers or a GPU driver installed?";
+    if (backend == Backend::opencl) m << "; is pocl-opencl-icd or a GPU OpenCL driver installed?";
+    m << ")";
+    throw Error(ErrorKind::backend_unavailable, m.str());
+  }
+  switch (backend) {
+    case Backend::cpu: return open_cpu_device(index);
+    case Backend::vulkan: return open_vulkan_device(index);
+    case Backend::opencl: return open_opencl_device(index);
+  }
+  throw Error(ErrorKind::backend_unavailable, "unknown backend");
+}
+
+DefaultDevice open_default_device() {
+  std::vector<std::string> problems;
+  for (Backend b : {Backend::vulkan, Backend::opencl}) {
+    std::vector<DeviceInfo> list;
+    try {
+      list = enumerate_devices(b);
+    } catch (const Error& e) {
+      problems.push_back(std::string(to_string(b)) + ": " + e.what());
+      continue;
+    }
+    for (const auto& info : list)
+      if (info.gpu && !info.software)
+        return {open_device(b, info.index), "took the hardware GPU '" + info.name + "' through " + std::string(to_string(b)) +
+                                                " (device " + std::to_string(info.index) + ")"};
+  }
+  std::string why = "no hardware GPU found through Vulkan or OpenCL; took the CPU backend";
+  for (const auto& p : problems) why += " [" + p + "]";
+  return {open_device(Backend::cpu, 0), why};
+}
+
+std::string describe(const DeviceInfo& d) {
+  std::ostringstream s;
+  s << to_string(d.backend) << ":" << d.index << "  " << d.name << "  ["
+    << (d.software ? "software" : (d.gpu ? "hardware GPU" : "hardware")) << "]";
+  if (!d.api_version.empty()) s << "  api " << d.api_version;
+  if (!d.driver.empty()) s << "  driver " << d.driver;
+  if (d.compute_units) s << "  units " << d.compute_units;
+  if (d.max_workgroup_size) s << "  max workgroup " << d.max_workgroup_size;
+  if (d.subgroup_size) s << "  subgroup " << d.subgroup_size;
+  if (d.memory_bytes) s << "  memory " << (d.memory_bytes >> 20) << " MiB";
+  if (d.max_allocation_bytes) s << "  max alloc " << (d.max_allocation_bytes >> 20) << " MiB";
+  return s.str();
+}
+
+}  // namespace aquavis

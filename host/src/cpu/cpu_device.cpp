@@ -1,0 +1,126 @@
+// The CPU backend: images in host memory, work done when it is recorded (the stream is synchronous).
+#include <omp.h>
+
+#include <cstring>
+#include <fstream>
+#include <thread>
+
+#include "../core/backends.hpp"
+#include "aquavis/error.hpp"
+#include "cpu_msrcr.hpp"
+
+namespace aquavis {
+namespace {
+
+class CpuImage final : public DeviceImage {
+ public:
+  explicit CpuImage(const ImageDesc& d) : DeviceImage(d), pixels(d) {}
+  HostImage pixels;
+};
+
+class CpuStream final : public Stream {
+ public:
+  void submit() override {}
+  void wait(std::chrono::milliseconds) override {}
+  std::vector<DispatchTiming> timings() const override { return {}; }
+};
+
+CpuImage& as_cpu(DeviceImage& image) {
+  auto* p = dynamic_cast<CpuImage*>(&image);
+  if (!p) throw Error(ErrorKind::invalid_argument, "image belongs to another device than the CPU backend");
+  return *p;
+}
+const CpuImage& as_cpu(const DeviceImage& image) { return as_cpu(const_cast<DeviceImage&>(image)); }
+
+void copy_rows(ConstImageView src, ImageView dst) {
+  const std::size_t row = src.desc.row_bytes();
+  for (int y = 0; y < src.desc.height; ++y) std::memcpy(dst.row(y), src.row(y), row);
+}
+
+class CpuMsrcr final : public Msrcr {
+ public:
+  CpuMsrcr(const MsrcrParams& params, const ImageDesc& input)
+      : runner_(reference::plan_msrcr(params, input.width, input.height, input.channels)) {
+    if (input.format != PixelFormat::u8) throw Error(ErrorKind::invalid_argument, "MSRCR input must be 8-bit");
+  }
+  void enqueue(Stream&, const DeviceImage& src, DeviceImage& dst) override {
+    if (!(src.desc() == input_desc()) || !(dst.desc() == output_desc()))
+      throw Error(ErrorKind::invalid_argument, "MSRCR images are " + to_string(src.desc()) + " -> " + to_string(dst.desc()) +
+                                                   ", plan expects " + to_string(input_desc()) + " -> " + to_string(output_desc()));
+    runner_.run(as_cpu(src).pixels.view(), as_cpu(dst).pixels.view());
+  }
+  void enqueue_read_intermediates(Stream&, std::vector<float>& blurred, std::vector<float>& retinex,
+                                  std::vector<std::uint32_t>& bounds) override {
+    blurred = runner_.blurred();
+    retinex = runner_.retinex();
+    bounds = runner_.bounds();
+  }
+  ImageDesc input_desc() const override {
+    const auto& p = runner_.plan();
+    return {p.width, p.height, p.in_channels, PixelFormat::u8};
+  }
+  ImageDesc output_desc() const override {
+    const auto& p = runner_.plan();
+    return {p.width, p.height, p.out_channels, PixelFormat::u8};
+  }
+
+ private:
+  cpu::MsrcrRunner runner_;
+};
+
+std::string cpu_model_name() {
+  std::ifstream in("/proc/cpuinfo");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("model name", 0) == 0) {
+      auto pos = line.find(':');
+      if (pos != std::string::npos) return line.substr(pos + 2);
+    }
+  return "host CPU";
+}
+
+class CpuDevice final : public Device {
+ public:
+  CpuDevice() {
+    info_.backend = Backend::cpu;
+    info_.index = 0;
+    info_.name = cpu_model_name();
+    info_.vendor = "host";
+    info_.driver = "aquavis C++ (OpenMP, " + std::to_string(omp_get_max_threads()) + " threads)";
+    info_.software = true;
+    info_.compute_units = std::thread::hardware_concurrency();
+  }
+  const DeviceInfo& info() const override { return info_; }
+  std::unique_ptr<Stream> create_stream() override { return std::make_unique<CpuStream>(); }
+  std::unique_ptr<DeviceImage> create_image(const ImageDesc& desc) override {
+    check_view(ConstImageView{reinterpret_cast<const std::uint8_t*>(1), desc, desc.row_bytes()}, "device image");
+    return std::make_unique<CpuImage>(desc);
+  }
+  void upload(Stream&, ConstImageView src, DeviceImage& dst) override {
+    check_view(src, "upload source");
+    if (!(src.desc == dst.desc()))
+      throw Error(ErrorKind::invalid_argument, "upload of " + to_string(src.desc) + " into " + to_string(dst.desc()));
+    copy_rows(src, as_cpu(dst).pixels.view());
+  }
+  void download(Stream&, const DeviceImage& src, ImageView dst) override {
+    check_view(dst, "download target");
+    if (!(dst.desc == src.desc()))
+      throw Error(ErrorKind::invalid_argument, "download of " + to_string(src.desc()) + " into " + to_string(dst.desc));
+    copy_rows(as_cpu(src).pixels.view(), dst);
+  }
+  std::unique_ptr<Msrcr> create_msrcr(const MsrcrParams& params, const ImageDesc& input) override {
+    return std::make_unique<CpuMsrcr>(params, input);
+  }
+
+ private:
+  DeviceInfo info_;
+};
+
+}  // namespace
+
+std::vector<DeviceInfo> cpu_devices() { return {CpuDevice().info()}; }
+std::unique_ptr<Device> open_cpu_device(int index) {
+  if (index != 0) throw Error(ErrorKind::backend_unavailable, "the cpu backend has one device, 0");
+  return std::make_unique<CpuDevice>();
+}
+
+}  // namespace aquavis
