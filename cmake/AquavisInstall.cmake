@@ -1,0 +1,17 @@
+# Installs the library, its headers, the command, and an exported CMake package: find_package(aquavis).
+include(CMakePackageConfigHelpers)
+set(AQUAVIS_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/aquavis)
+
+install(TARGETS aquavis aquavis_types aquavis_reference aquavis_kernels aquavis_kernel_constants aquavis_warnings
+        EXPORT aquavisTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS aquavis_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY host/include/aquavis reference/include/aquavis DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT aquavisTargets NAMESPACE aquavis:: DESTINATION ${AQUAVIS_CMAKE_DIR})
+configure_package_config_file(cmake/aquavisConfig.cmake.in ${PROJECT_BINARY_DIR}/aquavisConfig.cmake
+                              INSTALL_DESTINATION ${AQUAVIS_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/aquavisConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/aquavisConfig.cmake ${PROJECT_BINARY_DIR}/aquavisConfigVersion.cmake
+        DESTINATION ${AQUAVIS_CMAKE_DIR})

@@ -1,1 +1,59 @@
-int main() { return 0; }
+// aquavis: the command line. Subcommands live in cmd_*.cpp; errors become one message and an exit code.
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <iostream>
+
+#include "aquavis/error.hpp"
+#include "cli_common.hpp"
+
+using namespace aquavis;
+
+namespace {
+
+int exit_code_for(ErrorKind kind) {
+  switch (kind) {
+    case ErrorKind::invalid_argument: return cli::exit_usage;
+    case ErrorKind::io: return cli::exit_io;
+    case ErrorKind::backend_unavailable: return cli::exit_no_backend;
+    case ErrorKind::timeout: return cli::exit_timeout;
+    case ErrorKind::device: return cli::exit_failure;
+  }
+  return cli::exit_failure;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  spdlog::set_default_logger(spdlog::stderr_color_mt("aquavis"));
+  spdlog::set_pattern("aquavis: %^%l%$: %v");
+  CLI::App app{"aquavis: a portable vision pipeline for small underwater robots (Vulkan, OpenCL, CPU)"};
+  app.require_subcommand(1);
+  bool verbose = false;
+  app.add_flag("-v,--verbose", verbose, "more log lines");
+  app.set_version_flag("--version", "aquavis 0.1.0");
+  cli::add_devices_command(app);
+  cli::add_enhance_command(app);
+  cli::add_run_command(app);
+  cli::add_bench_command(app);
+  app.parse_complete_callback([&] { spdlog::set_level(verbose ? spdlog::level::debug : spdlog::level::info); });
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return cli::exit_usage;
+  } catch (const Error& e) {
+    spdlog::error("{}", e.what());
+    return exit_code_for(e.kind());
+  } catch (const std::exception& e) {
+    spdlog::error("unexpected failure: {}", e.what());
+    return cli::exit_failure;
+  }
+  return cli::exit_ok;
+}

@@ -44,7 +44,13 @@ std::vector<DeviceInfo> enumerate_devices(std::vector<std::string>* problems) {
 }
 
 std::unique_ptr<Device> open_device(Backend backend, int index) {
-  const auto list = enumerate_devices(backend);
+  std::vector<DeviceInfo> list;
+  try {
+    list = enumerate_devices(backend);
+  } catch (const Error& e) {
+    throw Error(ErrorKind::backend_unavailable,
+                "backend '" + std::string(to_string(backend)) + "' has no device " + std::to_string(index) + ": " + e.what());
+  }
   if (index < 0 || index >= int(list.size())) {
     std::ostringstream m;
     m << "backend '" << to_string(backend) << "' has no device " << index << " (" << list.size() << " found";

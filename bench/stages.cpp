@@ -1,0 +1,23 @@
+// The stage table (see stages.hpp).
+#include "stages.hpp"
+
+#include <array>
+
+#include "anchor_msrcr.hpp"
+
+namespace aquavis::bench {
+namespace {
+const std::array<StageEntry, 1> kStages{{
+    {"enhance", kAnchorMsrcrName, &run_enhance},  // MSRCR colour enhancement
+}};
+}  // namespace
+
+std::span<const StageEntry> stage_table() { return kStages; }
+
+const StageEntry* find_stage(std::string_view name) {
+  for (const auto& s : kStages)
+    if (s.name == name) return &s;
+  return nullptr;
+}
+
+}  // namespace aquavis::bench

@@ -1,0 +1,71 @@
+#include "cli_common.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <iostream>
+#include <sstream>
+
+#include "aquavis/error.hpp"
+
+namespace aquavis::cli {
+
+void DeviceOptions::add_to(CLI::App& app) {
+  app.add_option("--backend", backend, "cpu, vulkan or opencl (default: a hardware GPU through Vulkan, then OpenCL, else cpu)")
+      ->check(CLI::IsMember({"cpu", "vulkan", "opencl"}));
+  app.add_option("--device", index, "device index within the backend (see `aquavis devices`)")->check(CLI::NonNegativeNumber);
+}
+
+std::unique_ptr<Device> DeviceOptions::open() const {
+  if (backend.empty()) {
+    auto choice = open_default_device();
+    spdlog::info("device: {}", choice.reason);
+    spdlog::info("device: {}", describe(choice.device->info()));
+    return std::move(choice.device);
+  }
+  auto device = open_device(*parse_backend(backend), index);
+  spdlog::info("device: {} (requested)", describe(device->info()));
+  return device;
+}
+
+Progress::Progress(std::optional<int> total, bool enabled) : total_(total), enabled_(enabled) {}
+
+void Progress::tick() {
+  ++count_;
+  if (!enabled_) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (now - last_print_ < std::chrono::milliseconds(200) && !(total_ && count_ == *total_)) return;
+  last_print_ = now;
+  const double secs = std::chrono::duration<double>(now - start_).count();
+  const double fps = secs > 0 ? count_ / secs : 0;
+  std::ostringstream line;
+  line << "\rframes " << count_;
+  if (total_) line << "/" << *total_;
+  line.precision(1);
+  line << std::fixed << "  " << fps << " fps";
+  if (total_ && fps > 0) line << "  ETA " << std::lround((*total_ - count_) / fps) << " s";
+  std::cerr << line.str() << "   " << std::flush;
+}
+
+void Progress::done() {
+  if (enabled_ && count_ > 0) std::cerr << "\n";
+}
+
+std::vector<float> parse_float_list(const std::string& text, const char* option) {
+  std::vector<float> out;
+  std::stringstream ss(text);
+  for (std::string item; std::getline(ss, item, ',');) {
+    try {
+      std::size_t used = 0;
+      const float v = std::stof(item, &used);
+      if (used != item.size() || !std::isfinite(v)) throw std::invalid_argument(item);
+      out.push_back(v);
+    } catch (const std::exception&) {
+      throw CLI::ValidationError(option, "'" + item + "' is not a number in '" + text + "'");
+    }
+  }
+  if (out.empty()) throw CLI::ValidationError(option, "needs at least one number");
+  return out;
+}
+
+}  // namespace aquavis::cli

@@ -1,0 +1,54 @@
+// Pieces shared by the subcommands: device options, exit codes, the progress line.
+#pragma once
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "aquavis/device.hpp"
+
+namespace aquavis::cli {
+
+// Documented in README.md and docs/cli.md.
+enum ExitCode : int {
+  exit_ok = 0,
+  exit_failure = 1,        // a device or internal failure
+  exit_usage = 2,          // bad command line
+  exit_io = 3,             // a missing, unreadable or unwritable file, folder or video
+  exit_no_backend = 4,     // the requested backend or device does not exist here
+  exit_timeout = 5,        // a device did not finish in time
+  exit_interrupted = 130,  // Ctrl-C
+};
+
+struct DeviceOptions {
+  std::string backend;  // empty = default choice
+  int index = 0;
+  void add_to(CLI::App& app);
+  // Opens the chosen device and logs which one it is and why.
+  std::unique_ptr<Device> open() const;
+};
+
+// "frames 120/450  31.2 fps  ETA 10 s" on one self-overwriting stderr line.
+class Progress {
+ public:
+  Progress(std::optional<int> total, bool enabled);
+  void tick();
+  void done();
+
+ private:
+  std::optional<int> total_;
+  bool enabled_;
+  int count_ = 0;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), last_print_{};
+};
+
+void add_devices_command(CLI::App& app);
+void add_enhance_command(CLI::App& app);
+void add_run_command(CLI::App& app);
+void add_bench_command(CLI::App& app);
+
+// Parses "5,24,48" into floats; throws CLI::ValidationError naming the option on bad input.
+std::vector<float> parse_float_list(const std::string& text, const char* option);
+
+}  // namespace aquavis::cli

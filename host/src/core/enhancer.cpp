@@ -1,0 +1,32 @@
+#include "aquavis/enhancer.hpp"
+
+#include "aquavis/error.hpp"
+
+namespace aquavis {
+
+FrameEnhancer::FrameEnhancer(Device& device, MsrcrParams params) : device_(device), params_(std::move(params)) {
+  validate(params_);
+  stream_ = device_.create_stream();
+}
+
+HostImage FrameEnhancer::enhance(ConstImageView frame, std::chrono::milliseconds timeout) {
+  check_view(frame, "frame");
+  if (!msrcr_) {
+    msrcr_ = device_.create_msrcr(params_, frame.desc);
+    src_ = device_.create_image(msrcr_->input_desc());
+    dst_ = device_.create_image(msrcr_->output_desc());
+  } else if (!(frame.desc == msrcr_->input_desc())) {
+    throw Error(ErrorKind::invalid_argument, "frame is " + to_string(frame.desc) + " but the first frame was " +
+                                                 to_string(msrcr_->input_desc()));
+  }
+  HostImage out(msrcr_->output_desc());
+  device_.upload(*stream_, frame, *src_);
+  msrcr_->enqueue(*stream_, *src_, *dst_);
+  device_.download(*stream_, *dst_, out.view());
+  stream_->finish(timeout);
+  return out;
+}
+
+std::vector<DispatchTiming> FrameEnhancer::last_timings() const { return stream_->timings(); }
+
+}  // namespace aquavis

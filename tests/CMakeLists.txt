@@ -1,0 +1,32 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(aquavis_test_support STATIC support/backends.cpp support/test_images.cpp support/exact_msrcr.cpp)
+target_include_directories(aquavis_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(aquavis_test_support PUBLIC aquavis::aquavis aquavis::kernel_constants GTest::gtest ${OpenCV_LIBS}
+                      PRIVATE aquavis::warnings)
+
+# Tests run with the Vulkan validation layer on; any validation message fails the test.
+set(AQUAVIS_TEST_ENV "AQUAVIS_VULKAN_VALIDATION=1" "AQUAVIS_CACHE_DIR=${CMAKE_BINARY_DIR}/test-cache"
+    "POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/test-cache/pocl")
+
+function(aquavis_test name label)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE aquavis_test_support GTest::gtest_main aquavis::warnings)
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} ENVIRONMENT "${AQUAVIS_TEST_ENV}" DISCOVERY_TIMEOUT 60)
+endfunction()
+
+aquavis_test(reference_msrcr_test reference reference/msrcr_reference_test.cpp reference/box_blur_test.cpp)
+aquavis_test(reference_fidelity_test reference reference/msrcr_fidelity_test.cpp)
+aquavis_test(msrcr_parity_test parity parity/msrcr_parity_test.cpp)
+aquavis_test(device_test device parity/device_test.cpp)
+aquavis_test(cli_test cli cli/cli_test.cpp)
+target_compile_definitions(cli_test PRIVATE AQUAVIS_EXE="$<TARGET_FILE:aquavis_cli>")
+add_dependencies(cli_test aquavis_cli)
+aquavis_test(data_enhancement_test data data/enhancement_data_test.cpp)
+
+# The exported package: install into a scratch prefix, then build the examples against it on their own.
+add_test(NAME package_consumer
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/package/consume.cmake)
+set_tests_properties(package_consumer PROPERTIES LABELS package TIMEOUT 600)

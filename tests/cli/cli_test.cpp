@@ -1,0 +1,169 @@
+// The aquavis command on good and bad inputs: one clear message, the documented exit code, no crash,
+// and nothing half-written.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+
+#include "support/test_images.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int code = -1;
+  std::string output;  // stdout and stderr together
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(AQUAVIS_EXE) + " " + args + " 2>&1";
+  Result r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buf{};
+  while (fgets(buf.data(), int(buf.size()), pipe)) r.output += buf.data();
+  const int status = pclose(pipe);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return r;
+}
+
+class Cli : public testing::Test {
+ protected:
+  void SetUp() override {
+    dir = fs::temp_directory_path() / ("aquavis_cli_" + std::to_string(::getpid()) + "_" +
+                                       testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  void TearDown() override { fs::remove_all(dir); }
+  fs::path write_png(const std::string& name, int w, int h) {
+    const auto img = aquavis::test::natural_image(w, h, 3, 5);
+    const fs::path p = dir / name;
+    cv::imwrite(p.string(), cv::Mat(h, w, CV_8UC3, const_cast<std::uint8_t*>(img.bytes.data())));
+    return p;
+  }
+  fs::path dir;
+};
+
+TEST_F(Cli, DevicesListsTheCpuBackend) {
+  const auto r = run("devices");
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("cpu:0"), std::string::npos) << r.output;
+}
+
+TEST_F(Cli, EnhancesAnImage) {
+  const auto in = write_png("in.png", 40, 30);
+  const auto r = run("enhance " + in.string() + " -o " + (dir / "out.png").string() + " --backend cpu");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const cv::Mat out = cv::imread((dir / "out.png").string(), cv::IMREAD_UNCHANGED);
+  EXPECT_EQ(out.cols, 40);
+  EXPECT_EQ(out.rows, 30);
+  EXPECT_EQ(out.channels(), 3);
+}
+
+TEST_F(Cli, GreyPathWritesOneChannel) {
+  const auto in = write_png("in.png", 40, 30);
+  const auto r = run("enhance " + in.string() + " -o " + (dir / "out.png").string() + " --backend cpu --gray --sigmas 3,9");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(cv::imread((dir / "out.png").string(), cv::IMREAD_UNCHANGED).channels(), 1);
+}
+
+TEST_F(Cli, AFolderKeepsItsFileNames) {
+  fs::create_directories(dir / "in");
+  write_png("in/a.png", 20, 10);
+  write_png("in/b.png", 20, 10);
+  const auto r = run("enhance " + (dir / "in").string() + " -o " + (dir / "out").string() + " --backend cpu -q");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(dir / "out/a.png"));
+  EXPECT_TRUE(fs::exists(dir / "out/b.png"));
+}
+
+TEST_F(Cli, AMissingInputIsAnIoError) {
+  const auto r = run("enhance " + (dir / "nope.png").string() + " -o " + (dir / "out.png").string());
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("no such file"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out.png"));
+}
+
+TEST_F(Cli, ATruncatedImageIsAnIoError) {
+  const auto in = write_png("full.png", 64, 64);
+  std::ifstream f(in, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(f)), {});
+  std::ofstream(dir / "cut.png", std::ios::binary) << bytes.substr(0, bytes.size() / 3);
+  const auto r = run("enhance " + (dir / "cut.png").string() + " -o " + (dir / "out.png").string() + " --backend cpu");
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("cut.png"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out.png"));
+}
+
+TEST_F(Cli, AnEmptyFileIsAnIoError) {
+  std::ofstream(dir / "empty.png");
+  const auto r = run("enhance " + (dir / "empty.png").string() + " -o " + (dir / "out.png").string());
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("empty"), std::string::npos) << r.output;
+}
+
+TEST_F(Cli, AnEmptyFolderIsAnIoError) {
+  fs::create_directories(dir / "none");
+  const auto r = run("enhance " + (dir / "none").string() + " -o " + (dir / "out").string());
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("no images"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+TEST_F(Cli, MixedSizesStopWithTheFramesWrittenSoFarIntact) {
+  fs::create_directories(dir / "in");
+  write_png("in/a.png", 20, 10);
+  write_png("in/b.png", 21, 10);
+  const auto r = run("enhance " + (dir / "in").string() + " -o " + (dir / "out").string() + " --backend cpu -q");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("b.png"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("wrote 1 complete frame"), std::string::npos) << r.output;
+  EXPECT_EQ(cv::imread((dir / "out/a.png").string()).cols, 20);
+  EXPECT_FALSE(fs::exists(dir / "out/b.png"));
+}
+
+TEST_F(Cli, AnUnwritableOutputIsAnIoError) {
+  const auto in = write_png("in.png", 20, 10);
+  const auto r = run("enhance " + in.string() + " -o " + (dir / "no/such/dir/out.png").string() + " --backend cpu");
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("does not exist"), std::string::npos) << r.output;
+}
+
+TEST_F(Cli, BadOptionsAreUsageErrors) {
+  const auto in = write_png("in.png", 20, 10);
+  const std::string base = "enhance " + in.string() + " -o " + (dir / "o.png").string();
+  auto r = run(base + " --sigmas 5,x");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("--sigmas"), std::string::npos) << r.output;
+  r = run(base + " --sigmas 5,-3");
+  EXPECT_EQ(r.code, 2) << r.output;
+  r = run(base + " --balance 60,50");
+  EXPECT_EQ(r.code, 2) << r.output;
+  r = run(base + " --backend cuda");
+  EXPECT_EQ(r.code, 2) << r.output;
+  r = run("frobnicate");
+  EXPECT_EQ(r.code, 2) << r.output;
+}
+
+TEST_F(Cli, AMissingDeviceIsNotASilentFallback) {
+  const auto in = write_png("in.png", 20, 10);
+  const auto r = run("enhance " + in.string() + " -o " + (dir / "o.png").string() + " --backend vulkan --device 99");
+  EXPECT_EQ(r.code, 4) << r.output;
+  EXPECT_NE(r.output.find("no device 99"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "o.png"));
+}
+
+TEST_F(Cli, RunWithoutInputEnhancesTheSyntheticScene) {
+  const auto r = run("run --frames 3 -q --backend cpu -o " + (dir / "run").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("synthetic"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(dir / "run/frame_000003.png"));
+}
+
+}  // namespace

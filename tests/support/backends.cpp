@@ -1,0 +1,63 @@
+#include "support/backends.hpp"
+
+#include <cctype>
+#include <cstdlib>
+#include <sstream>
+
+#include "aquavis/error.hpp"
+#include "aquavis/vulkan.hpp"
+
+namespace aquavis::test {
+
+bool backend_required(Backend backend) {
+  const char* env = std::getenv("AQUAVIS_REQUIRE_BACKENDS");
+  if (!env) return false;
+  std::stringstream list(env);
+  for (std::string item; std::getline(list, item, ',');)
+    if (item == to_string(backend)) return true;
+  return false;
+}
+
+std::vector<DeviceCase> device_cases() {
+  std::vector<DeviceCase> cases;
+  for (Backend b : {Backend::cpu, Backend::vulkan, Backend::opencl}) {
+    std::vector<DeviceInfo> list;
+    try {
+      list = enumerate_devices(b);
+    } catch (const Error&) {
+    }
+    if (list.empty()) cases.push_back({b, -1, std::string(to_string(b)) + "_missing"});
+    for (const auto& info : list) {
+      std::string label = std::string(to_string(b)) + std::to_string(info.index) + "_";
+      for (char ch : info.name) label += std::isalnum(static_cast<unsigned char>(ch)) ? ch : '_';
+      cases.push_back({b, info.index, label.substr(0, 48)});
+    }
+  }
+  return cases;
+}
+
+std::string case_name(const testing::TestParamInfo<DeviceCase>& info) { return info.param.label; }
+
+std::unique_ptr<Device> open_or_skip(const DeviceCase& c) {
+  if (c.index < 0) {
+    if (backend_required(c.backend)) {
+      ADD_FAILURE() << "backend " << to_string(c.backend) << " is required (AQUAVIS_REQUIRE_BACKENDS) but has no device";
+    }
+    return nullptr;
+  }
+  try {
+    return open_device(c.backend, c.index);
+  } catch (const Error& e) {
+    ADD_FAILURE() << "could not open " << c.label << ": " << e.what();
+    return nullptr;
+  }
+}
+
+void expect_no_validation_messages() {
+  static std::uint64_t seen = 0;
+  const std::uint64_t now = vulkan_validation_message_count();
+  EXPECT_EQ(now, seen) << "the Vulkan validation layer reported " << (now - seen) << " message(s) (see stderr)";
+  seen = now;
+}
+
+}  // namespace aquavis::test
