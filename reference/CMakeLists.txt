@@ -3,4 +3,4 @@ add_library(aquavis_reference STATIC box_blur.cpp msrcr.cpp)
 add_library(aquavis::reference ALIAS aquavis_reference)
 target_include_directories(aquavis_reference PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(aquavis_reference PUBLIC aquavis::types PRIVATE aquavis::kernel_constants aquavis::warnings)
+target_link_libraries(aquavis_reference PUBLIC aquavis::types aquavis::kernel_constants PRIVATE aquavis::warnings)

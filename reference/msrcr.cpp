@@ -1,11 +1,11 @@
 #include "aquavis/reference/msrcr.hpp"
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <string>
 
 #include "aquavis/error.hpp"
+#include "aquavis/reference/msrcr_log.hpp"
 #include "msrcr_constants.h"
 
 namespace aquavis::reference {
@@ -57,20 +57,7 @@ MsrcrPlan plan_msrcr(const MsrcrParams& params, int width, int height, int in_ch
 }
 
 float msrcr_log(float x, const MsrcrTables& tables) {
-  const std::uint32_t bits = std::bit_cast<std::uint32_t>(x);
-  const int exponent = int((bits >> 23) & 0xffu) - 127;
-  const std::uint32_t cell = (bits >> (23 - AQV_LOG_TABLE_BITS)) & (AQV_LOG_TABLE_SIZE - 1);
-  const float m = std::bit_cast<float>((bits & 0x007fffffu) | 0x3f800000u);          // [1, 2)
-  const float centre = std::bit_cast<float>(0x3f800000u | (cell << (23 - AQV_LOG_TABLE_BITS)) |
-                                            (1u << (22 - AQV_LOG_TABLE_BITS)));    // exact cell centre
-  const float t = (m - centre) * tables.inv_cell[cell];                              // |t| < 2^-9
-  // log1p(t) = t - t^2/2 + t^3/3 - t^4/4, Horner; truncation error < 2^-47.
-  float p = -0.25f;
-  p = p * t + 0.333333343f;
-  p = p * t - 0.5f;
-  p = p * t + 1.0f;
-  p = p * t;
-  return float(exponent) * AQV_LN2 + (tables.ln_cell[cell] + p);
+  return msrcr_log(x, tables.ln_cell.data(), tables.inv_cell.data());
 }
 
 std::uint8_t gray_of_bgr(std::uint8_t b, std::uint8_t g, std::uint8_t r) {

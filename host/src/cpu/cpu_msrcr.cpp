@@ -6,9 +6,14 @@
 
 #include <omp.h>
 
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
+
 #include <algorithm>
 #include <cstring>
 
+#include "aquavis/reference/msrcr_log.hpp"
 #include "msrcr_constants.h"
 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
@@ -29,7 +34,9 @@ void column_pass(const float* src, float* dst, int cols, int rows, const BoxPass
   const int r = pass.radius;
   const float a = pass.end_weight, inv = pass.inv_weight;
   const std::size_t stride = std::size_t(cols);
-  auto line = [&](long long i) { return src + std::size_t(reflect101(i, rows)) * stride; };
+  auto line = [&](long long i) {  // reflect101's modulo only at the borders
+    return src + std::size_t(i >= 0 && i < rows ? int(i) : reflect101(i, rows)) * stride;
+  };
   for (int x = 0; x < cols; ++x) sum[x] = 0.0f;
   for (long long j = -r; j <= r; ++j) {
     const float* row = line(j);
@@ -65,6 +72,76 @@ void transpose(const float* src, float* dst, int cols, int rows) {
     }
 }
 
+
+// msr[i] = msr[i] + (ln I - ln max(blur, 1)): one scale of the retinex sum (msr starts at 0).
+void accumulate_scale_scalar(const float* blur, const std::uint16_t* level, const float* ln_pixel, const float* ln_cell,
+                             const float* inv_cell, float* msr, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const float b = std::max(blur[i], 1.0f);
+    msr[i] = msr[i] + (ln_pixel[level[i]] - reference::msrcr_log(b, ln_cell, inv_cell));
+  }
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+// The same operations eight lanes at a time, table lookups as gathers. GCC 12 does not vectorise the
+// scalar loop (it sees control flow in it); this halved the combine step at 640x480 (9.3 -> 4.9 ms, 2 threads).
+__attribute__((target("avx2"))) void accumulate_scale_avx2(const float* blur, const std::uint16_t* level, const float* ln_pixel,
+                                                           const float* ln_cell, const float* inv_cell, float* msr,
+                                                           std::size_t n) {
+  const __m256 one = _mm256_set1_ps(1.0f), ln2 = _mm256_set1_ps(AQV_LN2);
+  const __m256i mant_mask = _mm256_set1_epi32(0x007fffff), one_bits = _mm256_set1_epi32(0x3f800000);
+  const __m256i half_cell = _mm256_set1_epi32(1 << (22 - AQV_LOG_TABLE_BITS)), cell_mask = _mm256_set1_epi32(AQV_LOG_TABLE_SIZE - 1);
+  const __m256 c0 = _mm256_set1_ps(-0.25f), c1 = _mm256_set1_ps(0.333333343f), c2 = _mm256_set1_ps(0.5f);
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    const __m256 b = _mm256_max_ps(_mm256_loadu_ps(blur + i), one);
+    const __m256i bits = _mm256_castps_si256(b);
+    const __m256i exponent = _mm256_sub_epi32(_mm256_srli_epi32(bits, 23), _mm256_set1_epi32(127));
+    const __m256i cell = _mm256_and_si256(_mm256_srli_epi32(bits, 23 - AQV_LOG_TABLE_BITS), cell_mask);
+    const __m256 m = _mm256_castsi256_ps(_mm256_or_si256(_mm256_and_si256(bits, mant_mask), one_bits));
+    const __m256 centre = _mm256_castsi256_ps(
+        _mm256_or_si256(_mm256_or_si256(one_bits, _mm256_slli_epi32(cell, 23 - AQV_LOG_TABLE_BITS)), half_cell));
+    const __m256 t = _mm256_mul_ps(_mm256_sub_ps(m, centre), _mm256_i32gather_ps(inv_cell, cell, 4));
+    __m256 p = c0;
+    p = _mm256_add_ps(_mm256_mul_ps(p, t), c1);
+    p = _mm256_sub_ps(_mm256_mul_ps(p, t), c2);
+    p = _mm256_add_ps(_mm256_mul_ps(p, t), one);
+    p = _mm256_mul_ps(p, t);
+    const __m256 log_b = _mm256_add_ps(_mm256_mul_ps(_mm256_cvtepi32_ps(exponent), ln2),
+                                       _mm256_add_ps(_mm256_i32gather_ps(ln_cell, cell, 4), p));
+    const __m256i lv = _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(level + i)));
+    const __m256 term = _mm256_sub_ps(_mm256_i32gather_ps(ln_pixel, lv, 4), log_b);
+    _mm256_storeu_ps(msr + i, _mm256_add_ps(_mm256_loadu_ps(msr + i), term));
+  }
+  accumulate_scale_scalar(blur + i, level + i, ln_pixel, ln_cell, inv_cell, msr + i, n - i);
+}
+#endif
+
+void accumulate_scale(const float* blur, const std::uint16_t* level, const float* ln_pixel, const float* ln_cell,
+                      const float* inv_cell, float* msr, std::size_t n) {
+#if defined(__x86_64__) && defined(__GNUC__)
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2) return accumulate_scale_avx2(blur, level, ln_pixel, ln_cell, inv_cell, msr, n);
+#endif
+  accumulate_scale_scalar(blur, level, ln_pixel, ln_cell, inv_cell, msr, n);
+}
+
+// v = msr / S, times the colour restoration when sum_levels is given; and the balance bin of v.
+AQV_MULTIVERSION
+void finish_retinex(float* v, const std::uint16_t* level, const std::uint16_t* sum_levels, float inv_scales,
+                    const float* ln_alpha_pixel, const float* ln_sum, std::uint32_t* bins, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const float msr = v[i] * inv_scales;
+    const float value = sum_levels ? (ln_alpha_pixel[level[i]] - ln_sum[sum_levels[i]]) * msr : msr;
+    v[i] = value;
+    bins[i] = reference::balance_bin(value);
+  }
+}
+
+void sum_levels(const std::uint16_t* levels, std::size_t n, std::uint16_t* out) {
+  for (std::size_t i = 0; i < n; ++i) out[i] = std::uint16_t(levels[i] + levels[n + i] + levels[2 * n + i]);
+}
+
 }  // namespace
 
 MsrcrRunner::MsrcrRunner(reference::MsrcrPlan plan) : plan_(std::move(plan)) {
@@ -73,6 +150,7 @@ MsrcrRunner::MsrcrRunner(reference::MsrcrPlan plan) : plan_(std::move(plan)) {
   blurred_.resize(std::size_t(plan_.planes()) * n);
   retinex_.resize(std::size_t(plan_.out_channels) * n);
   bins_.resize(std::size_t(plan_.out_channels) * n);
+  if (plan_.out_channels == 3) sum_levels_.resize(n);
 }
 
 void MsrcrRunner::run(ConstImageView input, ImageView output) {
@@ -120,26 +198,25 @@ void MsrcrRunner::blur_planes() {
 }
 
 void MsrcrRunner::combine() {
-  const int w = plan_.width, h = plan_.height, C = plan_.out_channels, S = plan_.scales();
-  const std::size_t n = std::size_t(w) * std::size_t(h);
+  const int C = plan_.out_channels, S = plan_.scales();
+  const std::size_t n = std::size_t(plan_.width) * std::size_t(plan_.height);
   const auto& t = plan_.tables;
-#pragma omp parallel for schedule(static)
-  for (int y = 0; y < h; ++y) {
-    for (std::size_t i = std::size_t(y) * std::size_t(w), end = i + std::size_t(w); i < end; ++i) {
-      std::uint32_t sum_levels = 0;
-      for (int c = 0; c < C; ++c) sum_levels += levels_[std::size_t(c) * n + i];
-      for (int c = 0; c < C; ++c) {
-        const std::uint32_t l = levels_[std::size_t(c) * n + i];
-        float msr = 0.0f;
-        for (int s = 0; s < S; ++s) {
-          const float blur = std::max(blurred_[std::size_t(c * S + s) * n + i], 1.0f);
-          msr = msr + (t.ln_pixel[l] - reference::msrcr_log(blur, t));
-        }
-        msr = msr * plan_.inv_scales;
-        const float v = C == 3 ? (t.ln_alpha_pixel[l] - t.ln_sum[sum_levels]) * msr : msr;
-        retinex_[std::size_t(c) * n + i] = v;
-        bins_[std::size_t(c) * n + i] = reference::balance_bin(v);
-      }
+  const bool colour = C == 3;
+  if (colour) sum_levels(levels_.data(), n, sum_levels_.data());
+  // Pixel ranges per thread; per element the operations are the reference's, in its order.
+#pragma omp parallel
+  {
+    const int threads = omp_get_num_threads(), me = omp_get_thread_num();
+    const std::size_t begin = n * std::size_t(me) / std::size_t(threads), end = n * std::size_t(me + 1) / std::size_t(threads);
+    for (int c = 0; c < C; ++c) {
+      float* v = retinex_.data() + std::size_t(c) * n + begin;
+      const std::uint16_t* level = levels_.data() + std::size_t(c) * n + begin;
+      std::fill(v, v + (end - begin), 0.0f);
+      for (int s = 0; s < S; ++s)
+        accumulate_scale(blurred_.data() + std::size_t(c * S + s) * n + begin, level, t.ln_pixel.data(), t.ln_cell.data(),
+                         t.inv_cell.data(), v, end - begin);
+      finish_retinex(v, level, colour ? sum_levels_.data() + begin : nullptr, plan_.inv_scales, t.ln_alpha_pixel.data(),
+                     t.ln_sum.data(), bins_.data() + std::size_t(c) * n + begin, end - begin);
     }
   }
 }

@@ -28,6 +28,7 @@ class MsrcrRunner {
   std::vector<std::uint16_t> levels_;  // I = pixel + 1, [c][y][x]
   std::vector<float> blurred_;         // [c][s][y][x]
   std::vector<float> retinex_;         // [c][y][x]
+  std::vector<std::uint16_t> sum_levels_;  // sum over channels of I (colour restoration)
   std::vector<std::uint32_t> bins_;    // balance bin of each retinex value
   std::vector<std::uint32_t> bounds_;  // [c][lo, hi]
 };
