@@ -28,9 +28,13 @@ std::vector<DeviceCase> device_cases() {
     }
     if (list.empty()) cases.push_back({b, -1, std::string(to_string(b)) + "_missing"});
     for (const auto& info : list) {
+      // "vulkan0_llvmpipe", "opencl0_pthread": the backend, the index and the first word of the name.
       std::string label = std::string(to_string(b)) + std::to_string(info.index) + "_";
-      for (char ch : info.name) label += std::isalnum(static_cast<unsigned char>(ch)) ? ch : '_';
-      cases.push_back({b, info.index, label.substr(0, 48)});
+      for (char ch : info.name) {
+        if (!std::isalnum(static_cast<unsigned char>(ch))) break;
+        label += ch;
+      }
+      cases.push_back({b, info.index, label});
     }
   }
   return cases;

@@ -1,0 +1,82 @@
+// Shared helpers of the OpenCL backend: error checking, owning handles, device queries.
+#pragma once
+#include <CL/cl.h>
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "aquavis/device.hpp"
+#include "aquavis/error.hpp"
+
+namespace aquavis::opencl {
+
+// The name of a cl_int result code ("CL_OUT_OF_RESOURCES"), or "unknown OpenCL error <code>".
+const char* cl_error_name(cl_int code);
+// Throws Error(ErrorKind::device, api_failure(call, cl_error_name(code), file, line) + detail).
+[[noreturn]] void throw_cl_error(const char* call, cl_int code, const char* file, int line,
+                                 const std::string& detail = {});
+
+}  // namespace aquavis::opencl
+
+// Checks a call that returns a cl_int.
+#define AQV_CL_CHECK(call)                                                                 \
+  do {                                                                                     \
+    const cl_int aqv_cl_code_ = (call);                                                    \
+    if (aqv_cl_code_ != CL_SUCCESS)                                                        \
+      ::aquavis::opencl::throw_cl_error(#call, aqv_cl_code_, __FILE__, __LINE__);          \
+  } while (0)
+// Checks the errcode_ret of a call that returns an object: AQV_CL_CHECK_CODE("clCreateBuffer", err).
+#define AQV_CL_CHECK_CODE(name, code)                                                      \
+  do {                                                                                     \
+    const cl_int aqv_cl_code_ = (code);                                                    \
+    if (aqv_cl_code_ != CL_SUCCESS)                                                        \
+      ::aquavis::opencl::throw_cl_error(name, aqv_cl_code_, __FILE__, __LINE__);           \
+  } while (0)
+
+namespace aquavis::opencl {
+
+// Owning handles; release in the destructor never throws.
+template <typename T, cl_int (*Release)(T), cl_int (*Retain)(T)>
+class Handle {
+ public:
+  Handle() = default;
+  explicit Handle(T h) : h_(h) {}  // adopts a reference
+  Handle(const Handle& o) : h_(o.h_) { if (h_) Retain(h_); }
+  Handle(Handle&& o) noexcept : h_(std::exchange(o.h_, nullptr)) {}
+  Handle& operator=(Handle o) noexcept { std::swap(h_, o.h_); return *this; }
+  ~Handle() { if (h_) Release(h_); }
+  T get() const { return h_; }
+  explicit operator bool() const { return h_ != nullptr; }
+  T release() { return std::exchange(h_, nullptr); }
+
+ private:
+  T h_ = nullptr;
+};
+
+using ContextHandle = Handle<cl_context, clReleaseContext, clRetainContext>;
+using QueueHandle = Handle<cl_command_queue, clReleaseCommandQueue, clRetainCommandQueue>;
+using MemHandle = Handle<cl_mem, clReleaseMemObject, clRetainMemObject>;
+using ProgramHandle = Handle<cl_program, clReleaseProgram, clRetainProgram>;
+using KernelHandle = Handle<cl_kernel, clReleaseKernel, clRetainKernel>;
+using EventHandle = Handle<cl_event, clReleaseEvent, clRetainEvent>;
+
+std::string device_string(cl_device_id device, cl_device_info what);
+std::string platform_string(cl_platform_id platform, cl_platform_info what);
+template <typename T>
+T device_value(cl_device_id device, cl_device_info what) {
+  T value{};
+  AQV_CL_CHECK(clGetDeviceInfo(device, what, sizeof(T), &value, nullptr));
+  return value;
+}
+
+struct ClDeviceEntry {
+  cl_platform_id platform = nullptr;
+  cl_device_id device = nullptr;
+  DeviceInfo info;
+};
+// Every device of every platform, flattened in platform order; index = position in this list.
+// Empty when there is no OpenCL platform; throws Error(backend_unavailable) when the API fails.
+std::vector<ClDeviceEntry> list_devices();
+
+}  // namespace aquavis::opencl

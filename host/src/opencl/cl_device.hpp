@@ -1,0 +1,117 @@
+// The OpenCL backend's device, stream and image classes (internal to host/src/opencl).
+#pragma once
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "aquavis/device.hpp"
+#include "cl_common.hpp"
+#include "cl_program_cache.hpp"
+
+namespace aquavis::opencl {
+
+class ClDevice;
+
+// Work-group shapes and vector widths chosen per device (see ClDevice::ClDevice).
+struct Tuning {
+  int vec = 1;                       // lanes per work-item: adjacent columns (box passes) or pixels
+  int unroll = 1;                    // vectors per work-item in the box passes (independent running sums)
+  bool fused_transpose = false;      // the last box pass writes transposed (no box_transpose dispatches)
+  int hist_parts = 0;                // 0: global atomics; P: P partial histograms, one work-item each
+  std::size_t box_local = 64;        // work-items per work-group in the box passes
+  std::size_t pixel_local[2] = {64, 4};  // work-group of the per-pixel kernels (lane groups x rows)
+  int tile = 16;                     // transpose tile side
+  int bounds_wg = 256;               // bounds kernel work-group size (power of two)
+};
+
+class ClImage final : public DeviceImage {
+ public:
+  ClImage(const ClDevice& owner, const ImageDesc& desc, MemHandle mem) : DeviceImage(desc), owner_(&owner), mem_(std::move(mem)) {}
+  const ClDevice* owner() const { return owner_; }
+  cl_mem mem() const { return mem_.get(); }
+  // A host staging buffer for an upload; reused when no stream still holds the previous one.
+  std::shared_ptr<std::vector<std::uint8_t>> upload_staging();
+
+ private:
+  const ClDevice* owner_;
+  MemHandle mem_;
+  std::shared_ptr<std::vector<std::uint8_t>> staging_;
+};
+
+class ClStream final : public Stream {
+ public:
+  ClStream(ClDevice& owner, QueueHandle queue);
+  ~ClStream() override;
+  void submit() override;
+  void wait(std::chrono::milliseconds timeout) override;
+  std::vector<DispatchTiming> timings() const override { return timings_; }
+
+  ClDevice* owner() const { return owner_; }
+  cl_command_queue queue() const { return queue_.get(); }
+  // Records the event of a command just enqueued on queue() under a step name; adopts the reference.
+  void record(std::string name, cl_event event);
+  // Keeps `object` alive until the commands recorded so far have completed.
+  void keep_alive(std::shared_ptr<void> object);
+
+ private:
+  struct Batch {
+    std::vector<std::pair<std::string, EventHandle>> steps;
+    std::vector<std::shared_ptr<void>> keep;
+  };
+  struct Waiter {
+    std::mutex mutex;
+    std::condition_variable cv;
+    bool signalled = false;
+  };
+  void complete(Batch& batch);  // after its last event completed: timings, release
+
+  ClDevice* owner_;
+  QueueHandle queue_;
+  Batch recording_;
+  std::deque<Batch> submitted_;
+  std::vector<DispatchTiming> timings_;
+  std::shared_ptr<Waiter> waiter_ = std::make_shared<Waiter>();
+};
+
+class ClDevice final : public Device {
+ public:
+  ClDevice(cl_platform_id platform, cl_device_id device, DeviceInfo info);
+  const DeviceInfo& info() const override { return info_; }
+  std::unique_ptr<Stream> create_stream() override;
+  std::unique_ptr<DeviceImage> create_image(const ImageDesc& desc) override;
+  void upload(Stream& stream, ConstImageView src, DeviceImage& dst) override;
+  void download(Stream& stream, const DeviceImage& src, ImageView dst) override;
+  std::unique_ptr<Msrcr> create_msrcr(const MsrcrParams& params, const ImageDesc& input) override;
+
+  cl_context context() const { return context_.get(); }
+  cl_device_id device_id() const { return device_; }
+  const Tuning& tuning() const { return tuning_; }
+  // The program of kernels/opencl/<name>.cl built with `options` (cached per device and on disk).
+  cl_program program(const std::string& name, const std::string& options);
+  // The kernel `name` of `program`, created on first use and kept with the device.
+  cl_kernel kernel(cl_program program, const std::string& name);
+
+  ClStream& stream_of(Stream& stream) const;  // throws Error(invalid_argument) for another device's stream
+  const ClImage& image_of(const DeviceImage& image, const char* what) const;
+  std::size_t max_allocation() const { return std::size_t(info_.max_allocation_bytes); }
+
+ private:
+  DeviceInfo info_;
+  cl_device_id device_;
+  ContextHandle context_;
+  ProgramTarget target_;
+  Tuning tuning_;
+  std::map<std::string, ProgramHandle> programs_;
+  std::map<std::pair<cl_program, std::string>, KernelHandle> kernels_;
+};
+
+std::unique_ptr<Msrcr> create_msrcr(ClDevice& device, const MsrcrParams& params, const ImageDesc& input);
+
+}  // namespace aquavis::opencl

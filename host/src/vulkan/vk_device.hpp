@@ -1,0 +1,268 @@
+// The Vulkan device, its buffers, images and streams (internal to the backend).
+//
+// Design (see also vk_device.cpp and vk_msrcr.cpp):
+//  - Every image and every work plane is a VkBuffer with its own VkDeviceMemory, device-local when the
+//    device has such memory; image rows are tightly packed, sizes rounded up to 4 bytes (shaders read
+//    and write whole words).
+//  - Staging: each stream owns, per recorded submission, a small arena of host-visible coherent buffers
+//    (host-cached when available). upload() copies the caller's pixels into that arena at once and
+//    records a vkCmdCopyBuffer; download() records the reverse copy, and the memcpy into the caller's
+//    (possibly padded) view runs in Stream::wait() after the fence. The arena is recycled when its
+//    submission has completed and kept as one chunk of the size needed so far, so steady work
+//    allocates nothing. Staging is used even when device memory is host-visible (lavapipe, integrated
+//    GPUs): it keeps uploads ordered with work already recorded or in flight.
+//  - One command buffer per submission (one vkQueueSubmit with a fence). Before every recorded command
+//    a global memory barrier makes all earlier compute and transfer writes (of this or an earlier
+//    submission) available and visible to the command's reads and writes, which also orders
+//    write-after-read; a submission with downloads ends with a transfer/compute -> host barrier.
+//  - Timestamps (when the queue family has timestampValidBits > 0) bracket every dispatch and copy;
+//    timings() gives the steps of the last completed submission.
+//  - Pipelines: one layout for all kernels (one descriptor set: storage buffers, one uniform buffer,
+//    uniform texel buffer views; one push-constant block), created lazily per kernel and
+//    specialisation constants and kept for the device's lifetime, with a VkPipelineCache loaded from
+//    and saved to disk. Descriptor sets come from per-submission pools, reset when it completes.
+//  - Destroying an image or an Msrcr waits for the queue to be idle first (its buffers may be in use).
+#pragma once
+#include <array>
+#include <chrono>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "vk_common.hpp"
+
+namespace aquavis::vk {
+
+class VulkanDevice;
+
+enum class MemoryUse {
+  device,   // device-local when possible (any memory type otherwise)
+  staging,  // host-visible and coherent, host-cached when possible
+};
+
+// A VkBuffer with its own memory, mapped persistently when host-visible. Move-only.
+class Buffer {
+ public:
+  Buffer() = default;
+  Buffer(VulkanDevice& device, VkDeviceSize size, VkBufferUsageFlags usage, MemoryUse use);
+  ~Buffer() { release(); }
+  Buffer(Buffer&& other) noexcept { *this = std::move(other); }
+  Buffer& operator=(Buffer&& other) noexcept;
+  Buffer(const Buffer&) = delete;
+  Buffer& operator=(const Buffer&) = delete;
+
+  VkBuffer handle() const { return buffer_; }
+  VkDeviceSize size() const { return size_; }
+  std::uint8_t* mapped() const { return mapped_; }  // null unless host-visible
+  explicit operator bool() const { return buffer_ != VK_NULL_HANDLE; }
+
+ private:
+  void release() noexcept;
+  VkDevice device_ = VK_NULL_HANDLE;
+  VkBuffer buffer_ = VK_NULL_HANDLE;
+  VkDeviceMemory memory_ = VK_NULL_HANDLE;
+  VkDeviceSize size_ = 0;
+  std::uint8_t* mapped_ = nullptr;
+};
+
+// Descriptor bindings of the one set layout shared by all kernels (kernels/vulkan/*.comp): storage
+// buffers, except binding_tables_uniform (uniform buffer) and the *_texels bindings (uniform texel buffers).
+enum Binding : std::uint32_t {
+  binding_input = 0,      // u8 input image, as uint words
+  binding_output = 1,     // u8 output image, as uint words
+  binding_tables = 2,     // MSRCR tables and box pass constants
+  binding_intensity = 3,  // I = pixel + 1, [c][y][x] floats
+  binding_planes_a = 4,   // blur ping-pong planes, [c][s][y][x]
+  binding_planes_b = 5,   // blur ping-pong planes; holds the blurred planes at the end
+  binding_retinex = 6,    // v, [c][y][x]
+  binding_histogram = 7,  // [c][AQV_MSRCR_HIST_BINS] uint
+  binding_bounds = 8,     // [c][lo, hi] uint
+  binding_tables_uniform = 9,  // the tables buffer again, as a uniform buffer
+  binding_intensity_texels = 10,  // uniform texel buffers (RGBA32F views) of intensity, A and B
+  binding_a_texels = 11,
+  binding_b_texels = 12,
+  binding_intensity_scalars = 13,  // uniform texel buffer (R32F view) of intensity
+  binding_retinex_scalars = 14,    // uniform texel buffer (R32F view) of retinex
+  binding_bounds_scalars = 15,     // uniform texel buffer (R32UI view) of bounds
+  binding_count = 16,
+};
+
+// Specialisation constants of the kernels, by constant_id (the same ids in every shader).
+enum SpecId : std::uint32_t {
+  spec_local_size = 0,
+  spec_channels = 1,     // output channels C
+  spec_scales = 2,       // S
+  spec_passes = 3,       // box passes per axis
+  spec_in_channels = 4,  // input channels
+  spec_mode = 5,         // AQV_MSRCR_OUTPUT_*
+  spec_source = 6,       // box: 0 intensity, 1 planes A, 2 planes B
+  spec_target = 7,       // box: 1 planes A, 2 planes B
+  spec_long = 8,         // box: 1 when a radius exceeds line length - 2 (repeated reflection)
+  spec_tables_ubo = 9,   // combine: 1 reads the tables through the uniform buffer
+  spec_transpose = 10,   // box: 1 stores the pass's result transposed ([y][x] -> [x][y])
+  spec_texel_reads = 11, // box, combine, output: 1 read the planes through uniform texel buffers
+  spec_count = 12,
+};
+using SpecConstants = std::array<std::uint32_t, spec_count>;
+
+// The push-constant block of every kernel (same member order in the GLSL `Push` blocks).
+struct PushConstants {
+  std::uint32_t width = 0;
+  std::uint32_t height = 0;
+  std::uint32_t pixels = 0;  // width * height
+  std::uint32_t items = 0;   // work items of this dispatch (per z slice); invocations beyond return
+  std::uint32_t rank_lo = 0;
+  std::uint32_t rank_hi = 0;
+  std::uint32_t out_bytes = 0;      // bytes of the output image
+  std::uint32_t plane_size = 0;     // floats per work plane: padded_width * padded_height
+  std::uint32_t padded_width = 0;   // width rounded up to a multiple of 4
+  std::uint32_t padded_height = 0;  // height rounded up to a multiple of 4
+  std::uint32_t line_length = 0;    // box: samples per line
+  std::uint32_t line_stride4 = 0;   // box: vec4s between consecutive samples of a line
+  std::uint32_t pass_index = 0;     // box: pass k of the axis
+  std::uint32_t axis = 0;           // box: 0 columns, 1 rows
+  std::uint32_t reserved0 = 0;
+  std::uint32_t reserved1 = 0;
+  float inv_scales = 1.0f;
+  float gain = 0.0f;
+  float offset = 0.0f;
+  float reserved_f = 0.0f;
+};
+static_assert(sizeof(PushConstants) == 80);
+
+VkDescriptorType descriptor_type(std::uint32_t binding);
+
+// A dispatch grid: (x, y) spread the groups of one z slice past maxComputeWorkGroupCount[0].
+struct Grid {
+  std::uint32_t x = 1, y = 1, z = 1;
+};
+
+class VulkanStream;
+
+class VulkanImage final : public DeviceImage {
+ public:
+  VulkanImage(VulkanDevice& device, const ImageDesc& desc);
+  ~VulkanImage() override;  // waits until submitted work is done: the buffer may still be in use
+  VulkanDevice* owner;
+  Buffer buffer;
+};
+
+class VulkanDevice final : public Device {
+ public:
+  VulkanDevice(std::shared_ptr<Instance> instance, VkPhysicalDevice physical, int index);
+  ~VulkanDevice() override;
+  VulkanDevice(const VulkanDevice&) = delete;
+  VulkanDevice& operator=(const VulkanDevice&) = delete;
+
+  const DeviceInfo& info() const override { return info_; }
+  std::unique_ptr<Stream> create_stream() override;
+  std::unique_ptr<DeviceImage> create_image(const ImageDesc& desc) override;
+  void upload(Stream& stream, ConstImageView src, DeviceImage& dst) override;
+  void download(Stream& stream, const DeviceImage& src, ImageView dst) override;
+  std::unique_ptr<Msrcr> create_msrcr(const MsrcrParams& params, const ImageDesc& input) override;
+
+  // For the rest of the backend.
+  VkDevice handle() const { return device_; }
+  const PhysicalDeviceDetails& details() const { return details_; }
+  const VkPhysicalDeviceLimits& limits() const { return details_.properties.limits; }
+  bool timestamps() const { return details_.timestamp_valid_bits > 0; }
+  std::uint32_t memory_type(std::uint32_t allowed_bits, MemoryUse use) const;
+  VkPipelineLayout pipeline_layout() const { return pipeline_layout_; }
+  VkDescriptorSetLayout set_layout() const { return set_layout_; }
+  // The pipeline of kernels/vulkan/<kernel>.comp with these constants; created on first use.
+  VkPipeline pipeline(const std::string& kernel, const SpecConstants& constants);
+  // A workgroup size for 1-D kernels (64, or the device's maximum when smaller).
+  std::uint32_t local_size() const { return local_size_; }
+  // The grid for `items` invocations of `local` each per z slice; throws if the device cannot launch it.
+  Grid grid(std::uint64_t items, std::uint32_t local, std::uint32_t z = 1) const;
+  void queue_submit(VkCommandBuffer cmd, VkFence fence);
+  // Waits until everything submitted to the queue has completed (before freeing what it may use);
+  // problems are logged, never thrown.
+  void wait_idle() noexcept;
+  // Records with `record`, submits and waits; for one-off work such as uploading MSRCR tables.
+  void run_now(const std::function<void(VkCommandBuffer)>& record);
+  VulkanStream& stream_of(Stream& stream);
+  VulkanImage& image_of(const DeviceImage& image, const char* what);
+
+ private:
+  std::shared_ptr<Instance> instance_;
+  VkPhysicalDevice physical_;
+  PhysicalDeviceDetails details_;
+  DeviceInfo info_;
+  VkDevice device_ = VK_NULL_HANDLE;
+  VkQueue queue_ = VK_NULL_HANDLE;
+  std::mutex queue_mutex_;
+  VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
+  VkPipelineLayout pipeline_layout_ = VK_NULL_HANDLE;
+  VkPipelineCache pipeline_cache_ = VK_NULL_HANDLE;
+  std::string pipeline_cache_path_;
+  std::mutex pipeline_mutex_;
+  std::map<std::string, VkPipeline> pipelines_;
+  std::mutex once_mutex_;
+  VkCommandPool once_pool_ = VK_NULL_HANDLE;
+  VkFence once_fence_ = VK_NULL_HANDLE;
+  std::uint32_t local_size_ = 64;
+  void destroy() noexcept;
+};
+
+class VulkanStream final : public Stream {
+ public:
+  explicit VulkanStream(VulkanDevice& device);
+  ~VulkanStream() override;
+  VulkanStream(const VulkanStream&) = delete;
+  VulkanStream& operator=(const VulkanStream&) = delete;
+
+  void submit() override;
+  void wait(std::chrono::milliseconds timeout) override;
+  std::vector<DispatchTiming> timings() const override { return timings_; }
+
+  VulkanDevice& device() const { return device_; }
+
+  // Recording helpers: each starts a recording when none is open.
+  struct StagingSlice {
+    VkBuffer buffer = VK_NULL_HANDLE;
+    VkDeviceSize offset = 0;
+    std::uint8_t* data = nullptr;
+  };
+  // Host-visible memory that lives until the current recording has completed.
+  StagingSlice stage(VkDeviceSize size);
+  // A descriptor set of the shared layout, valid until the current recording has completed.
+  VkDescriptorSet descriptor_set();
+  void copy(const char* name, VkBuffer src, VkDeviceSize src_offset, VkBuffer dst, VkDeviceSize dst_offset,
+            VkDeviceSize size);
+  void fill(VkBuffer buffer, VkDeviceSize size, std::uint32_t value);  // untimed
+  void dispatch(const char* name, VkPipeline pipeline, VkDescriptorSet set, const PushConstants& push, Grid grid);
+  // Runs in wait() once the current recording has completed (host copies of downloads).
+  void on_complete(std::function<void()> done, bool host_reads);
+
+ private:
+  struct Batch;
+  Batch& recording();
+  // A barrier before the next command and, when timed, its start timestamp (end_step writes the end).
+  void begin_step(VkPipelineStageFlags stage, VkAccessFlags access, bool timed);
+  void end_step(const char* name);
+  void finish_batch(Batch& batch);
+  void recycle(std::unique_ptr<Batch> batch);
+  void destroy_batch(Batch& batch) noexcept;
+
+  VulkanDevice& device_;
+  VkCommandPool pool_ = VK_NULL_HANDLE;
+  std::unique_ptr<Batch> open_;                   // being recorded
+  std::vector<std::unique_ptr<Batch>> in_flight_;  // submitted, in submission order
+  std::vector<std::unique_ptr<Batch>> spare_;      // completed, ready for reuse
+  std::vector<DispatchTiming> timings_;
+};
+
+// MSRCR on a Vulkan device (vk_msrcr.cpp).
+std::unique_ptr<Msrcr> make_msrcr(VulkanDevice& device, const MsrcrParams& params, const ImageDesc& input);
+
+// The on-disk pipeline cache (vk_pipeline_cache.cpp): the file for this device, or "" when no cache
+// folder can be found; load returns empty data when there is no usable file. Never throw.
+std::string pipeline_cache_file(const VkPhysicalDeviceProperties& properties);
+std::vector<std::uint8_t> load_pipeline_cache(const std::string& path, const VkPhysicalDeviceProperties& properties);
+void save_pipeline_cache(const std::string& path, const std::vector<std::uint8_t>& data);
+
+}  // namespace aquavis::vk
