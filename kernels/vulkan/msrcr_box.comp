@@ -1,8 +1,8 @@
 // MSRCR step 2: one extended-box pass of reference::box_blur, for all C*S planes in one dispatch (the
 // plane is gl_WorkGroupID.z = c*S + s). A plane is a padded_height x padded_width array ([y][x], the
-// column passes) or its transpose ([x][y], the row passes; the last column pass stores transposed); either way this
-// kernel runs along the first index: one invocation per 4 adjacent lines (vec4 loads and stores), each
-// walking its lines sequentially. SRC (0 intensity of channel c, 1 planes A, 2 planes B) and DST (1 A,
+// column passes) or its transpose ([x][y], the row passes; the last column pass stores transposed);
+// either way this kernel runs along the first index: one invocation per 4 adjacent lines (vec4 loads
+// and stores), each walking its lines sequentially. SRC (0 intensity of channel c, 1 planes A, 2 planes B) and DST (1 A,
 // 2 B) are specialisation constants, so each ping-pong direction is its own pipeline.
 // The arithmetic is reference::box_pass_line's, operation for operation (all float values `precise`):
 //   sum = sum_{j=-r..r} x[m(j)] in increasing j; for i > 0: sum = sum + x[m(i+r)]; sum = sum - x[m(i-r-1)];

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cstring>
 
 namespace aquavis::opencl {
 
@@ -73,14 +74,14 @@ const char* cl_error_name(cl_int code) {
     case -72: return "CL_MAX_SIZE_RESTRICTION_EXCEEDED";
     case -1001: return "CL_PLATFORM_NOT_FOUND_KHR";
     case -1121: return "CL_CONTEXT_TERMINATED_KHR";
-    default: return nullptr;
+    default: return "CL_UNKNOWN_ERROR";
   }
 }
 
 void throw_cl_error(const char* call, cl_int code, const char* file, int line, const std::string& detail) {
   const char* name = cl_error_name(code);
-  const std::string code_name = name ? std::string(name) : "unknown OpenCL error " + std::to_string(code);
-  std::string message = api_failure(call, code_name.c_str(), file, line);
+  const std::string unknown = std::string("CL_UNKNOWN_ERROR ") + std::to_string(code);
+  std::string message = api_failure(call, std::strcmp(name, "CL_UNKNOWN_ERROR") == 0 ? unknown.c_str() : name, file, line);
   if (!detail.empty()) message += "\n" + detail;
   throw Error(ErrorKind::device, message);
 }
@@ -124,9 +125,8 @@ std::vector<ClDeviceEntry> list_devices() {
       const cl_int drc = clGetDeviceIDs(platform, CL_DEVICE_TYPE_ALL, 0, nullptr, &device_count);
       if (drc == CL_DEVICE_NOT_FOUND || device_count == 0) continue;
       if (drc != CL_SUCCESS) {
-        const char* name = cl_error_name(drc);
-        spdlog::warn("OpenCL: skipping a platform whose devices cannot be listed: clGetDeviceIDs failed: {}",
-                     name ? name : std::to_string(drc));
+        spdlog::warn("OpenCL: skipping a platform whose devices cannot be listed: clGetDeviceIDs failed: {} ({})",
+                     cl_error_name(drc), drc);
         continue;
       }
       std::vector<cl_device_id> devices(device_count);

@@ -11,7 +11,7 @@
 
 namespace aquavis::opencl {
 
-// The name of a cl_int result code ("CL_OUT_OF_RESOURCES"), or "unknown OpenCL error <code>".
+// The name of a cl_int result code ("CL_OUT_OF_RESOURCES"); "CL_UNKNOWN_ERROR" for codes it does not know.
 const char* cl_error_name(cl_int code);
 // Throws Error(ErrorKind::device, api_failure(call, cl_error_name(code), file, line) + detail).
 [[noreturn]] void throw_cl_error(const char* call, cl_int code, const char* file, int line,

@@ -102,9 +102,8 @@ void ClStream::wait(std::chrono::milliseconds timeout) {
             cl_int st = CL_COMPLETE;
             if (clGetEventInfo(event.get(), CL_EVENT_COMMAND_EXECUTION_STATUS, sizeof st, &st, nullptr) == CL_SUCCESS &&
                 st < 0) {
-              const char* code = cl_error_name(st);
               throw Error(ErrorKind::device, "OpenCL command '" + name + "' on '" + owner_->info().name +
-                                                 "' failed: " + (code ? std::string(code) : std::to_string(st)));
+                                                 "' failed: " + cl_error_name(st) + " (" + std::to_string(st) + ")");
             }
           }
         throw Error(ErrorKind::timeout, "OpenCL stream wait on '" + owner_->info().name + "' timed out after " +
@@ -131,9 +130,8 @@ void ClStream::complete(Batch& batch) {
     cl_int status = CL_COMPLETE;
     AQV_CL_CHECK(clGetEventInfo(event.get(), CL_EVENT_COMMAND_EXECUTION_STATUS, sizeof status, &status, nullptr));
     if (status < 0) {
-      const char* code = cl_error_name(status);
       throw Error(ErrorKind::device, "OpenCL command '" + name + "' on '" + owner_->info().name + "' failed: " +
-                                         (code ? std::string(code) : std::to_string(status)));
+                                         cl_error_name(status) + " (" + std::to_string(status) + ")");
     }
     cl_ulong start = 0, end = 0;
     double ms = 0.0;

@@ -1,4 +1,12 @@
 // The OpenCL backend's device, stream and image classes (internal to host/src/opencl).
+//
+// Devices: every device of every platform (OpenCL 1.2 C API), one context each. Streams: in-order queues
+// with profiling; submit() flushes, wait() polls the last event (woken early by an event callback) until
+// its deadline. Images: buffers of desc.bytes() rounded up to 4, rows tightly packed; uploads copy the
+// caller's rows into staging memory at once, downloads read straight into the caller's rows (a rect read
+// when they are padded). Environment: AQUAVIS_CACHE_DIR (program binaries, see cl_program_cache.hpp);
+// AQUAVIS_OPENCL_TUNING overrides the per-device work shapes for measurements and tests, e.g.
+// "vec=1,unroll=1,fused=0,parts=0" runs the GPU code path on a CPU device.
 #pragma once
 #include <chrono>
 #include <condition_variable>

@@ -139,14 +139,14 @@ ProgramHandle build_program(const ProgramTarget& target, std::string_view label,
         const std::size_t size = bytes.size();
         cl_int status = CL_SUCCESS, err = CL_SUCCESS;
         ProgramHandle program(clCreateProgramWithBinary(target.context, 1, &target.device, &size, &ptr, &status, &err));
-        if (err == CL_SUCCESS && status == CL_SUCCESS &&
-            clBuildProgram(program.get(), 1, &target.device, options.c_str(), nullptr, nullptr) == CL_SUCCESS) {
+        if (err == CL_SUCCESS && status != CL_SUCCESS) err = status;
+        if (err == CL_SUCCESS) err = clBuildProgram(program.get(), 1, &target.device, options.c_str(), nullptr, nullptr);
+        if (err == CL_SUCCESS) {
           spdlog::debug("OpenCL program cache: loaded {} from {}", label, file.string());
           return program;
         }
         spdlog::warn("OpenCL program cache: the driver rejected {} ({}); rebuilding from source", file.string(),
-                     cl_error_name(err != CL_SUCCESS ? err : status) ? cl_error_name(err != CL_SUCCESS ? err : status)
-                                                                     : "error");
+                     cl_error_name(err));
       }
     } catch (const std::exception& e) {
       spdlog::warn("OpenCL program cache: cannot use {}: {}", file.string(), e.what());
