@@ -30,3 +30,9 @@ add_test(NAME package_consumer
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/package/consume.cmake)
 set_tests_properties(package_consumer PROPERTIES LABELS package TIMEOUT 600)
+
+# The OpenCL kernels' GPU code path (one column per work-item, tiled transpose, global atomics), forced on
+# PoCL so that CI checks it bit for bit too (the default on CPU devices is the vectorised path).
+add_test(NAME msrcr_parity_opencl_gpu_path COMMAND msrcr_parity_test --gtest_filter=*opencl*)
+set_tests_properties(msrcr_parity_opencl_gpu_path PROPERTIES LABELS parity
+  ENVIRONMENT "${AQUAVIS_TEST_ENV};AQUAVIS_OPENCL_TUNING=vec=1,unroll=1,fused=0,parts=0")

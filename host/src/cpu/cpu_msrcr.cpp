@@ -201,12 +201,20 @@ void MsrcrRunner::combine() {
   const int C = plan_.out_channels, S = plan_.scales();
   const std::size_t n = std::size_t(plan_.width) * std::size_t(plan_.height);
   const auto& t = plan_.tables;
-  const bool colour = C == 3;
+  const bool colour = C == 3, balance = plan_.params.output == MsrcrOutput::balance;
   if (colour) sum_levels(levels_.data(), n, sum_levels_.data());
-  // Pixel ranges per thread; per element the operations are the reference's, in its order.
+  const std::size_t bins = AQV_MSRCR_HIST_BINS;
+  int threads = 1;
+  // Pixel ranges per thread; per element the operations are the reference's, in its order. Each thread
+  // also counts its bins, so the histogram needs no serial pass (it was 1.5 ms of 2.5 at 640x480).
 #pragma omp parallel
   {
-    const int threads = omp_get_num_threads(), me = omp_get_thread_num();
+    const int me = omp_get_thread_num();
+#pragma omp single
+    {
+      threads = omp_get_num_threads();
+      partial_histograms_.assign(std::size_t(threads) * std::size_t(C) * bins, 0u);
+    }
     const std::size_t begin = n * std::size_t(me) / std::size_t(threads), end = n * std::size_t(me + 1) / std::size_t(threads);
     for (int c = 0; c < C; ++c) {
       float* v = retinex_.data() + std::size_t(c) * n + begin;
@@ -215,8 +223,22 @@ void MsrcrRunner::combine() {
       for (int s = 0; s < S; ++s)
         accumulate_scale(blurred_.data() + std::size_t(c * S + s) * n + begin, level, t.ln_pixel.data(), t.ln_cell.data(),
                          t.inv_cell.data(), v, end - begin);
+      std::uint32_t* bin = bins_.data() + std::size_t(c) * n + begin;
       finish_retinex(v, level, colour ? sum_levels_.data() + begin : nullptr, plan_.inv_scales, t.ln_alpha_pixel.data(),
-                     t.ln_sum.data(), bins_.data() + std::size_t(c) * n + begin, end - begin);
+                     t.ln_sum.data(), bin, end - begin);
+      if (balance) {
+        std::uint32_t* histogram = partial_histograms_.data() + (std::size_t(me) * std::size_t(C) + std::size_t(c)) * bins;
+        for (std::size_t i = 0; i < end - begin; ++i) ++histogram[bin[i]];
+      }
+    }
+#pragma omp barrier
+    if (balance) {
+#pragma omp for schedule(static)
+      for (std::size_t i = 0; i < std::size_t(C) * bins; ++i) {
+        std::uint32_t total = 0;
+        for (int k = 0; k < threads; ++k) total += partial_histograms_[std::size_t(k) * std::size_t(C) * bins + i];
+        partial_histograms_[i] = total;  // thread 0's slice becomes the merged histogram
+      }
     }
   }
 }
@@ -226,15 +248,12 @@ void MsrcrRunner::write_output(ImageView output) {
   const std::size_t n = std::size_t(w) * std::size_t(h);
   const bool balance = plan_.params.output == MsrcrOutput::balance;
   bounds_.assign(balance ? std::size_t(2 * C) : 0, 0u);
-  if (balance) {
-    for (int c = 0; c < C; ++c) {
-      std::vector<std::uint32_t> histogram(AQV_MSRCR_HIST_BINS, 0u);
-      const std::uint32_t* bins = bins_.data() + std::size_t(c) * n;
-      for (std::size_t i = 0; i < n; ++i) ++histogram[bins[i]];
-      const auto b = reference::balance_bounds(histogram, plan_.rank_lo, plan_.rank_hi);
-      bounds_[std::size_t(2 * c)] = b[0];
-      bounds_[std::size_t(2 * c + 1)] = b[1];
-    }
+  for (int c = 0; balance && c < C; ++c) {
+    const std::span<const std::uint32_t> histogram(partial_histograms_.data() + std::size_t(c) * AQV_MSRCR_HIST_BINS,
+                                                   AQV_MSRCR_HIST_BINS);
+    const auto b = reference::balance_bounds(histogram, plan_.rank_lo, plan_.rank_hi);
+    bounds_[std::size_t(2 * c)] = b[0];
+    bounds_[std::size_t(2 * c + 1)] = b[1];
   }
 #pragma omp parallel for schedule(static)
   for (int y = 0; y < h; ++y) {

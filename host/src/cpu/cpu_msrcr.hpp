@@ -30,6 +30,7 @@ class MsrcrRunner {
   std::vector<float> retinex_;         // [c][y][x]
   std::vector<std::uint16_t> sum_levels_;  // sum over channels of I (colour restoration)
   std::vector<std::uint32_t> bins_;    // balance bin of each retinex value
+  std::vector<std::uint32_t> partial_histograms_;  // per thread [t][c][bin]; merged into t = 0
   std::vector<std::uint32_t> bounds_;  // [c][lo, hi]
 };
 
