@@ -31,3 +31,7 @@ if(GIT_FOUND)
   endif()
 endif()
 set_property(SOURCE machine.cpp APPEND PROPERTY COMPILE_DEFINITIONS "AQUAVIS_GIT_COMMIT=\"${AQUAVIS_GIT_COMMIT}\"")
+# Re-stamp the commit after each commit (the index changes), so benchmark files never name a stale one.
+if(EXISTS ${PROJECT_SOURCE_DIR}/.git/index)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/.git/index)
+endif()
