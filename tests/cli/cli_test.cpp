@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "support/test_images.hpp"
 
@@ -81,6 +82,27 @@ TEST_F(Cli, AFolderKeepsItsFileNames) {
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_TRUE(fs::exists(dir / "out/a.png"));
   EXPECT_TRUE(fs::exists(dir / "out/b.png"));
+}
+
+TEST_F(Cli, AVideoBecomesAVideoWithEveryFrame) {
+  const fs::path in = dir / "in.avi";
+  {
+    cv::VideoWriter writer(in.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10, cv::Size(32, 24));
+    ASSERT_TRUE(writer.isOpened());
+    for (int i = 0; i < 5; ++i) {
+      const auto img = aquavis::test::natural_image(32, 24, 3, std::uint32_t(i));
+      writer.write(cv::Mat(24, 32, CV_8UC3, const_cast<std::uint8_t*>(img.bytes.data())));
+    }
+  }
+  const auto r = run("enhance " + in.string() + " -o " + (dir / "out.avi").string() + " --backend cpu -q");
+  ASSERT_EQ(r.code, 0) << r.output;
+  cv::VideoCapture out((dir / "out.avi").string());
+  int frames = 0;
+  for (cv::Mat m; out.read(m) && !m.empty();) {
+    EXPECT_EQ(m.cols, 32);
+    ++frames;
+  }
+  EXPECT_EQ(frames, 5);
 }
 
 TEST_F(Cli, AMissingInputIsAnIoError) {

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "aquavis/reference/msrcr.hpp"
+#include "aquavis/synthetic_scene.hpp"
 #include "support/exact_msrcr.hpp"
 #include "support/test_images.hpp"
 
@@ -39,6 +40,22 @@ INSTANTIATE_TEST_SUITE_P(Sizes, MsrcrFidelity,
                                          FidelityCase{320, 240, 3, {5, 24, 48}, true},
                                          FidelityCase{400, 300, 3, {15, 80, 250}, false},
                                          FidelityCase{97, 61, 1, {5, 24, 48}, false}));
+
+TEST(MsrcrFidelityScene, TheSyntheticUnderwaterSceneReaches35dBWithLargeSigmas) {
+  // Underwater frames that are not in the shared data: the built-in scene at 400x300, sigma 15, 80, 250.
+  SyntheticSceneParams sp;
+  sp.width = 400;
+  sp.height = 300;
+  const SyntheticScene scene(sp);
+  MsrcrParams params;
+  params.sigmas = {15, 80, 250};
+  for (int i : {0, 40}) {
+    const auto frame = scene.frame(i);
+    const double db = test::psnr(reference::msrcr(params, frame.view()).view(), test::exact_msrcr(params, frame.view()).view());
+    std::cout << "scene frame " << i << ": " << db << " dB\n";
+    EXPECT_GE(db, 35.0);
+  }
+}
 
 TEST(ExactGaussian, MatchesTheBoxBlurOnSmoothInputClosely) {
   // A sanity check of the test oracle itself: impulse response of the exact Gaussian has variance sigma^2.

@@ -77,6 +77,10 @@ class Msrcr {
                                           std::vector<std::uint32_t>& bounds) = 0;
   virtual ImageDesc input_desc() const = 0;
   virtual ImageDesc output_desc() const = 0;
+
+ protected:
+  // Throws Error(invalid_argument) naming both sides when src/dst do not have the planned descs.
+  void check_images(const DeviceImage& src, const DeviceImage& dst) const;
 };
 
 class Device {

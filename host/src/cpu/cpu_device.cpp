@@ -44,9 +44,7 @@ class CpuMsrcr final : public Msrcr {
     if (input.format != PixelFormat::u8) throw Error(ErrorKind::invalid_argument, "MSRCR input must be 8-bit");
   }
   void enqueue(Stream&, const DeviceImage& src, DeviceImage& dst) override {
-    if (!(src.desc() == input_desc()) || !(dst.desc() == output_desc()))
-      throw Error(ErrorKind::invalid_argument, "MSRCR images are " + to_string(src.desc()) + " -> " + to_string(dst.desc()) +
-                                                   ", plan expects " + to_string(input_desc()) + " -> " + to_string(output_desc()));
+    check_images(src, dst);
     runner_.run(as_cpu(src).pixels.view(), as_cpu(dst).pixels.view());
   }
   void enqueue_read_intermediates(Stream&, std::vector<float>& blurred, std::vector<float>& retinex,
@@ -55,14 +53,8 @@ class CpuMsrcr final : public Msrcr {
     retinex = runner_.retinex();
     bounds = runner_.bounds();
   }
-  ImageDesc input_desc() const override {
-    const auto& p = runner_.plan();
-    return {p.width, p.height, p.in_channels, PixelFormat::u8};
-  }
-  ImageDesc output_desc() const override {
-    const auto& p = runner_.plan();
-    return {p.width, p.height, p.out_channels, PixelFormat::u8};
-  }
+  ImageDesc input_desc() const override { return runner_.plan().input_desc(); }
+  ImageDesc output_desc() const override { return runner_.plan().output_desc(); }
 
  private:
   cpu::MsrcrRunner runner_;

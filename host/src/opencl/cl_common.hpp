@@ -17,6 +17,13 @@ const char* cl_error_name(cl_int code);
 [[noreturn]] void throw_cl_error(const char* call, cl_int code, const char* file, int line,
                                  const std::string& detail = {});
 
+inline std::size_t round_up(std::size_t v, std::size_t m) { return (v + m - 1) / m * m; }
+inline std::size_t floor_pow2(std::size_t v) {
+  std::size_t p = 1;
+  while (p * 2 <= v) p *= 2;
+  return p;
+}
+
 }  // namespace aquavis::opencl
 
 // Checks a call that returns a cl_int.

@@ -15,14 +15,6 @@ namespace aquavis {
 namespace opencl {
 namespace {
 
-std::size_t round_up(std::size_t v, std::size_t m) { return (v + m - 1) / m * m; }
-
-std::size_t floor_pow2(std::size_t v) {
-  std::size_t p = 1;
-  while (p * 2 <= v) p *= 2;
-  return p;
-}
-
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------------------

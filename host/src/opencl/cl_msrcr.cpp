@@ -23,14 +23,6 @@
 namespace aquavis::opencl {
 namespace {
 
-std::size_t round_up(std::size_t v, std::size_t m) { return (v + m - 1) / m * m; }
-
-std::size_t floor_pow2(std::size_t v) {
-  std::size_t p = 1;
-  while (p * 2 <= v) p *= 2;
-  return p;
-}
-
 template <typename... Args>
 void set_args(cl_kernel kernel, const char* name, const Args&... args) {
   cl_uint index = 0;
@@ -52,8 +44,8 @@ class ClMsrcr final : public Msrcr {
   void enqueue(Stream& stream, const DeviceImage& src, DeviceImage& dst) override;
   void enqueue_read_intermediates(Stream& stream, std::vector<float>& blurred, std::vector<float>& retinex,
                                   std::vector<std::uint32_t>& bounds) override;
-  ImageDesc input_desc() const override { return {plan_.width, plan_.height, plan_.in_channels, PixelFormat::u8}; }
-  ImageDesc output_desc() const override { return {plan_.width, plan_.height, plan_.out_channels, PixelFormat::u8}; }
+  ImageDesc input_desc() const override { return plan_.input_desc(); }
+  ImageDesc output_desc() const override { return plan_.output_desc(); }
 
  private:
   MemHandle buffer(std::size_t bytes, cl_mem_flags flags = CL_MEM_READ_WRITE, const void* data = nullptr);
@@ -195,9 +187,7 @@ void ClMsrcr::launch_pixels(ClStream& stream, cl_kernel kernel, const char* step
 }
 
 void ClMsrcr::enqueue(Stream& stream, const DeviceImage& src, DeviceImage& dst) {
-  if (!(src.desc() == input_desc()) || !(dst.desc() == output_desc()))
-    throw Error(ErrorKind::invalid_argument, "MSRCR images are " + to_string(src.desc()) + " -> " + to_string(dst.desc()) +
-                                                 ", plan expects " + to_string(input_desc()) + " -> " + to_string(output_desc()));
+  check_images(src, dst);
   ClStream& s = device_.stream_of(stream);
   const cl_mem input = device_.image_of(src, "MSRCR input").mem();
   const cl_mem output = device_.image_of(dst, "MSRCR output").mem();

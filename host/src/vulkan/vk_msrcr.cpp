@@ -106,8 +106,8 @@ class VulkanMsrcr final : public Msrcr {
   void enqueue(Stream& stream, const DeviceImage& src, DeviceImage& dst) override;
   void enqueue_read_intermediates(Stream& stream, std::vector<float>& blurred, std::vector<float>& retinex,
                                   std::vector<std::uint32_t>& bounds) override;
-  ImageDesc input_desc() const override { return {plan_.width, plan_.height, plan_.in_channels, PixelFormat::u8}; }
-  ImageDesc output_desc() const override { return {plan_.width, plan_.height, plan_.out_channels, PixelFormat::u8}; }
+  ImageDesc input_desc() const override { return plan_.input_desc(); }
+  ImageDesc output_desc() const override { return plan_.output_desc(); }
 
  private:
   struct BoxStep {
@@ -314,9 +314,7 @@ VulkanMsrcr::VulkanMsrcr(VulkanDevice& device, const MsrcrParams& params, const 
 
 void VulkanMsrcr::enqueue(Stream& stream, const DeviceImage& src, DeviceImage& dst) {
   VulkanStream& s = device_.stream_of(stream);
-  if (!(src.desc() == input_desc()) || !(dst.desc() == output_desc()))
-    throw Error(ErrorKind::invalid_argument, "MSRCR images are " + to_string(src.desc()) + " -> " + to_string(dst.desc()) +
-                                                 ", plan expects " + to_string(input_desc()) + " -> " + to_string(output_desc()));
+  check_images(src, dst);
   const VulkanImage& in = device_.image_of(src, "MSRCR input image");
   const VulkanImage& out = device_.image_of(dst, "MSRCR output image");
 

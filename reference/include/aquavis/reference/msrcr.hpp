@@ -40,6 +40,8 @@ struct MsrcrPlan {
   MsrcrTables tables;
 
   int scales() const { return int(sigmas.size()); }
+  ImageDesc input_desc() const { return {width, height, in_channels, PixelFormat::u8}; }
+  ImageDesc output_desc() const { return {width, height, out_channels, PixelFormat::u8}; }
   int planes() const { return out_channels * scales(); }  // blurred planes, [c][s]
 };
 
