@@ -6,9 +6,8 @@ packages=(
   libvulkan-dev vulkan-validationlayers glslang-tools spirv-tools mesa-vulkan-drivers vulkan-tools
   ocl-icd-opencl-dev opencl-headers pocl-opencl-icd clinfo
   libopencv-dev libopencv-contrib-dev libeigen3-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
-  libcli11-dev nlohmann-json3-dev libyaml-cpp-dev libspdlog-dev libfmt-dev
-  python3-matplotlib
+  libgtest-dev libgmock-dev
+  libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
 )
 missing=()
 for p in "${packages[@]}"; do
