@@ -5,6 +5,7 @@
 
 #include "aquavis/device.hpp"
 #include "aquavis/error.hpp"
+#include "aquavis/reference/msrcr.hpp"
 #include "support/backends.hpp"
 #include "support/test_images.hpp"
 
@@ -73,6 +74,32 @@ TEST_P(DeviceTransfers, AnEmptyStreamSubmitsAndWaits) {
   auto stream = device->create_stream();
   stream->finish(std::chrono::milliseconds(1000));
   stream->wait(std::chrono::milliseconds(10));
+}
+
+TEST_P(DeviceTransfers, AWaitThatExpiresIsATimeoutAndTheWorkStillCompletes) {
+  AQV_OPEN_DEVICE_OR_SKIP(device, GetParam());
+  const auto img = test::natural_image(641, 481, 3, 3);
+  auto msrcr = device->create_msrcr(MsrcrParams{}, img.desc);
+  auto src = device->create_image(msrcr->input_desc());
+  auto dst = device->create_image(msrcr->output_desc());
+  HostImage out(msrcr->output_desc());
+  auto stream = device->create_stream();
+  device->upload(*stream, img.view(), *src);
+  msrcr->enqueue(*stream, *src, *dst);
+  device->download(*stream, *dst, out.view());
+  stream->submit();
+  bool timed_out = false;
+  try {
+    stream->wait(std::chrono::milliseconds(0));  // no device finishes this the moment it is submitted
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::timeout) << e.what();
+    timed_out = true;
+  }
+  if (device->info().backend != Backend::cpu) {  // the CPU backend's stream is synchronous
+    EXPECT_TRUE(timed_out) << "a zero timeout did not expire";
+  }
+  stream->wait(std::chrono::seconds(60));
+  EXPECT_EQ(out.bytes, reference::msrcr(MsrcrParams{}, img.view()).bytes);
 }
 
 TEST_P(DeviceTransfers, MismatchedShapesAreRejected) {
