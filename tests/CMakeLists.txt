@@ -17,6 +17,8 @@ function(aquavis_test name label)
 endfunction()
 
 aquavis_test(reference_msrcr_test reference reference/msrcr_reference_test.cpp reference/box_blur_test.cpp)
+aquavis_test(reference_background_test reference reference/background_reference_test.cpp reference/post_processing_test.cpp)
+aquavis_test(background_parity_test parity parity/background_parity_test.cpp)
 aquavis_test(reference_fidelity_test reference reference/msrcr_fidelity_test.cpp)
 aquavis_test(msrcr_parity_test parity parity/msrcr_parity_test.cpp)
 aquavis_test(device_test device parity/device_test.cpp)
@@ -36,3 +38,4 @@ set_tests_properties(package_consumer PROPERTIES LABELS package TIMEOUT 600)
 add_test(NAME msrcr_parity_opencl_gpu_path COMMAND msrcr_parity_test --gtest_filter=*opencl*)
 set_tests_properties(msrcr_parity_opencl_gpu_path PROPERTIES LABELS parity
   ENVIRONMENT "${AQUAVIS_TEST_ENV};AQUAVIS_OPENCL_TUNING=vec=1,unroll=1,fused=0,parts=0")
+aquavis_test(data_detection_test data data/detection_data_test.cpp)

@@ -181,6 +181,43 @@ TEST_F(Cli, AMissingDeviceIsNotASilentFallback) {
   EXPECT_FALSE(fs::exists(dir / "o.png"));
 }
 
+// A CDnet-style sequence: a flat background and a bright square moving right from frame 10.
+void write_sequence(const fs::path& root, int frames) {
+  fs::create_directories(root / "input");
+  for (int t = 1; t <= frames; ++t) {
+    cv::Mat m(60, 80, CV_8UC3, cv::Scalar(70, 90, 110));
+    if (t >= 10) m(cv::Rect(5 + 2 * t, 20, 12, 12)).setTo(cv::Scalar(240, 240, 240));
+    char name[32];
+    std::snprintf(name, sizeof name, "in%06d.jpg", t);
+    cv::imwrite((root / "input" / name).string(), m);
+  }
+}
+
+TEST_F(Cli, DetectWritesMasksNamedAfterTheFramesAndBoxesAsJsonLines) {
+  write_sequence(dir / "seq", 25);
+  std::ofstream(dir / "seq/input/in000015.jpg", std::ios::trunc) << "not a jpeg";  // a corrupt frame
+  const auto r = run("detect " + (dir / "seq").string() + " --backend cpu -q --masks " + (dir / "masks").string() +
+                     " --boxes " + (dir / "boxes.jsonl").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("skipping frame 15"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(dir / "masks/in000001.png"));
+  EXPECT_FALSE(fs::exists(dir / "masks/in000015.png"));
+  const cv::Mat mask = cv::imread((dir / "masks/in000020.png").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(mask.type(), CV_8UC1);
+  EXPECT_EQ(mask.at<std::uint8_t>(26, 5 + 40 + 6), 255);  // inside the square at frame 20
+  EXPECT_EQ(mask.at<std::uint8_t>(5, 5), 0);
+  std::ifstream boxes(dir / "boxes.jsonl");
+  std::string line, last;
+  int lines = 0;
+  while (std::getline(boxes, line)) {
+    ++lines;
+    last = line;
+  }
+  EXPECT_EQ(lines, 24);
+  EXPECT_NE(last.find("\"frame\":25"), std::string::npos) << last;
+  EXPECT_NE(last.find("\"target\":{"), std::string::npos) << last;
+}
+
 TEST_F(Cli, RunWithoutInputEnhancesTheSyntheticScene) {
   const auto r = run("run --frames 3 -q --backend cpu -o " + (dir / "run").string());
   ASSERT_EQ(r.code, 0) << r.output;

@@ -9,6 +9,7 @@
 #include <string_view>
 #include <vector>
 
+#include "aquavis/background_params.hpp"
 #include "aquavis/image.hpp"
 #include "aquavis/msrcr_params.hpp"
 
@@ -83,6 +84,29 @@ class Msrcr {
   void check_images(const DeviceImage& src, const DeviceImage& dst) const;
 };
 
+namespace reference {
+struct BackgroundState;
+}
+
+// A per-pixel background model (GMM or GBM, see reference/background.hpp) for one frame size. Its state
+// lives on the device and is never copied back per frame; read_state/write_state are for tests and for
+// moving a model between devices.
+class BackgroundModel {
+ public:
+  virtual ~BackgroundModel() = default;
+  // Records the update of the model with `frame` and the classification into `mask` (w x h x 1 u8,
+  // 255 = foreground). The frame's learning rate is fixed when this is called.
+  virtual void enqueue(Stream& stream, const DeviceImage& frame, DeviceImage& mask) = 0;
+  // Records the download of the model into `state` (resized), valid after stream.wait().
+  virtual void enqueue_read_state(Stream& stream, reference::BackgroundState& state) = 0;
+  // Replaces the model with `state` (same size, channels and components), uploaded before the next update.
+  virtual void write_state(Stream& stream, const reference::BackgroundState& state) = 0;
+  // < 0: automatic (1 / min(n, history)); 0: frozen; > 0: fixed. Applies from the next enqueue.
+  virtual void set_learning_rate(float rate) = 0;
+  virtual long long frames_learned() const = 0;
+  virtual ImageDesc frame_desc() const = 0;
+};
+
 class Device {
  public:
   virtual ~Device() = default;
@@ -94,6 +118,7 @@ class Device {
   // Records the copy of `src`; `dst` holds the pixels after stream.wait() returns and must stay alive.
   virtual void download(Stream& stream, const DeviceImage& src, ImageView dst) = 0;
   virtual std::unique_ptr<Msrcr> create_msrcr(const MsrcrParams& params, const ImageDesc& input) = 0;
+  virtual std::unique_ptr<BackgroundModel> create_background_model(const BackgroundParams& params, const ImageDesc& frame) = 0;
 };
 
 // Every device of every backend; backends that fail to load add a line to `problems` instead.

@@ -30,7 +30,9 @@ class FrameSource {
   virtual std::optional<Frame> next() = 0;
 };
 
-// INPUT is an image file, a folder holding images (sorted by name; other files ignored), or a video.
+// INPUT is an image file, a folder holding images (sorted by name; other files ignored), a sequence folder
+// with its frames in input/ (CDnet) or img/ (OTB, VOT), or a video. A frame that cannot be decoded throws
+// from next(); the source has moved past it, so a caller may warn and go on.
 std::unique_ptr<FrameSource> open_source(const std::filesystem::path& input);
 
 class FrameSink {

@@ -34,6 +34,8 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "aquavis 0.1.0");
   cli::add_devices_command(app);
   cli::add_enhance_command(app);
+  cli::add_detect_command(app);
+  cli::add_eval_command(app);
   cli::add_run_command(app);
   cli::add_bench_command(app);
   app.parse_complete_callback([&] { spdlog::set_level(verbose ? spdlog::level::debug : spdlog::level::info); });

@@ -4,7 +4,9 @@
 
 #include "aquavis/error.hpp"
 #include "aquavis/image.hpp"
+#include "aquavis/background_params.hpp"
 #include "aquavis/msrcr_params.hpp"
+#include "background_constants.h"
 #include "msrcr_constants.h"
 
 namespace aquavis {
@@ -54,6 +56,19 @@ void validate(const MsrcrParams& p) {
   if (p.sigma_reference_width < 0) bad("sigma reference width must be >= 0");
   if (p.box_passes < 1 || p.box_passes > AQV_MSRCR_MAX_BOX_PASSES)
     bad("box passes must be in [1, " + std::to_string(AQV_MSRCR_MAX_BOX_PASSES) + "]");
+}
+
+void validate(const BackgroundParams& p) {
+  auto bad = [](const std::string& m) { throw Error(ErrorKind::invalid_argument, "background model: " + m); };
+  if (p.components < 3 || p.components > AQV_GMM_MAX_COMPONENTS) bad("components must be in [3, 5]");
+  if (!(p.match_sigmas > 0.0f && p.match_sigmas <= 10.0f)) bad("match sigmas must be in (0, 10]");
+  if (!(p.background_ratio > 0.0f && p.background_ratio < 1.0f)) bad("background ratio must be in (0, 1)");
+  if (p.history < 1) bad("history must be >= 1");
+  if (!(p.learning_rate <= 1.0f) || std::isnan(p.learning_rate)) bad("learning rate must be <= 1 (< 0: automatic, 0: frozen)");
+  if (!(p.initial_sigma > 0.0f && p.initial_sigma <= 255.0f)) bad("initial sigma must be in (0, 255]");
+  if (!(p.min_sigma > 0.0f && p.min_sigma <= p.initial_sigma)) bad("min sigma must be in (0, initial sigma]");
+  if (!(p.initial_weight > AQV_GMM_MIN_WEIGHT && p.initial_weight < 1.0f)) bad("initial weight must be in (1e-6, 1)");
+  if (!(p.foreground_rate_factor >= 0.0f && p.foreground_rate_factor <= 1.0f)) bad("foreground rate factor must be in [0, 1]");
 }
 
 }  // namespace aquavis

@@ -7,6 +7,7 @@
 
 #include "../core/backends.hpp"
 #include "aquavis/error.hpp"
+#include "cpu_background.hpp"
 #include "cpu_msrcr.hpp"
 
 namespace aquavis {
@@ -60,6 +61,37 @@ class CpuMsrcr final : public Msrcr {
   cpu::MsrcrRunner runner_;
 };
 
+class CpuBackgroundModel final : public BackgroundModel {
+ public:
+  CpuBackgroundModel(const BackgroundParams& params, const ImageDesc& frame) : runner_(params, frame) {}
+  void enqueue(Stream&, const DeviceImage& frame, DeviceImage& mask) override {
+    const ImageDesc mask_desc{frame_desc().width, frame_desc().height, 1, PixelFormat::u8};
+    if (!(frame.desc() == frame_desc()) || !(mask.desc() == mask_desc))
+      throw Error(ErrorKind::invalid_argument, "background images are " + to_string(frame.desc()) + " -> " +
+                                                   to_string(mask.desc()) + ", the model expects " + to_string(frame_desc()) +
+                                                   " -> " + to_string(mask_desc));
+    runner_.run(as_cpu(frame).pixels.view(), as_cpu(mask).pixels.view());
+  }
+  void enqueue_read_state(Stream&, reference::BackgroundState& state) override { state = runner_.state(); }
+  void write_state(Stream&, const reference::BackgroundState& state) override {
+    const auto& s = runner_.state();
+    if (state.width != s.width || state.height != s.height || state.channels != s.channels ||
+        state.components != s.components || state.weight.size() != s.weight.size() ||
+        state.variance.size() != s.variance.size() || state.mean.size() != s.mean.size())
+      throw Error(ErrorKind::invalid_argument, "background state does not fit this model");
+    runner_.state() = state;
+  }
+  void set_learning_rate(float rate) override { runner_.set_learning_rate(rate); }
+  long long frames_learned() const override { return runner_.state().frames; }
+  ImageDesc frame_desc() const override {
+    const auto& s = runner_.state();
+    return {s.width, s.height, s.channels, PixelFormat::u8};
+  }
+
+ private:
+  cpu::BackgroundRunner runner_;
+};
+
 std::string cpu_model_name() {
   std::ifstream in("/proc/cpuinfo");
   for (std::string line; std::getline(in, line);)
@@ -101,6 +133,9 @@ class CpuDevice final : public Device {
   }
   std::unique_ptr<Msrcr> create_msrcr(const MsrcrParams& params, const ImageDesc& input) override {
     return std::make_unique<CpuMsrcr>(params, input);
+  }
+  std::unique_ptr<BackgroundModel> create_background_model(const BackgroundParams& params, const ImageDesc& frame) override {
+    return std::make_unique<CpuBackgroundModel>(params, frame);
   }
 
  private:

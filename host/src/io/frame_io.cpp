@@ -58,11 +58,11 @@ class ListSource final : public FrameSource {
   double fps() const override { return 0; }
   std::optional<Frame> next() override {
     if (pos_ >= files_.size()) return std::nullopt;
-    const fs::path& p = files_[pos_];
-    Frame f{read_image(p), p.filename().string(), int(pos_)};
+    const std::size_t index = pos_++;  // advance first: a caller may skip a corrupt frame and go on
+    const fs::path& p = files_[index];
+    Frame f{read_image(p), p.filename().string(), int(index)};
     check_same_size(f.image, first_, p);
     if (!first_) first_ = f.image.desc;
-    ++pos_;
     return f;
   }
 
@@ -214,6 +214,9 @@ std::unique_ptr<FrameSource> open_source(const fs::path& input) {
   std::error_code ec;
   if (!fs::exists(input, ec)) throw io_error(input, "no such file or folder");
   if (fs::is_directory(input, ec)) {
+    // A CDnet sequence keeps its frames in input/, an OTB or VOT sequence in img/.
+    for (const char* sub : {"input", "img"})
+      if (fs::is_directory(input / sub, ec)) return open_source(input / sub);
     std::vector<fs::path> files;
     for (const auto& e : fs::directory_iterator(input, ec))
       if (e.is_regular_file() && is_image_file(e.path())) files.push_back(e.path());

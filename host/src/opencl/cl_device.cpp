@@ -281,6 +281,10 @@ std::unique_ptr<Msrcr> ClDevice::create_msrcr(const MsrcrParams& params, const I
   return opencl::create_msrcr(*this, params, input);
 }
 
+std::unique_ptr<BackgroundModel> ClDevice::create_background_model(const BackgroundParams& params, const ImageDesc& frame) {
+  return opencl::create_background_model(*this, params, frame);
+}
+
 cl_program ClDevice::program(const std::string& name, const std::string& options) {
   const std::string full = "-cl-std=CL1.2 " + options;
   const std::string key = name + '\n' + full;

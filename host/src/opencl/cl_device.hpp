@@ -97,6 +97,7 @@ class ClDevice final : public Device {
   void upload(Stream& stream, ConstImageView src, DeviceImage& dst) override;
   void download(Stream& stream, const DeviceImage& src, ImageView dst) override;
   std::unique_ptr<Msrcr> create_msrcr(const MsrcrParams& params, const ImageDesc& input) override;
+  std::unique_ptr<BackgroundModel> create_background_model(const BackgroundParams& params, const ImageDesc& frame) override;
 
   cl_context context() const { return context_.get(); }
   cl_device_id device_id() const { return device_; }
@@ -121,5 +122,7 @@ class ClDevice final : public Device {
 };
 
 std::unique_ptr<Msrcr> create_msrcr(ClDevice& device, const MsrcrParams& params, const ImageDesc& input);
+std::unique_ptr<BackgroundModel> create_background_model(ClDevice& device, const BackgroundParams& params,
+                                                         const ImageDesc& frame);
 
 }  // namespace aquavis::opencl

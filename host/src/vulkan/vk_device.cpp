@@ -707,6 +707,10 @@ std::unique_ptr<Msrcr> VulkanDevice::create_msrcr(const MsrcrParams& params, con
   return make_msrcr(*this, params, input);
 }
 
+std::unique_ptr<BackgroundModel> VulkanDevice::create_background_model(const BackgroundParams& params, const ImageDesc& frame) {
+  return make_background_model(*this, params, frame);
+}
+
 }  // namespace aquavis::vk
 
 namespace aquavis {

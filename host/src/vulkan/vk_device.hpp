@@ -163,6 +163,7 @@ class VulkanDevice final : public Device {
   void upload(Stream& stream, ConstImageView src, DeviceImage& dst) override;
   void download(Stream& stream, const DeviceImage& src, ImageView dst) override;
   std::unique_ptr<Msrcr> create_msrcr(const MsrcrParams& params, const ImageDesc& input) override;
+  std::unique_ptr<BackgroundModel> create_background_model(const BackgroundParams& params, const ImageDesc& frame) override;
 
   // For the rest of the backend.
   VkDevice handle() const { return device_; }
@@ -258,6 +259,10 @@ class VulkanStream final : public Stream {
 
 // MSRCR on a Vulkan device (vk_msrcr.cpp).
 std::unique_ptr<Msrcr> make_msrcr(VulkanDevice& device, const MsrcrParams& params, const ImageDesc& input);
+
+// The GMM / GBM background models on a Vulkan device (vk_background.cpp).
+std::unique_ptr<BackgroundModel> make_background_model(VulkanDevice& device, const BackgroundParams& params,
+                                                       const ImageDesc& frame);
 
 // The on-disk pipeline cache (vk_pipeline_cache.cpp): the file for this device, or "" when no cache
 // folder can be found; load returns empty data when there is no usable file. Never throw.

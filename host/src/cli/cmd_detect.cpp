@@ -1,0 +1,92 @@
+// aquavis detect INPUT: moving-target detection on a video or an image sequence; masks and boxes out.
+#include <spdlog/spdlog.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "aquavis/detector.hpp"
+#include "aquavis/error.hpp"
+#include "aquavis/io.hpp"
+#include "cli_common.hpp"
+#include "detect_options.hpp"
+
+namespace aquavis::cli {
+namespace {
+
+nlohmann::json region_json(const reference::Region& r) {
+  return {{"box", {r.box.x, r.box.y, r.box.w, r.box.h}}, {"area", r.area}, {"centroid", {r.cx, r.cy}}};
+}
+
+struct DetectCommand {
+  std::string input, masks, boxes;
+  bool quiet = false;
+  DetectOptions detect;
+  DeviceOptions device;
+
+  void run() const {
+    const DetectorParams params = detect.resolved();
+    auto source = io::open_source(input);
+    std::ofstream boxes_out;
+    if (!boxes.empty()) {
+      boxes_out.open(boxes);
+      if (!boxes_out) throw Error(ErrorKind::io, boxes + ": cannot write");
+    }
+    if (!masks.empty()) {
+      std::error_code ec;
+      std::filesystem::create_directories(masks, ec);
+      if (ec) throw Error(ErrorKind::io, masks + ": cannot create the mask folder: " + ec.message());
+    }
+    auto mask_sink = masks.empty() ? nullptr : io::open_sink(masks, io::MediaKind::folder, 0);
+    auto dev = device.open();
+    Detector detector(*dev, params);
+    Progress progress(source->frame_count(), !quiet);
+    int frames = 0, corrupt = 0;
+    for (int n = 1;; ++n) {
+      std::optional<io::Frame> frame;
+      try {
+        frame = source->next();
+      } catch (const Error& e) {
+        if (e.kind() != ErrorKind::io || source->kind() == io::MediaKind::video) throw;
+        spdlog::warn("skipping frame {}: {}", n, e.what());
+        ++corrupt;
+        continue;
+      }
+      if (!frame) break;
+      const Detection d = detector.detect(frame->image.view());
+      ++frames;
+      if (mask_sink) {
+        // in000123.jpg -> in000123.png; video frames -> frame000123.png (1-based)
+        std::string name = source->kind() == io::MediaKind::video ? "frame" + std::string(6 - std::min<std::size_t>(6, std::to_string(n).size()), '0') + std::to_string(n)
+                                                                  : std::filesystem::path(frame->name).stem().string();
+        mask_sink->write(io::Frame{d.mask, name + ".png", n});
+      }
+      if (boxes_out.is_open()) {
+        nlohmann::json line{{"frame", n}, {"regions", nlohmann::json::array()}, {"target", nullptr}};
+        for (const auto& r : d.regions) line["regions"].push_back(region_json(r));
+        if (d.target) line["target"] = region_json(*d.target);
+        boxes_out << line.dump() << "\n" << std::flush;
+      }
+      progress.tick();
+    }
+    progress.done();
+    if (frames == 0) throw Error(ErrorKind::io, input + ": no decodable frames");
+    spdlog::info("detect: {} frames{}", frames, corrupt ? ", " + std::to_string(corrupt) + " corrupt frames skipped" : "");
+  }
+};
+
+}  // namespace
+
+void add_detect_command(CLI::App& app) {
+  auto state = std::make_shared<DetectCommand>();
+  auto* cmd = app.add_subcommand("detect", "moving-target detection (background model, opening, connected regions)");
+  cmd->add_option("INPUT", state->input, "video, image folder, CDnet sequence (input/) or OTB/VOT sequence (img/)")->required();
+  cmd->add_option("--masks", state->masks, "folder for one 8-bit PNG mask per frame (255 = foreground)");
+  cmd->add_option("--boxes", state->boxes, "JSON lines: frame, regions (box, area, centroid), target");
+  cmd->add_flag("-q,--quiet", state->quiet, "no progress line");
+  state->detect.add_to(*cmd);
+  state->device.add_to(*cmd);
+  cmd->callback([state] { state->run(); });
+}
+
+}  // namespace aquavis::cli

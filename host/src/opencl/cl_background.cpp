@@ -1,0 +1,214 @@
+// Background models (GMM / GBM moving-target detection) on OpenCL: kernels/opencl/background.cl,
+// specialised per model (method, K, C, lanes), the per-frame constants from reference::background_constants.
+//
+// The state lives on the device in the reference's planes (weight [k][i], variance [k][i], mean [k][c][i],
+// i = y * w + x), three buffers filled at creation as reference::make_background_state fills a new
+// model; frames never copy it back. Each enqueue is one dispatch, "background_update": a work-item
+// updates AQV_VEC adjacent pixels (1 on GPUs; the device's vector width on CPU devices such as PoCL,
+// which run a work-group as a loop on one core) from the 8-bit frame and writes the 8-bit mask. Frames are counted here, as in the CPU backend: only frames learned
+// with alpha > 0 count, and frame n + 1 takes the constants of frame number frames + 1.
+#include <algorithm>
+#include <climits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "aquavis/reference/background.hpp"
+#include "background_constants.h"
+#include "cl_device.hpp"
+
+namespace aquavis::opencl {
+namespace {
+
+template <typename... Args>
+void set_args(cl_kernel kernel, const char* name, const Args&... args) {
+  cl_uint index = 0;
+  auto one = [&](const auto& value) {
+    const cl_int rc = clSetKernelArg(kernel, index, sizeof(value), &value);
+    if (rc != CL_SUCCESS)
+      throw_cl_error(("clSetKernelArg(" + std::string(name) + ", " + std::to_string(index) + ")").c_str(), rc, __FILE__,
+                     __LINE__);
+    ++index;
+  };
+  (one(args), ...);
+}
+
+class ClBackgroundModel final : public BackgroundModel {
+ public:
+  ClBackgroundModel(ClDevice& device, const BackgroundParams& params, const ImageDesc& frame);
+  void enqueue(Stream& stream, const DeviceImage& frame, DeviceImage& mask) override;
+  void enqueue_read_state(Stream& stream, reference::BackgroundState& state) override;
+  void write_state(Stream& stream, const reference::BackgroundState& state) override;
+  void set_learning_rate(float rate) override;
+  long long frames_learned() const override { return frames_; }
+  ImageDesc frame_desc() const override { return frame_; }
+
+ private:
+  ImageDesc mask_desc() const { return {frame_.width, frame_.height, 1, PixelFormat::u8}; }
+  std::size_t plane_bytes() const { return pixels_ * sizeof(float); }
+  MemHandle buffer(std::size_t bytes);
+
+  ClDevice& device_;
+  BackgroundParams params_;
+  ImageDesc frame_;
+  int components_ = 1;
+  std::size_t pixels_ = 0;
+  long long frames_ = 0;
+  int vec_ = 1;
+  std::size_t local_ = 64;
+  cl_kernel kernel_ = nullptr;
+  MemHandle weight_, variance_, mean_;
+};
+
+ClBackgroundModel::ClBackgroundModel(ClDevice& device, const BackgroundParams& params, const ImageDesc& frame)
+    : device_(device), params_(params), frame_(frame) {
+  validate(params_);
+  if (frame.width < 1 || frame.height < 1)
+    throw Error(ErrorKind::invalid_argument, "background model: zero-sized frame (" + to_string(frame) + ")");
+  if (frame.channels != 1 && frame.channels != 3)
+    throw Error(ErrorKind::invalid_argument, "background model takes 1 or 3 channels, got " + std::to_string(frame.channels));
+  if (frame.format != PixelFormat::u8)
+    throw Error(ErrorKind::invalid_argument, "background frames must be 8-bit, got " + to_string(frame));
+  const bool gmm = params_.method == BackgroundMethod::gmm;
+  components_ = gmm ? params_.components : 1;
+  pixels_ = frame.pixels();
+  const std::size_t mean_floats = std::size_t(components_) * std::size_t(frame.channels) * pixels_;
+  if (mean_floats > std::size_t(INT_MAX) || mean_floats * sizeof(float) > device.max_allocation())
+    throw Error(ErrorKind::invalid_argument, "background model of " + to_string(frame) + " needs " +
+                                                 std::to_string(mean_floats * sizeof(float)) +
+                                                 " bytes of means, more than the largest allocation of '" +
+                                                 device.info().name + "' (" + std::to_string(device.max_allocation()) + ")");
+
+  // Lanes per work-item: the tuning's (AQUAVIS_OPENCL_TUNING vec= overrides): the device's float vector
+  // width on CPU devices (16 on AVX-512 PoCL; measured faster than 8 for colour K = 5 and level for grey
+  // K = 4), one pixel per work-item on GPUs.
+  vec_ = device.tuning().vec;
+  const std::string options = "-DAQV_BG_METHOD=" + std::to_string(gmm ? AQV_BG_METHOD_GMM : AQV_BG_METHOD_GBM) +
+                              " -DAQV_BG_COMPONENTS=" + std::to_string(components_) +
+                              " -DAQV_BG_CHANNELS=" + std::to_string(frame.channels) + " -DAQV_VEC=" + std::to_string(vec_);
+  kernel_ = device.kernel(device.program("background", options), "background_update");
+  std::size_t max_local = 0;
+  AQV_CL_CHECK(clGetKernelWorkGroupInfo(kernel_, device.device_id(), CL_KERNEL_WORK_GROUP_SIZE, sizeof max_local, &max_local,
+                                        nullptr));
+  const Tuning& t = device.tuning();
+  local_ = std::max<std::size_t>(1, std::min(t.pixel_local[0] * t.pixel_local[1], std::max<std::size_t>(1, max_local)));
+
+  const std::size_t planes = std::size_t(components_);
+  weight_ = buffer(planes * plane_bytes());
+  variance_ = buffer(planes * plane_bytes());
+  mean_ = buffer(planes * std::size_t(frame.channels) * plane_bytes());
+  // Filled now as reference::make_background_state fills a new model (weights and means 0, every
+  // variance var0, so that free components sort last), on a queue of its own: ready on any stream.
+  cl_int err = CL_SUCCESS;
+  QueueHandle queue(clCreateCommandQueue(device.context(), device.device_id(), 0, &err));
+  AQV_CL_CHECK_CODE("clCreateCommandQueue", err);
+  const float zero = 0.0f, var0 = reference::background_constants(params_, frame.channels, 1).var0;
+  AQV_CL_CHECK(clEnqueueFillBuffer(queue.get(), weight_.get(), &zero, sizeof zero, 0, planes * plane_bytes(), 0, nullptr, nullptr));
+  AQV_CL_CHECK(clEnqueueFillBuffer(queue.get(), variance_.get(), &var0, sizeof var0, 0, planes * plane_bytes(), 0, nullptr, nullptr));
+  AQV_CL_CHECK(clEnqueueFillBuffer(queue.get(), mean_.get(), &zero, sizeof zero, 0,
+                                   planes * std::size_t(frame.channels) * plane_bytes(), 0, nullptr, nullptr));
+  AQV_CL_CHECK(clFinish(queue.get()));
+}
+
+MemHandle ClBackgroundModel::buffer(std::size_t bytes) {
+  cl_int err = CL_SUCCESS;
+  MemHandle mem(clCreateBuffer(device_.context(), CL_MEM_READ_WRITE, bytes, nullptr, &err));
+  AQV_CL_CHECK_CODE("clCreateBuffer", err);
+  return mem;
+}
+
+void ClBackgroundModel::set_learning_rate(float rate) {
+  BackgroundParams p = params_;
+  p.learning_rate = rate;
+  validate(p);
+  params_ = p;
+}
+
+void ClBackgroundModel::enqueue(Stream& stream, const DeviceImage& frame, DeviceImage& mask) {
+  const ImageDesc want_mask = mask_desc();
+  if (!(frame.desc() == frame_) || !(mask.desc() == want_mask))
+    throw Error(ErrorKind::invalid_argument, "background images are " + to_string(frame.desc()) + " -> " +
+                                                 to_string(mask.desc()) + ", the model expects " + to_string(frame_) +
+                                                 " -> " + to_string(want_mask));
+  ClStream& s = device_.stream_of(stream);
+  const cl_mem in = device_.image_of(frame, "background frame").mem();
+  const cl_mem out = device_.image_of(mask, "background mask").mem();
+  const reference::BackgroundConstants k = reference::background_constants(params_, frame_.channels, frames_ + 1);
+  const cl_uint n = static_cast<cl_uint>(pixels_);
+  set_args(kernel_, "background_update", in, out, weight_.get(), variance_.get(), mean_.get(), n, k.alpha, k.match2,
+           k.ratio, k.var0, k.var_min, k.weight0, k.foreground_factor);
+  const std::size_t items = (pixels_ + std::size_t(vec_) - 1) / std::size_t(vec_);
+  const std::size_t global = round_up(items, local_);
+  cl_event event = nullptr;
+  const cl_int rc = clEnqueueNDRangeKernel(s.queue(), kernel_, 1, nullptr, &global, &local_, 0, nullptr, &event);
+  if (rc != CL_SUCCESS) throw_cl_error("clEnqueueNDRangeKernel(background_update)", rc, __FILE__, __LINE__);
+  s.record("background_update", event);
+  if (k.alpha > 0.0f) ++frames_;
+}
+
+void ClBackgroundModel::enqueue_read_state(Stream& stream, reference::BackgroundState& state) {
+  ClStream& s = device_.stream_of(stream);
+  state.width = frame_.width;
+  state.height = frame_.height;
+  state.channels = frame_.channels;
+  state.components = components_;
+  state.frames = frames_;
+  const std::size_t planes = std::size_t(components_);
+  state.weight.resize(planes * pixels_);
+  state.variance.resize(planes * pixels_);
+  state.mean.resize(planes * std::size_t(frame_.channels) * pixels_);
+  auto read = [&](const char* step, const MemHandle& mem, std::vector<float>& dst) {
+    cl_event event = nullptr;
+    AQV_CL_CHECK(clEnqueueReadBuffer(s.queue(), mem.get(), CL_FALSE, 0, dst.size() * sizeof(float), dst.data(), 0, nullptr,
+                                     &event));
+    s.record(step, event);
+  };
+  read("background_read_weight", weight_, state.weight);
+  read("background_read_variance", variance_, state.variance);
+  read("background_read_mean", mean_, state.mean);
+}
+
+void ClBackgroundModel::write_state(Stream& stream, const reference::BackgroundState& state) {
+  ClStream& s = device_.stream_of(stream);
+  const std::size_t planes = std::size_t(components_), C = std::size_t(frame_.channels);
+  std::string differs;
+  auto check = [&](const char* what, long long got, long long want) {
+    if (got != want)
+      differs += std::string(differs.empty() ? "" : ", ") + what + " " + std::to_string(got) + " (the model's: " +
+                 std::to_string(want) + ")";
+  };
+  check("width", state.width, frame_.width);
+  check("height", state.height, frame_.height);
+  check("channels", state.channels, frame_.channels);
+  check("components", state.components, components_);
+  if (differs.empty()) {
+    check("weight floats", static_cast<long long>(state.weight.size()), static_cast<long long>(planes * pixels_));
+    check("variance floats", static_cast<long long>(state.variance.size()), static_cast<long long>(planes * pixels_));
+    check("mean floats", static_cast<long long>(state.mean.size()), static_cast<long long>(planes * C * pixels_));
+  }
+  if (!differs.empty())
+    throw Error(ErrorKind::invalid_argument, "background state does not fit the OpenCL model of " + to_string(frame_) +
+                                                 ": " + differs);
+  // Copied now into staging memory the stream keeps until the writes complete: the caller may reuse `state`.
+  auto write = [&](const char* step, const MemHandle& mem, const std::vector<float>& src) {
+    auto staging = std::make_shared<std::vector<float>>(src);
+    cl_event event = nullptr;
+    AQV_CL_CHECK(clEnqueueWriteBuffer(s.queue(), mem.get(), CL_FALSE, 0, staging->size() * sizeof(float), staging->data(), 0,
+                                      nullptr, &event));
+    s.record(step, event);
+    s.keep_alive(std::move(staging));
+  };
+  write("background_write_weight", weight_, state.weight);
+  write("background_write_variance", variance_, state.variance);
+  write("background_write_mean", mean_, state.mean);
+  frames_ = state.frames;
+}
+
+}  // namespace
+
+std::unique_ptr<BackgroundModel> create_background_model(ClDevice& device, const BackgroundParams& params,
+                                                         const ImageDesc& frame) {
+  return std::make_unique<ClBackgroundModel>(device, params, frame);
+}
+
+}  // namespace aquavis::opencl

@@ -1,0 +1,235 @@
+// The background models (GMM / GBM moving-target detection) on the Vulkan backend, bit-identical to
+// reference::background_update. The model's state planes live in three device buffers in the
+// reference's layout (weight [k][i], variance [k][i], mean [k][c][i], floats, i = y*w + x), initialised
+// on the device as reference::make_background_state initialises them, and never copied back per frame. One enqueue records one dispatch of
+// kernels/vulkan/background_update.comp (one invocation per pixel) in the stream's command buffer; the
+// frame's constants (reference::background_constants for frame frames_learned() + 1, computed on the
+// host) travel as push constants, so that several frames can be recorded into one submission. The
+// frame counter lives on the host and counts, like the reference, only frames that learn (alpha > 0).
+// enqueue_read_state / write_state move the planes through the stream's staging arena.
+#include <bit>
+#include <cstring>
+#include <string>
+#include <utility>
+
+#include "aquavis/reference/background.hpp"
+#include "background_constants.h"
+#include "vk_device.hpp"
+
+namespace aquavis::vk {
+namespace {
+
+// This kernel's names for the bindings and specialisation ids of the shared layout (vk_device.hpp).
+constexpr std::uint32_t binding_frame = binding_input;        // u8 frame, as uint words
+constexpr std::uint32_t binding_mask = binding_output;        // u8 mask, as uint words
+constexpr std::uint32_t binding_weight = binding_intensity;   // weight [k][i]
+constexpr std::uint32_t binding_variance = binding_planes_a;  // variance [k][i]
+constexpr std::uint32_t binding_mean = binding_planes_b;      // mean [k][c][i]
+constexpr SpecId spec_components = spec_scales;               // K (1 for GBM)
+constexpr SpecId spec_method = spec_mode;                     // AQV_BG_METHOD_*
+
+// The `Push` block of background_update.comp over the 80 bytes of PushConstants.
+struct BackgroundPush {
+  std::uint32_t width = 0, height = 0, pixels = 0, items = 0;
+  float alpha = 0, match2 = 0, ratio = 0, var0 = 0;
+  float var_min = 0, weight0 = 0, foreground_factor = 0, reserved_f = 0;
+  std::uint32_t reserved[8] = {};
+};
+static_assert(sizeof(BackgroundPush) == sizeof(PushConstants));
+
+constexpr VkBufferUsageFlags state_usage =
+    VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+
+std::string shape(int width, int height, int channels, int components) {
+  return std::to_string(width) + "x" + std::to_string(height) + ", " + std::to_string(channels) + " channel" +
+         (channels == 1 ? "" : "s") + ", " + std::to_string(components) + " component" + (components == 1 ? "" : "s");
+}
+
+class VulkanBackgroundModel final : public BackgroundModel {
+ public:
+  VulkanBackgroundModel(VulkanDevice& device, const BackgroundParams& params, const ImageDesc& frame);
+  ~VulkanBackgroundModel() override { device_.wait_idle(); }  // submitted work may still use the planes
+  VulkanBackgroundModel(const VulkanBackgroundModel&) = delete;
+  VulkanBackgroundModel& operator=(const VulkanBackgroundModel&) = delete;
+
+  void enqueue(Stream& stream, const DeviceImage& frame, DeviceImage& mask) override;
+  void enqueue_read_state(Stream& stream, reference::BackgroundState& state) override;
+  void write_state(Stream& stream, const reference::BackgroundState& state) override;
+  void set_learning_rate(float rate) override;
+  long long frames_learned() const override { return frames_; }
+  ImageDesc frame_desc() const override { return frame_; }
+
+ private:
+  ImageDesc mask_desc() const { return {frame_.width, frame_.height, 1, PixelFormat::u8}; }
+  std::size_t weight_floats() const { return std::size_t(components_) * pixels_; }
+  std::size_t mean_floats() const { return std::size_t(components_) * std::size_t(frame_.channels) * pixels_; }
+
+  VulkanDevice& device_;
+  BackgroundParams params_;
+  ImageDesc frame_;
+  int components_ = 1;
+  std::size_t pixels_ = 0;
+  long long frames_ = 0;
+  Buffer weight_, variance_, mean_;
+  VkPipeline pipeline_ = VK_NULL_HANDLE;
+  Grid grid_;
+};
+
+VulkanBackgroundModel::VulkanBackgroundModel(VulkanDevice& device, const BackgroundParams& params, const ImageDesc& frame)
+    : device_(device), params_(params), frame_(frame) {
+  // The checks of reference::make_background_state and the CPU backend, with their messages.
+  validate(params);
+  if (frame.width < 1 || frame.height < 1)
+    throw Error(ErrorKind::invalid_argument, "background model: zero-sized frame (" + to_string(frame) + ")");
+  if (frame.channels != 1 && frame.channels != 3)
+    throw Error(ErrorKind::invalid_argument, "background model takes 1 or 3 channels, got " + std::to_string(frame.channels));
+  if (frame.format != PixelFormat::u8) throw Error(ErrorKind::invalid_argument, "background frames must be 8-bit");
+  components_ = params.method == BackgroundMethod::gmm ? params.components : 1;
+  pixels_ = std::size_t(frame.width) * std::size_t(frame.height);
+
+  // The shader indexes bytes and plane floats with 32-bit uints; descriptors cover whole buffers.
+  const std::uint64_t largest_index = std::uint64_t(components_) * std::uint64_t(frame.channels) * pixels_;
+  if (largest_index >= (std::uint64_t(1) << 32))
+    throw Error(ErrorKind::invalid_argument, "a background model of " + to_string(frame) + " is too large for the Vulkan backend");
+  const std::uint64_t mean_bytes = 4 * std::uint64_t(mean_floats());
+  if (mean_bytes > device.limits().maxStorageBufferRange)
+    throw Error(ErrorKind::invalid_argument, "a background model of " + to_string(frame) + " with " + std::to_string(components_) +
+                                                 " components needs mean planes of " + std::to_string(mean_bytes) +
+                                                 " bytes, more than this device's maxStorageBufferRange (" +
+                                                 std::to_string(device.limits().maxStorageBufferRange) + ")");
+
+  weight_ = Buffer(device, 4 * std::uint64_t(weight_floats()), state_usage, MemoryUse::device);
+  variance_ = Buffer(device, 4 * std::uint64_t(weight_floats()), state_usage, MemoryUse::device);
+  mean_ = Buffer(device, mean_bytes, state_usage, MemoryUse::device);
+  // The initial model is reference::make_background_state's, which is the same for every pixel (free
+  // components: weight 0, variance var0, mean 0): each plane is filled with the value the reference
+  // gives a single pixel, so the planes follow the reference without a frame-sized upload.
+  const reference::BackgroundState one = reference::make_background_state(params, ImageDesc{1, 1, frame.channels, PixelFormat::u8});
+  device.run_now([&](VkCommandBuffer cmd) {
+    auto fill = [&](const Buffer& b, const std::vector<float>& values) {
+      const VkDeviceSize plane = 4 * VkDeviceSize(pixels_);
+      for (std::size_t p = 0; p < values.size(); ++p)
+        vkCmdFillBuffer(cmd, b.handle(), VkDeviceSize(p) * plane, plane, std::bit_cast<std::uint32_t>(values[p]));
+    };
+    fill(weight_, one.weight);
+    fill(variance_, one.variance);
+    fill(mean_, one.mean);
+  });
+
+  // Workgroups of a multiple of 4 invocations: the 4 pixels of a mask word share one.
+  const std::uint32_t local = device.local_size() / 4u * 4u;
+  if (local == 0) throw Error(ErrorKind::device, "the device's workgroups are too small for the background kernel");
+  SpecConstants k{};
+  k[spec_local_size] = local;
+  k[spec_channels] = std::uint32_t(frame.channels);
+  k[spec_components] = std::uint32_t(components_);
+  k[spec_method] = params.method == BackgroundMethod::gmm ? AQV_BG_METHOD_GMM : AQV_BG_METHOD_GBM;
+  pipeline_ = device.pipeline("background_update", k);
+  grid_ = device.grid(pixels_, local);
+}
+
+void VulkanBackgroundModel::enqueue(Stream& stream, const DeviceImage& frame, DeviceImage& mask) {
+  VulkanStream& s = device_.stream_of(stream);
+  if (!(frame.desc() == frame_) || !(mask.desc() == mask_desc()))
+    throw Error(ErrorKind::invalid_argument, "background images are " + to_string(frame.desc()) + " -> " + to_string(mask.desc()) +
+                                                 ", the model expects " + to_string(frame_) + " -> " + to_string(mask_desc()));
+  const VulkanImage& in = device_.image_of(frame, "background frame");
+  const VulkanImage& out = device_.image_of(mask, "background mask");
+
+  const reference::BackgroundConstants c = reference::background_constants(params_, frame_.channels, frames_ + 1);
+  BackgroundPush push;
+  push.width = std::uint32_t(frame_.width);
+  push.height = std::uint32_t(frame_.height);
+  push.pixels = std::uint32_t(pixels_);
+  push.items = std::uint32_t(pixels_);
+  push.alpha = c.alpha;
+  push.match2 = c.match2;
+  push.ratio = c.ratio;
+  push.var0 = c.var0;
+  push.var_min = c.var_min;
+  push.weight0 = c.weight0;
+  push.foreground_factor = c.foreground_factor;
+
+  const VkDescriptorSet set = s.descriptor_set();
+  const std::array<std::pair<std::uint32_t, VkBuffer>, 5> buffers{{{binding_frame, in.buffer.handle()},
+                                                                   {binding_mask, out.buffer.handle()},
+                                                                   {binding_weight, weight_.handle()},
+                                                                   {binding_variance, variance_.handle()},
+                                                                   {binding_mean, mean_.handle()}}};
+  std::array<VkDescriptorBufferInfo, buffers.size()> infos{};
+  std::array<VkWriteDescriptorSet, buffers.size()> writes{};
+  for (std::size_t i = 0; i < buffers.size(); ++i) {
+    infos[i] = {buffers[i].second, 0, VK_WHOLE_SIZE};
+    writes[i].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
+    writes[i].dstSet = set;
+    writes[i].dstBinding = buffers[i].first;
+    writes[i].descriptorCount = 1;
+    writes[i].descriptorType = descriptor_type(buffers[i].first);
+    writes[i].pBufferInfo = &infos[i];
+  }
+  vkUpdateDescriptorSets(device_.handle(), std::uint32_t(writes.size()), writes.data(), 0, nullptr);
+  s.dispatch("background_update", pipeline_, set, std::bit_cast<PushConstants>(push), grid_);
+  if (c.alpha > 0.0f) ++frames_;
+}
+
+void VulkanBackgroundModel::enqueue_read_state(Stream& stream, reference::BackgroundState& state) {
+  VulkanStream& s = device_.stream_of(stream);
+  state.width = frame_.width;
+  state.height = frame_.height;
+  state.channels = frame_.channels;
+  state.components = components_;
+  state.frames = frames_;
+  state.weight.resize(weight_floats());
+  state.variance.resize(weight_floats());
+  state.mean.resize(mean_floats());
+  auto read = [&](const Buffer& from, std::vector<float>& to) {
+    const std::size_t bytes = to.size() * sizeof(float);
+    const VulkanStream::StagingSlice slice = s.stage(bytes);
+    s.copy("download", from.handle(), 0, slice.buffer, slice.offset, bytes);
+    s.on_complete([dst = to.data(), data = slice.data, bytes] { std::memcpy(dst, data, bytes); }, true);
+  };
+  read(weight_, state.weight);
+  read(variance_, state.variance);
+  read(mean_, state.mean);
+}
+
+void VulkanBackgroundModel::write_state(Stream& stream, const reference::BackgroundState& state) {
+  VulkanStream& s = device_.stream_of(stream);
+  if (state.width != frame_.width || state.height != frame_.height || state.channels != frame_.channels ||
+      state.components != components_)
+    throw Error(ErrorKind::invalid_argument, "background state is " + shape(state.width, state.height, state.channels, state.components) +
+                                                 ", the model is " + shape(frame_.width, frame_.height, frame_.channels, components_));
+  auto check_plane = [](const char* name, std::size_t have, std::size_t want) {
+    if (have != want)
+      throw Error(ErrorKind::invalid_argument, std::string("background state's ") + name + " planes hold " + std::to_string(have) +
+                                                   " floats, the model needs " + std::to_string(want));
+  };
+  check_plane("weight", state.weight.size(), weight_floats());
+  check_plane("variance", state.variance.size(), weight_floats());
+  check_plane("mean", state.mean.size(), mean_floats());
+  auto write = [&](const std::vector<float>& from, const Buffer& to) {
+    const std::size_t bytes = from.size() * sizeof(float);
+    const VulkanStream::StagingSlice slice = s.stage(bytes);
+    std::memcpy(slice.data, from.data(), bytes);
+    s.copy("upload", slice.buffer, slice.offset, to.handle(), 0, bytes);
+  };
+  write(state.weight, weight_);
+  write(state.variance, variance_);
+  write(state.mean, mean_);
+  frames_ = state.frames;
+}
+
+void VulkanBackgroundModel::set_learning_rate(float rate) {
+  BackgroundParams p = params_;
+  p.learning_rate = rate;
+  validate(p);
+  params_ = p;
+}
+
+}  // namespace
+
+std::unique_ptr<BackgroundModel> make_background_model(VulkanDevice& device, const BackgroundParams& params, const ImageDesc& frame) {
+  return std::make_unique<VulkanBackgroundModel>(device, params, frame);
+}
+
+}  // namespace aquavis::vk

@@ -1,0 +1,101 @@
+// The per-pixel GMM and GBM updates of reference/background.hpp, pinned operation by operation.
+// `stride` is the distance between planes (the number of pixels); x holds the pixel's C samples.
+#pragma once
+#include <cstddef>
+#include <utility>
+
+#include "aquavis/reference/background.hpp"
+
+namespace aquavis::reference {
+
+// Returns true when the pixel is foreground.
+inline bool gmm_pixel(float* weight, float* variance, float* mean, std::size_t stride, const float* x,
+                      const BackgroundConstants& k) {
+  const int K = k.components, C = k.channels;
+  auto w = [&](int j) -> float& { return weight[std::size_t(j) * stride]; };
+  auto var = [&](int j) -> float& { return variance[std::size_t(j) * stride]; };
+  auto mu = [&](int j, int c) -> float& { return mean[std::size_t(j * C + c) * stride]; };
+  auto distance2 = [&](int j) {
+    float d2 = 0.0f;
+    for (int c = 0; c < C; ++c) {
+      const float diff = x[c] - mu(j, c);
+      d2 = d2 + diff * diff;
+    }
+    return d2;
+  };
+  int hit = -1;
+  for (int j = 0; j < K; ++j)
+    if (w(j) > 0.0f && distance2(j) < k.match2 * var(j)) {
+      hit = j;
+      break;
+    }
+  if (k.alpha > 0.0f) {
+    for (int j = 0; j < K; ++j) {
+      if (!(w(j) > 0.0f)) continue;
+      w(j) = j == hit ? w(j) + k.alpha * (1.0f - w(j)) : w(j) - k.alpha * w(j);
+      if (w(j) < AQV_GMM_MIN_WEIGHT) w(j) = 0.0f;
+    }
+    if (hit >= 0) {
+      float d2 = 0.0f;
+      for (int c = 0; c < C; ++c) {
+        const float diff = x[c] - mu(hit, c);
+        mu(hit, c) = mu(hit, c) + k.alpha * diff;
+        d2 = d2 + diff * diff;
+      }
+      const float v = var(hit) + k.alpha * (d2 - var(hit));
+      var(hit) = v > k.var_min ? v : k.var_min;
+    } else {
+      hit = K - 1;
+      w(hit) = k.weight0;
+      var(hit) = k.var0;
+      for (int c = 0; c < C; ++c) mu(hit, c) = x[c];
+    }
+    // Stable insertion sort by fitness w / sigma, descending; `hit` follows its component.
+    for (int j = 1; j < K; ++j)
+      for (int i = j; i > 0; --i) {
+        const float a = w(i) * w(i) * var(i - 1), b = w(i - 1) * w(i - 1) * var(i);
+        if (!(a > b)) break;  // component i is not fitter than i-1: stays behind it
+        std::swap(w(i), w(i - 1));
+        std::swap(var(i), var(i - 1));
+        for (int c = 0; c < C; ++c) std::swap(mu(i, c), mu(i - 1, c));
+        if (hit == i) hit = i - 1;
+        else if (hit == i - 1) hit = i;
+      }
+  }
+  if (hit < 0) return true;
+  float total = 0.0f, before = 0.0f;
+  for (int j = 0; j < K; ++j) {
+    if (j == hit) before = total;
+    total = total + w(j);
+  }
+  return before > k.ratio * total;
+}
+
+inline bool gbm_pixel(float* weight, float* variance, float* mean, std::size_t stride, const float* x,
+                      const BackgroundConstants& k) {
+  const int C = k.channels;
+  auto mu = [&](int c) -> float& { return mean[std::size_t(c) * stride]; };
+  if (!(weight[0] > 0.0f)) {  // the first frame this pixel sees is its background
+    if (k.alpha > 0.0f) {
+      weight[0] = 1.0f;
+      variance[0] = k.var0;
+      for (int c = 0; c < C; ++c) mu(c) = x[c];
+    }
+    return false;
+  }
+  float d2 = 0.0f;
+  for (int c = 0; c < C; ++c) {
+    const float diff = x[c] - mu(c);
+    d2 = d2 + diff * diff;
+  }
+  const bool foreground = !(d2 < k.match2 * variance[0]);
+  if (k.alpha > 0.0f) {
+    const float rate = foreground ? k.alpha * k.foreground_factor : k.alpha;
+    for (int c = 0; c < C; ++c) mu(c) = mu(c) + rate * (x[c] - mu(c));
+    const float v = variance[0] + rate * (d2 - variance[0]);
+    variance[0] = v > k.var_min ? v : k.var_min;
+  }
+  return foreground;
+}
+
+}  // namespace aquavis::reference

@@ -1,0 +1,66 @@
+// Background models on CDnet highway ($AQUAVIS_DATA/detection/highway_dev; skipped when unset): scores
+// with the CDnet rules, and the GMM must beat the single Gaussian on PWC (the amphibious-robot paper's claim).
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <opencv2/imgcodecs.hpp>
+
+#include "aquavis/cdnet.hpp"
+#include "aquavis/device.hpp"
+#include "aquavis/io.hpp"
+#include "aquavis/reference/morphology.hpp"
+
+using namespace aquavis;
+
+namespace {
+
+HostImage read_grey(const std::filesystem::path& p) {
+  const cv::Mat m = cv::imread(p.string(), cv::IMREAD_GRAYSCALE);
+  HostImage img(ImageDesc{m.cols, m.rows, 1, PixelFormat::u8});
+  for (int y = 0; y < m.rows; ++y) std::copy_n(m.ptr<std::uint8_t>(y), m.cols, img.bytes.data() + std::size_t(y) * m.cols);
+  return img;
+}
+
+cdnet::Counts score(const cdnet::Sequence& seq, const BackgroundParams& params, int channels) {
+  auto device = open_device(Backend::cpu, 0);
+  std::unique_ptr<BackgroundModel> model;
+  std::unique_ptr<DeviceImage> frame, mask;
+  auto stream = device->create_stream();
+  cdnet::Counts counts;
+  for (std::size_t i = 0; i < std::size_t(seq.last_scored); ++i) {
+    HostImage img = channels == 1 ? read_grey(seq.inputs[i]) : std::move(io::open_source(seq.inputs[i])->next()->image);
+    if (!model) {
+      model = device->create_background_model(params, img.desc);
+      frame = device->create_image(img.desc);
+      mask = device->create_image(ImageDesc{img.desc.width, img.desc.height, 1, PixelFormat::u8});
+    }
+    HostImage out(mask->desc());
+    device->upload(*stream, img.view(), *frame);
+    model->enqueue(*stream, *frame, *mask);
+    device->download(*stream, *mask, out.view());
+    stream->finish();
+    if (int(i) + 1 < seq.first_scored) continue;
+    reference::open_mask(out.view());
+    counts.add(out.view(), read_grey(seq.groundtruth[i]).view(), seq.roi.view());
+  }
+  return counts;
+}
+
+// The bar: F >= 0.88 with the documented defaults (OpenCV on the same frames: MOG 0.59, MOG2 0.70
+// in colour, KNN 0.87), and GMM better than GBM on PWC.
+TEST(DetectionData, GmmWithDefaultsReachesF088AndBeatsTheSingleGaussianOnHighway) {
+  const char* root = std::getenv("AQUAVIS_DATA");
+  if (!root) GTEST_SKIP() << "AQUAVIS_DATA is not set";
+  const auto seq = cdnet::open_sequence(std::filesystem::path(root) / "detection/highway_dev");
+  BackgroundParams gmm, gbm;
+  gbm.method = BackgroundMethod::gbm;
+  const auto g = score(seq, gmm, 3), s = score(seq, gbm, 3);
+  for (const auto& [name, c] : {std::pair{"gmm", g}, std::pair{"gbm", s}})
+    std::cout << name << " colour + 3x3 open: recall " << c.recall() << " precision " << c.precision() << " F " << c.f_measure()
+              << " PWC " << c.pwc() << "\n";
+  RecordProperty("gmm_f_measure", std::to_string(g.f_measure()));
+  EXPECT_GE(g.f_measure(), 0.88);
+  EXPECT_LT(g.pwc(), s.pwc());
+}
+
+}  // namespace
