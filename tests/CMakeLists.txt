@@ -39,3 +39,6 @@ add_test(NAME msrcr_parity_opencl_gpu_path COMMAND msrcr_parity_test --gtest_fil
 set_tests_properties(msrcr_parity_opencl_gpu_path PROPERTIES LABELS parity
   ENVIRONMENT "${AQUAVIS_TEST_ENV};AQUAVIS_OPENCL_TUNING=vec=1,unroll=1,fused=0,parts=0")
 aquavis_test(data_detection_test data data/detection_data_test.cpp)
+add_test(NAME background_parity_opencl_gpu_path COMMAND background_parity_test --gtest_filter=*opencl*)
+set_tests_properties(background_parity_opencl_gpu_path PROPERTIES LABELS parity
+  ENVIRONMENT "${AQUAVIS_TEST_ENV};AQUAVIS_OPENCL_TUNING=vec=1,unroll=1,fused=0,parts=0")

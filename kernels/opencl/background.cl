@@ -210,7 +210,11 @@ __kernel void background_update(__global const uchar* frame, __global uchar* mas
       floatv v = var[j] + alpha * (d2[j] - var[j]);
       v = select((floatv)var_min, v, v > var_min);
       var[j] = select(var[j], v, hit[j]);
-      for (int c = 0; c < C; ++c) mu[j][c] = select(mu[j][c], mu[j][c] + alpha * (x[c] - mu[j][c]), hit[j]);
+      for (int c = 0; c < C; ++c) {
+        floatv m = mu[j][c] + alpha * (x[c] - mu[j][c]);
+        m = select(m, (floatv)0.0f, m < AQV_BG_MIN_MEAN);
+        mu[j][c] = select(mu[j][c], m, hit[j]);
+      }
     }
     {
       const intv miss = !found;
@@ -273,7 +277,9 @@ __kernel void background_update(__global const uchar* frame, __global uchar* mas
   if (alpha > 0.0f) {
     const floatv rate = select((floatv)alpha, (floatv)(alpha * foreground_factor), foreground);
     for (int c = 0; c < C; ++c) {
-      mu[c] = select(mu[c] + rate * (x[c] - mu[c]), x[c], first);
+      floatv m = mu[c] + rate * (x[c] - mu[c]);
+      m = select(m, (floatv)0.0f, m < AQV_BG_MIN_MEAN);
+      mu[c] = select(m, x[c], first);
       store_lanes(mu[c], mean + (uint)c * n, i0, n, full);
     }
     floatv v = var + rate * (d2 - var);

@@ -76,7 +76,8 @@ bool gmm_pixel(uint i, const uint n) {
         // The reference's second distance loop repeats the first one's operations: d2[j] is its value.
         for (uint c = 0u; c < C; ++c) {
           precise float diff = x[c] - mu[j * C + c];
-          mu[j * C + c] = mu[j * C + c] + pc.alpha * diff;
+          precise float m = mu[j * C + c] + pc.alpha * diff;
+          mu[j * C + c] = m < AQV_BG_MIN_MEAN ? 0.0 : m;
         }
         precise float nv = v[j] + pc.alpha * (d2[j] - v[j]);
         v[j] = nv > pc.var_min ? nv : pc.var_min;
@@ -153,7 +154,7 @@ bool gbm_pixel(uint i, const uint n) {
     precise float rate = foreground ? pc.alpha * pc.foreground_factor : pc.alpha;
     for (uint c = 0u; c < C; ++c) {
       precise float m = mu[c] + rate * (x[c] - mu[c]);
-      mean[c * n + i] = m;
+      mean[c * n + i] = m < AQV_BG_MIN_MEAN ? 0.0 : m;
     }
     precise float nv = v + rate * (d2 - v);
     variance[i] = nv > pc.var_min ? nv : pc.var_min;

@@ -5,7 +5,7 @@
 //   1. hit = the first used component (w > 0), in sorted order, with  sum_c (x_c - mu_c)^2 < d^2 var;
 //   2. learning (alpha > 0): every used weight  w = w + alpha (1 - w)  for the hit,  w = w - alpha w  for
 //      the others; a weight below AQV_GMM_MIN_WEIGHT becomes 0 (free);
-//      the hit: mu_c = mu_c + alpha (x_c - mu_c),  var = max(var + alpha (sum_c diff_c^2 - var), var_min);
+//      the hit: mu_c = mu_c + alpha (x_c - mu_c) (below AQV_BG_MIN_MEAN: 0),  var = max(var + alpha (sum_c diff_c^2 - var), var_min);
 //      no hit: the last component (the least probable, or a free one) becomes mu = x, var = var0, w = w0;
 //      then a stable insertion sort by fitness, compared without sqrt or division: a before b iff
 //      w_a^2 var_b > w_b^2 var_a (free components have w = 0 and var > 0, so they always sort last);

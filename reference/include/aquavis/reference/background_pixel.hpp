@@ -39,7 +39,8 @@ inline bool gmm_pixel(float* weight, float* variance, float* mean, std::size_t s
       float d2 = 0.0f;
       for (int c = 0; c < C; ++c) {
         const float diff = x[c] - mu(hit, c);
-        mu(hit, c) = mu(hit, c) + k.alpha * diff;
+        const float m = mu(hit, c) + k.alpha * diff;
+        mu(hit, c) = m < AQV_BG_MIN_MEAN ? 0.0f : m;
         d2 = d2 + diff * diff;
       }
       const float v = var(hit) + k.alpha * (d2 - var(hit));
@@ -91,7 +92,10 @@ inline bool gbm_pixel(float* weight, float* variance, float* mean, std::size_t s
   const bool foreground = !(d2 < k.match2 * variance[0]);
   if (k.alpha > 0.0f) {
     const float rate = foreground ? k.alpha * k.foreground_factor : k.alpha;
-    for (int c = 0; c < C; ++c) mu(c) = mu(c) + rate * (x[c] - mu(c));
+    for (int c = 0; c < C; ++c) {
+      const float m = mu(c) + rate * (x[c] - mu(c));
+      mu(c) = m < AQV_BG_MIN_MEAN ? 0.0f : m;
+    }
     const float v = variance[0] + rate * (d2 - variance[0]);
     variance[0] = v > k.var_min ? v : k.var_min;
   }
