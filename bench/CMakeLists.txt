@@ -9,7 +9,7 @@
 #   machine.cpp         CPU, memory, OS, compiler, OpenCV, commit, devices
 #   report.cpp          table, JSON, markdown
 add_library(aquavis_bench STATIC
-  bench.cpp stages.cpp stage_enhance.cpp measure.cpp stats.cpp anchor_msrcr.cpp synthetic_frame.cpp
+  bench.cpp stages.cpp stage_enhance.cpp stage_gmm.cpp measure.cpp stats.cpp anchor_msrcr.cpp synthetic_frame.cpp
   machine.cpp report.cpp)
 add_library(aquavis::bench ALIAS aquavis_bench)
 target_include_directories(aquavis_bench PUBLIC

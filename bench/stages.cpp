@@ -7,8 +7,9 @@
 
 namespace aquavis::bench {
 namespace {
-const std::array<StageEntry, 1> kStages{{
+const std::array<StageEntry, 2> kStages{{
     {"enhance", kAnchorMsrcrName, &run_enhance},  // MSRCR colour enhancement
+    {"gmm", "opencv_bgsegm_mog", &run_gmm},       // Gaussian-mixture update alone, grey, K = 4
 }};
 }  // namespace
 
