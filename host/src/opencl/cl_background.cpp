@@ -20,19 +20,6 @@
 namespace aquavis::opencl {
 namespace {
 
-template <typename... Args>
-void set_args(cl_kernel kernel, const char* name, const Args&... args) {
-  cl_uint index = 0;
-  auto one = [&](const auto& value) {
-    const cl_int rc = clSetKernelArg(kernel, index, sizeof(value), &value);
-    if (rc != CL_SUCCESS)
-      throw_cl_error(("clSetKernelArg(" + std::string(name) + ", " + std::to_string(index) + ")").c_str(), rc, __FILE__,
-                     __LINE__);
-    ++index;
-  };
-  (one(args), ...);
-}
-
 class ClBackgroundModel final : public BackgroundModel {
  public:
   ClBackgroundModel(ClDevice& device, const BackgroundParams& params, const ImageDesc& frame);

@@ -17,6 +17,20 @@ const char* cl_error_name(cl_int code);
 [[noreturn]] void throw_cl_error(const char* call, cl_int code, const char* file, int line,
                                  const std::string& detail = {});
 
+// Sets a kernel's arguments in order; a failure names the kernel and the argument index.
+template <typename... Args>
+void set_args(cl_kernel kernel, const char* name, const Args&... args) {
+  cl_uint index = 0;
+  auto one = [&](const auto& value) {
+    const cl_int rc = clSetKernelArg(kernel, index, sizeof(value), &value);
+    if (rc != CL_SUCCESS)
+      throw_cl_error(("clSetKernelArg(" + std::string(name) + ", " + std::to_string(index) + ")").c_str(), rc, __FILE__,
+                     __LINE__);
+    ++index;
+  };
+  (one(args), ...);
+}
+
 inline std::size_t round_up(std::size_t v, std::size_t m) { return (v + m - 1) / m * m; }
 inline std::size_t floor_pow2(std::size_t v) {
   std::size_t p = 1;
