@@ -8,7 +8,9 @@
 #include "aquavis/cdnet.hpp"
 #include "aquavis/device.hpp"
 #include "aquavis/io.hpp"
+#include "aquavis/reference/background.hpp"
 #include "aquavis/reference/morphology.hpp"
+#include "support/backends.hpp"
 
 using namespace aquavis;
 
@@ -62,5 +64,47 @@ TEST(DetectionData, GmmWithDefaultsReachesF088AndBeatsTheSingleGaussianOnHighway
   EXPECT_GE(g.f_measure(), 0.88);
   EXPECT_LT(g.pwc(), s.pwc());
 }
+
+// Real frames through every device: 120 highway frames, colour, masks and final state equal to the reference.
+class DetectionDataParity : public testing::TestWithParam<test::DeviceCase> {
+ protected:
+  void TearDown() override { test::expect_no_validation_messages(); }
+};
+
+TEST_P(DetectionDataParity, EveryBackendEqualsTheReferenceOnRealFrames) {
+  const char* root = std::getenv("AQUAVIS_DATA");
+  if (!root) GTEST_SKIP() << "AQUAVIS_DATA is not set";
+  AQV_OPEN_DEVICE_OR_SKIP(device, GetParam());
+  const auto seq = cdnet::open_sequence(std::filesystem::path(root) / "detection/highway_dev");
+  const BackgroundParams params;
+  std::unique_ptr<BackgroundModel> model;
+  std::unique_ptr<DeviceImage> frame, mask;
+  reference::BackgroundState want;
+  auto stream = device->create_stream();
+  for (std::size_t i = 0; i < 120; ++i) {
+    const HostImage img = std::move(io::open_source(seq.inputs[i])->next()->image);
+    if (!model) {
+      model = device->create_background_model(params, img.desc);
+      frame = device->create_image(img.desc);
+      mask = device->create_image(ImageDesc{img.desc.width, img.desc.height, 1, PixelFormat::u8});
+      want = reference::make_background_state(params, img.desc);
+    }
+    HostImage got(mask->desc()), expected(mask->desc());
+    reference::background_update(params, want, img.view(), expected.view());
+    device->upload(*stream, img.view(), *frame);
+    model->enqueue(*stream, *frame, *mask);
+    device->download(*stream, *mask, got.view());
+    stream->finish();
+    ASSERT_EQ(got.bytes, expected.bytes) << "mask of frame " << i + 1;
+  }
+  reference::BackgroundState got_state;
+  model->enqueue_read_state(*stream, got_state);
+  stream->finish();
+  EXPECT_EQ(got_state.weight, want.weight);
+  EXPECT_EQ(got_state.variance, want.variance);
+  EXPECT_EQ(got_state.mean, want.mean);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllDevices, DetectionDataParity, testing::ValuesIn(test::device_cases()), test::case_name);
 
 }  // namespace
