@@ -58,4 +58,23 @@ void fill_row(BenchRow& row, const FrameSamples& samples, double setup_ms) {
   row.setup_ms = setup_ms;
 }
 
+BenchRow make_row(std::string stage, std::string impl, std::string device, bool software, int width, int height) {
+  BenchRow row;
+  row.stage = std::move(stage);
+  row.impl = std::move(impl);
+  row.device = std::move(device);
+  row.software = software;
+  row.width = width;
+  row.height = height;
+  return row;
+}
+
+std::optional<double> last_device_ms(const Stream& stream) {
+  const auto timings = stream.timings();
+  if (timings.empty()) return std::nullopt;
+  double sum = 0;
+  for (const auto& t : timings) sum += t.ms;
+  return sum;
+}
+
 }  // namespace aquavis::bench

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "aquavis/bench/bench.hpp"
+#include "aquavis/device.hpp"
 
 namespace aquavis::bench {
 
@@ -30,6 +31,12 @@ double time_ms(const std::function<void()>& work);
 // timed frame, outside its wall time, and returns that frame's device time (nullopt when none).
 FrameSamples time_frames(const LoopSettings& settings, const std::function<void()>& frame,
                          const std::function<std::optional<double>()>& device_ms = {});
+
+// A row with its identity filled in and no measurements yet.
+BenchRow make_row(std::string stage, std::string impl, std::string device, bool software, int width, int height);
+
+// The device time of the stream's last submission (sum of its timings), or nullopt on the CPU backend.
+std::optional<double> last_device_ms(const Stream& stream);
 
 // Fills frames, median_ms, p95_ms, fps, device_ms and setup_ms of `row` from the samples.
 void fill_row(BenchRow& row, const FrameSamples& samples, double setup_ms);

@@ -3,7 +3,6 @@
 // stream made once per row.
 #include <fmt/format.h>
 
-#include <numeric>
 #include <opencv2/core.hpp>
 
 #include "aquavis/error.hpp"
@@ -17,21 +16,10 @@ namespace {
 
 constexpr const char* kStage = "enhance";
 
-BenchRow row_header(std::string impl, std::string device, bool software, int width, int height) {
-  BenchRow row;
-  row.stage = kStage;
-  row.impl = std::move(impl);
-  row.device = std::move(device);
-  row.software = software;
-  row.width = width;
-  row.height = height;
-  return row;
-}
-
 BenchRow bench_anchor(const StageContext& ctx, const HostImage& frame) {
   const int w = frame.desc.width, h = frame.desc.height;
   const cv::Mat input(h, w, CV_8UC3, const_cast<std::uint8_t*>(frame.bytes.data()), frame.desc.row_bytes());
-  BenchRow row = row_header(kAnchorMsrcrName, anchor_device_name(), false, w, h);
+  BenchRow row = make_row(kStage, kAnchorMsrcrName, anchor_device_name(), false, w, h);
   std::unique_ptr<AnchorMsrcr> anchor;
   cv::Mat output;
   const double setup = time_ms([&] {
@@ -45,7 +33,7 @@ BenchRow bench_anchor(const StageContext& ctx, const HostImage& frame) {
 BenchRow bench_device(const StageContext& ctx, const BenchDevice& target, const HostImage& frame) {
   Device& device = *target.device;
   const int w = frame.desc.width, h = frame.desc.height;
-  BenchRow row = row_header(std::string(to_string(target.info.backend)), target.info.name, target.info.software, w, h);
+  BenchRow row = make_row(kStage, std::string(to_string(target.info.backend)), target.info.name, target.info.software, w, h);
   // Declared before the stream so that the stream goes first should a frame throw mid-flight.
   auto src = device.create_image(frame.desc);
   std::unique_ptr<Msrcr> msrcr;
@@ -64,13 +52,7 @@ BenchRow bench_device(const StageContext& ctx, const BenchDevice& target, const 
     output = HostImage(msrcr->output_desc());
     one_frame();
   });
-  auto device_time = [&]() -> std::optional<double> {
-    const auto timings = stream->timings();
-    if (timings.empty()) return std::nullopt;
-    return std::accumulate(timings.begin(), timings.end(), 0.0,
-                           [](double sum, const DispatchTiming& t) { return sum + t.ms; });
-  };
-  fill_row(row, time_frames(LoopSettings::from(ctx.options), one_frame, device_time), setup);
+  fill_row(row, time_frames(LoopSettings::from(ctx.options), one_frame, [&] { return last_device_ms(*stream); }), setup);
   return row;
 }
 

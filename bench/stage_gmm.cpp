@@ -3,7 +3,6 @@
 // built-in synthetic underwater scene, so the model keeps matching, replacing and sorting components.
 #include <fmt/format.h>
 
-#include <numeric>
 #include <opencv2/bgsegm.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/background_segm.hpp>
@@ -34,21 +33,10 @@ std::vector<cv::Mat> scene_frames(int width, int height) {
   return frames;
 }
 
-BenchRow header(std::string impl, std::string device, bool software, int w, int h) {
-  BenchRow r;
-  r.stage = kStage;
-  r.impl = std::move(impl);
-  r.device = std::move(device);
-  r.software = software;
-  r.width = w;
-  r.height = h;
-  return r;
-}
-
 BenchRow bench_opencv(const StageContext& ctx, const std::vector<cv::Mat>& frames, const std::string& impl,
                       const std::function<cv::Ptr<cv::BackgroundSubtractor>()>& make) {
   const int w = frames[0].cols, h = frames[0].rows;
-  BenchRow row = header(impl, fmt::format("OpenCV {} CPU, {} threads", CV_VERSION, cv::getNumThreads()), false, w, h);
+  BenchRow row = make_row(kStage, impl, fmt::format("OpenCV {} CPU, {} threads", CV_VERSION, cv::getNumThreads()), false, w, h);
   cv::Ptr<cv::BackgroundSubtractor> model;
   cv::Mat mask;
   std::size_t t = 0;
@@ -63,7 +51,7 @@ BenchRow bench_opencv(const StageContext& ctx, const std::vector<cv::Mat>& frame
 BenchRow bench_device(const StageContext& ctx, const BenchDevice& target, const std::vector<cv::Mat>& frames) {
   Device& device = *target.device;
   const int w = frames[0].cols, h = frames[0].rows;
-  BenchRow row = header(std::string(to_string(target.info.backend)), target.info.name, target.info.software, w, h);
+  BenchRow row = make_row(kStage, std::string(to_string(target.info.backend)), target.info.name, target.info.software, w, h);
   const ImageDesc desc{w, h, 1, PixelFormat::u8};
   BackgroundParams params;
   params.components = 4;
@@ -84,12 +72,7 @@ BenchRow bench_device(const StageContext& ctx, const BenchDevice& target, const 
     model = device.create_background_model(params, desc);
     one_frame();
   });
-  auto device_time = [&]() -> std::optional<double> {
-    const auto timings = stream->timings();
-    if (timings.empty()) return std::nullopt;
-    return std::accumulate(timings.begin(), timings.end(), 0.0, [](double s, const DispatchTiming& d) { return s + d.ms; });
-  };
-  fill_row(row, time_frames(LoopSettings::from(ctx.options), one_frame, device_time), setup);
+  fill_row(row, time_frames(LoopSettings::from(ctx.options), one_frame, [&] { return last_device_ms(*stream); }), setup);
   return row;
 }
 
