@@ -44,6 +44,39 @@ BackgroundState make_background_state(const BackgroundParams& p, const ImageDesc
   return s;
 }
 
+void shape_background_state(BackgroundState& s, const ImageDesc& frame, int components, long long frames) {
+  s.width = frame.width;
+  s.height = frame.height;
+  s.channels = frame.channels;
+  s.components = components;
+  s.frames = frames;
+  const std::size_t n = s.pixels();
+  s.weight.resize(std::size_t(components) * n);
+  s.variance.resize(std::size_t(components) * n);
+  s.mean.resize(std::size_t(components * frame.channels) * n);
+}
+
+void check_background_state_fits(const BackgroundState& given, const ImageDesc& frame, int components) {
+  std::string differs;
+  auto check = [&](const char* what, long long got, long long want) {
+    if (got != want)
+      differs += std::string(differs.empty() ? "" : ", ") + what + " " + std::to_string(got) + " (the model's: " +
+                 std::to_string(want) + ")";
+  };
+  check("width", given.width, frame.width);
+  check("height", given.height, frame.height);
+  check("channels", given.channels, frame.channels);
+  check("components", given.components, components);
+  if (differs.empty()) {
+    const long long n = static_cast<long long>(frame.width) * frame.height;
+    check("weight floats", static_cast<long long>(given.weight.size()), components * n);
+    check("variance floats", static_cast<long long>(given.variance.size()), components * n);
+    check("mean floats", static_cast<long long>(given.mean.size()), components * frame.channels * n);
+  }
+  if (!differs.empty())
+    throw Error(ErrorKind::invalid_argument, "background state does not fit the model of " + to_string(frame) + ": " + differs);
+}
+
 void background_update(const BackgroundParams& p, BackgroundState& s, ConstImageView frame, ImageView mask) {
   check_view(frame, "background frame");
   check_view(mask, "background mask");

@@ -74,11 +74,7 @@ class CpuBackgroundModel final : public BackgroundModel {
   }
   void enqueue_read_state(Stream&, reference::BackgroundState& state) override { state = runner_.state(); }
   void write_state(Stream&, const reference::BackgroundState& state) override {
-    const auto& s = runner_.state();
-    if (state.width != s.width || state.height != s.height || state.channels != s.channels ||
-        state.components != s.components || state.weight.size() != s.weight.size() ||
-        state.variance.size() != s.variance.size() || state.mean.size() != s.mean.size())
-      throw Error(ErrorKind::invalid_argument, "background state does not fit this model");
+    reference::check_background_state_fits(state, frame_desc(), runner_.state().components);
     runner_.state() = state;
   }
   void set_learning_rate(float rate) override { runner_.set_learning_rate(rate); }

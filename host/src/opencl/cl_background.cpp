@@ -135,15 +135,7 @@ void ClBackgroundModel::enqueue(Stream& stream, const DeviceImage& frame, Device
 
 void ClBackgroundModel::enqueue_read_state(Stream& stream, reference::BackgroundState& state) {
   ClStream& s = device_.stream_of(stream);
-  state.width = frame_.width;
-  state.height = frame_.height;
-  state.channels = frame_.channels;
-  state.components = components_;
-  state.frames = frames_;
-  const std::size_t planes = std::size_t(components_);
-  state.weight.resize(planes * pixels_);
-  state.variance.resize(planes * pixels_);
-  state.mean.resize(planes * std::size_t(frame_.channels) * pixels_);
+  reference::shape_background_state(state, frame_, components_, frames_);
   auto read = [&](const char* step, const MemHandle& mem, std::vector<float>& dst) {
     cl_event event = nullptr;
     AQV_CL_CHECK(clEnqueueReadBuffer(s.queue(), mem.get(), CL_FALSE, 0, dst.size() * sizeof(float), dst.data(), 0, nullptr,
@@ -157,25 +149,7 @@ void ClBackgroundModel::enqueue_read_state(Stream& stream, reference::Background
 
 void ClBackgroundModel::write_state(Stream& stream, const reference::BackgroundState& state) {
   ClStream& s = device_.stream_of(stream);
-  const std::size_t planes = std::size_t(components_), C = std::size_t(frame_.channels);
-  std::string differs;
-  auto check = [&](const char* what, long long got, long long want) {
-    if (got != want)
-      differs += std::string(differs.empty() ? "" : ", ") + what + " " + std::to_string(got) + " (the model's: " +
-                 std::to_string(want) + ")";
-  };
-  check("width", state.width, frame_.width);
-  check("height", state.height, frame_.height);
-  check("channels", state.channels, frame_.channels);
-  check("components", state.components, components_);
-  if (differs.empty()) {
-    check("weight floats", static_cast<long long>(state.weight.size()), static_cast<long long>(planes * pixels_));
-    check("variance floats", static_cast<long long>(state.variance.size()), static_cast<long long>(planes * pixels_));
-    check("mean floats", static_cast<long long>(state.mean.size()), static_cast<long long>(planes * C * pixels_));
-  }
-  if (!differs.empty())
-    throw Error(ErrorKind::invalid_argument, "background state does not fit the OpenCL model of " + to_string(frame_) +
-                                                 ": " + differs);
+  reference::check_background_state_fits(state, frame_, components_);
   // Copied now into staging memory the stream keeps until the writes complete: the caller may reuse `state`.
   auto write = [&](const char* step, const MemHandle& mem, const std::vector<float>& src) {
     auto staging = std::make_shared<std::vector<float>>(src);

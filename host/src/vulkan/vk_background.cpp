@@ -40,11 +40,6 @@ static_assert(sizeof(BackgroundPush) == sizeof(PushConstants));
 constexpr VkBufferUsageFlags state_usage =
     VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
 
-std::string shape(int width, int height, int channels, int components) {
-  return std::to_string(width) + "x" + std::to_string(height) + ", " + std::to_string(channels) + " channel" +
-         (channels == 1 ? "" : "s") + ", " + std::to_string(components) + " component" + (components == 1 ? "" : "s");
-}
-
 class VulkanBackgroundModel final : public BackgroundModel {
  public:
   VulkanBackgroundModel(VulkanDevice& device, const BackgroundParams& params, const ImageDesc& frame);
@@ -174,14 +169,7 @@ void VulkanBackgroundModel::enqueue(Stream& stream, const DeviceImage& frame, De
 
 void VulkanBackgroundModel::enqueue_read_state(Stream& stream, reference::BackgroundState& state) {
   VulkanStream& s = device_.stream_of(stream);
-  state.width = frame_.width;
-  state.height = frame_.height;
-  state.channels = frame_.channels;
-  state.components = components_;
-  state.frames = frames_;
-  state.weight.resize(weight_floats());
-  state.variance.resize(weight_floats());
-  state.mean.resize(mean_floats());
+  reference::shape_background_state(state, frame_, components_, frames_);
   auto read = [&](const Buffer& from, std::vector<float>& to) {
     const std::size_t bytes = to.size() * sizeof(float);
     const VulkanStream::StagingSlice slice = s.stage(bytes);
@@ -195,18 +183,7 @@ void VulkanBackgroundModel::enqueue_read_state(Stream& stream, reference::Backgr
 
 void VulkanBackgroundModel::write_state(Stream& stream, const reference::BackgroundState& state) {
   VulkanStream& s = device_.stream_of(stream);
-  if (state.width != frame_.width || state.height != frame_.height || state.channels != frame_.channels ||
-      state.components != components_)
-    throw Error(ErrorKind::invalid_argument, "background state is " + shape(state.width, state.height, state.channels, state.components) +
-                                                 ", the model is " + shape(frame_.width, frame_.height, frame_.channels, components_));
-  auto check_plane = [](const char* name, std::size_t have, std::size_t want) {
-    if (have != want)
-      throw Error(ErrorKind::invalid_argument, std::string("background state's ") + name + " planes hold " + std::to_string(have) +
-                                                   " floats, the model needs " + std::to_string(want));
-  };
-  check_plane("weight", state.weight.size(), weight_floats());
-  check_plane("variance", state.variance.size(), weight_floats());
-  check_plane("mean", state.mean.size(), mean_floats());
+  reference::check_background_state_fits(state, frame_, components_);
   auto write = [&](const std::vector<float>& from, const Buffer& to) {
     const std::size_t bytes = from.size() * sizeof(float);
     const VulkanStream::StagingSlice slice = s.stage(bytes);

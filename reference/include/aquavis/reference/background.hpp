@@ -47,6 +47,10 @@ struct BackgroundState {
   std::size_t pixels() const { return std::size_t(width) * std::size_t(height); }
 };
 BackgroundState make_background_state(const BackgroundParams& params, const ImageDesc& frame);
+// Gives `state` the shape of a model (fields set, planes resized to fit), for a backend reading its planes.
+void shape_background_state(BackgroundState& state, const ImageDesc& frame, int components, long long frames);
+// Throws Error(invalid_argument) naming every field or plane size of `given` that does not fit the model.
+void check_background_state_fits(const BackgroundState& given, const ImageDesc& frame, int components);
 
 // One pixel (inline, in background_pixel.hpp, so that the CPU path runs the very same code).
 
