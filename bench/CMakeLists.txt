@@ -5,11 +5,13 @@
 #   measure.cpp         setup / warm-up / timed-frame loops, samples -> row
 #   stats.cpp           median and percentiles
 #   anchor_msrcr.cpp    the OpenCV MSRCR anchor of the enhance stage
+#   anchor_background.cpp the frames and OpenCV anchors (MOG, MOG2 CPU/OpenCL) of the gmm and detect stages
 #   synthetic_frame.cpp the deterministic test frame
 #   machine.cpp         CPU, memory, OS, compiler, OpenCV, commit, devices
 #   report.cpp          table, JSON, markdown
 add_library(aquavis_bench STATIC
-  bench.cpp stages.cpp stage_enhance.cpp stage_gmm.cpp measure.cpp stats.cpp anchor_msrcr.cpp synthetic_frame.cpp
+  bench.cpp stages.cpp stage_enhance.cpp stage_gmm.cpp stage_detect.cpp measure.cpp stats.cpp anchor_msrcr.cpp
+  anchor_background.cpp synthetic_frame.cpp
   machine.cpp report.cpp)
 add_library(aquavis::bench ALIAS aquavis_bench)
 target_include_directories(aquavis_bench PUBLIC

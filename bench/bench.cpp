@@ -6,6 +6,7 @@
 
 #include "aquavis/bench/bench.hpp"
 #include "aquavis/error.hpp"
+#include "anchor_background.hpp"
 #include "stages.hpp"
 
 namespace aquavis::bench {
@@ -69,7 +70,8 @@ void fill_ratios(std::vector<BenchRow>& rows, std::size_t first, std::string_vie
     row.ratio_to_anchor = 0;
     for (std::size_t j = first; j < rows.size(); ++j) {
       const BenchRow& a = rows[j];
-      if (a.impl == anchor_impl && a.stage == row.stage && a.width == row.width && a.height == row.height) {
+      if (a.impl == anchor_impl && a.stage == row.stage && a.variant == row.variant && a.width == row.width &&
+          a.height == row.height) {
         if (row.median_ms > 0) row.ratio_to_anchor = a.median_ms / row.median_ms;
         break;
       }
@@ -90,6 +92,7 @@ std::vector<BenchRow> run(const BenchOptions& options, const std::function<void(
   std::vector<BenchDevice> devices;
   const StageContext ctx{options, devices, progress};
   devices = open_devices(options, ctx);
+  point_opencv_at_cpu_opencl(ctx);
   std::vector<BenchRow> rows;
   for (const auto& name : options.stages) {
     const StageEntry& stage = *find_stage(name);

@@ -17,7 +17,9 @@ std::string ms(double v) {
 }
 std::string ratio(double v) { return v > 0 ? fmt::format("{:.2f}", v) : std::string("-"); }
 std::string optional_ms(const std::optional<double>& v) { return v ? ms(*v) : std::string("-"); }
-std::string size(const BenchRow& r) { return fmt::format("{}x{}", r.width, r.height); }
+std::string size(const BenchRow& r) {
+  return r.variant.empty() ? fmt::format("{}x{}", r.width, r.height) : fmt::format("{}x{} {}", r.width, r.height, r.variant);
+}
 std::string gib(std::uint64_t bytes) { return fmt::format("{:.1f} GiB", double(bytes) / double(1ULL << 30)); }
 std::string device_cell(const BenchRow& r) { return r.software ? r.device + " (software)" : r.device; }
 
@@ -34,7 +36,7 @@ std::vector<std::string> machine_lines(const MachineInfo& m) {
 
 constexpr std::size_t kColumns = 10;
 using Cells = std::array<std::string, kColumns>;
-constexpr Cells kHeader{"stage", "impl", "device", "size", "median ms", "p95 ms", "fps", "x anchor", "device ms", "setup ms"};
+constexpr Cells kHeader{"stage", "impl", "device", "input", "median ms", "p95 ms", "fps", "x anchor", "device ms", "setup ms"};
 constexpr std::array<bool, kColumns> kRightAligned{false, false, false, true, true, true, true, true, true, true};
 
 Cells cells(const BenchRow& r) {
@@ -97,6 +99,7 @@ nlohmann::json to_json(const MachineInfo& m, const std::vector<BenchRow>& rows) 
   for (const auto& r : rows)
     results.push_back({{"stage", r.stage},
                        {"impl", r.impl},
+                       {"variant", r.variant},
                        {"device", r.device},
                        {"software", r.software},
                        {"width", r.width},
@@ -123,7 +126,7 @@ nlohmann::json to_json(const MachineInfo& m, const std::vector<BenchRow>& rows) 
 std::string to_markdown(const MachineInfo& machine, const std::vector<BenchRow>& rows) {
   std::string md;
   for (const auto& line : machine_lines(machine)) md += "- " + markdown_escape(line) + "\n";
-  md += "\n| stage | impl | device | size | frames | median ms | p95 ms | fps | x anchor | device ms | setup ms |\n";
+  md += "\n| stage | impl | device | input | frames | median ms | p95 ms | fps | x anchor | device ms | setup ms |\n";
   md += "|---|---|---|---|--:|--:|--:|--:|--:|--:|--:|\n";
   for (const auto& r : rows)
     md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {:.1f} | {} | {} | {} |\n", r.stage, r.impl,

@@ -7,9 +7,10 @@
 
 namespace aquavis::bench {
 namespace {
-const std::array<StageEntry, 2> kStages{{
+const std::array<StageEntry, 3> kStages{{
     {"enhance", kAnchorMsrcrName, &run_enhance},  // MSRCR colour enhancement
-    {"gmm", "opencv_bgsegm_mog", &run_gmm},       // Gaussian-mixture update alone, grey, K = 4
+    {"gmm", "opencv_bgsegm_mog", &run_gmm},       // Gaussian-mixture update alone, K = 4, grey and colour
+    {"detect", "opencv_bgsegm_mog", &run_detect}, // + opening + connected regions, grey and colour
 }};
 }  // namespace
 

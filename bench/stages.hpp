@@ -45,5 +45,6 @@ const StageEntry* find_stage(std::string_view name);  // nullptr when unknown
 // The runners, one per stage_<name>.cpp.
 std::vector<BenchRow> run_enhance(const StageContext& context);
 std::vector<BenchRow> run_gmm(const StageContext& context);
+std::vector<BenchRow> run_detect(const StageContext& context);
 
 }  // namespace aquavis::bench

@@ -9,6 +9,8 @@ install(TARGETS aquavis aquavis_types aquavis_reference aquavis_kernels aquavis_
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS aquavis_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY host/include/aquavis reference/include/aquavis DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# The constants the reference headers share with the kernels (background_constants.h, fct_constants.h, ...).
+install(DIRECTORY kernels/common/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/aquavis/kernels FILES_MATCHING PATTERN "*.h")
 install(EXPORT aquavisTargets NAMESPACE aquavis:: DESTINATION ${AQUAVIS_CMAKE_DIR})
 configure_package_config_file(cmake/aquavisConfig.cmake.in ${PROJECT_BINARY_DIR}/aquavisConfig.cmake
                               INSTALL_DESTINATION ${AQUAVIS_CMAKE_DIR})

@@ -1,7 +1,8 @@
 # Constants shared by C++, GLSL and OpenCL C.
 add_library(aquavis_kernel_constants INTERFACE)
 add_library(aquavis::kernel_constants ALIAS aquavis_kernel_constants)
-target_include_directories(aquavis_kernel_constants INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/common>)
+target_include_directories(aquavis_kernel_constants INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/common>
+                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/aquavis/kernels>)
 
 # The embedded kernels: SPIR-V (validated) and OpenCL C sources.
 file(GLOB AQUAVIS_GLSL RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGURE_DEPENDS vulkan/*.comp)

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 
+#include <string>
+
 #include "aquavis/error.hpp"
+#include "aquavis/region_params.hpp"
 
 namespace aquavis::reference {
 namespace {
@@ -34,14 +37,13 @@ void filter3x3(ConstImageView src, ImageView dst) {
 void erode3x3(ConstImageView src, ImageView dst) { filter3x3<true>(src, dst); }
 void dilate3x3(ConstImageView src, ImageView dst) { filter3x3<false>(src, dst); }
 
-void open_mask(ImageView mask, int erosions, int dilations) {
+void apply_morphology(ImageView mask, std::string_view passes) {
+  check_morphology(passes);
+  if (passes.empty()) return;
   HostImage scratch(mask.desc);
-  for (int i = 0; i < erosions; ++i) {
-    erode3x3(mask, scratch.view());
-    for (int y = 0; y < mask.desc.height; ++y) std::copy_n(scratch.view().row(y), mask.desc.width, mask.row(y));
-  }
-  for (int i = 0; i < dilations; ++i) {
-    dilate3x3(mask, scratch.view());
+  for (char pass : passes) {
+    if (pass == 'e') erode3x3(mask, scratch.view());
+    else dilate3x3(mask, scratch.view());
     for (int y = 0; y < mask.desc.height; ++y) std::copy_n(scratch.view().row(y), mask.desc.width, mask.row(y));
   }
 }

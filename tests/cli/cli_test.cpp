@@ -218,6 +218,43 @@ TEST_F(Cli, DetectWritesMasksNamedAfterTheFramesAndBoxesAsJsonLines) {
   EXPECT_NE(last.find("\"target\":{"), std::string::npos) << last;
 }
 
+TEST_F(Cli, DetectInIdleModeWritesFullSizeMasksAndHonoursTheRegionOfInterest) {
+  write_sequence(dir / "seq", 25);
+  cv::Mat roi(60, 80, CV_8UC1, cv::Scalar(0));
+  roi(cv::Rect(0, 0, 40, 60)).setTo(255);  // the left half: the square leaves it after frame 12
+  cv::imwrite((dir / "roi.png").string(), roi);
+  const auto r = run("detect " + (dir / "seq").string() + " --backend cpu -q --downscale 2 --min-area 4 --roi " +
+                     (dir / "roi.png").string() + " --masks " + (dir / "masks").string() + " --boxes " +
+                     (dir / "boxes.jsonl").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const cv::Mat early = cv::imread((dir / "masks/in000011.png").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(early.cols, 80);  // full size although detected at 40 x 30
+  EXPECT_EQ(early.at<std::uint8_t>(26, 5 + 22 + 6), 255);
+  const cv::Mat late = cv::imread((dir / "masks/in000025.png").string(), cv::IMREAD_UNCHANGED);
+  EXPECT_EQ(cv::countNonZero(late), 0) << "the square is outside the region of interest";
+  std::ifstream boxes(dir / "boxes.jsonl");
+  std::string line;
+  while (std::getline(boxes, line)) EXPECT_NE(line.find("\"global_change\":false"), std::string::npos) << line;
+}
+
+TEST_F(Cli, BadDetectOptionsAreUsageErrorsNamingTheOption) {
+  write_sequence(dir / "seq", 3);
+  const std::string base = "detect " + (dir / "seq").string() + " --backend cpu -q";
+  auto r = run(base + " --morphology eox");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("eox"), std::string::npos) << r.output;
+  r = run(base + " --downscale 9");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("downscale"), std::string::npos) << r.output;
+  r = run(base + " --target biggest");
+  EXPECT_EQ(r.code, 2) << r.output;
+  r = run(base + " --global-change 0");
+  EXPECT_EQ(r.code, 2) << r.output;
+  r = run(base + " --roi " + (dir / "missing.png").string());
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("missing.png"), std::string::npos) << r.output;
+}
+
 TEST_F(Cli, RunWithoutInputEnhancesTheSyntheticScene) {
   const auto r = run("run --frames 3 -q --backend cpu -o " + (dir / "run").string());
   ASSERT_EQ(r.code, 0) << r.output;

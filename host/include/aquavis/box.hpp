@@ -8,6 +8,7 @@ struct Box {
   double area() const { return w > 0 && h > 0 ? w * h : 0.0; }
   double cx() const { return x + w / 2; }
   double cy() const { return y + h / 2; }
+  bool operator==(const Box&) const = default;
 };
 
 inline double iou(const Box& a, const Box& b) {

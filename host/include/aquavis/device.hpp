@@ -12,6 +12,9 @@
 #include "aquavis/background_params.hpp"
 #include "aquavis/image.hpp"
 #include "aquavis/msrcr_params.hpp"
+#include "aquavis/reference/fct.hpp"
+#include "aquavis/reference/regions.hpp"
+#include "aquavis/region_params.hpp"
 
 namespace aquavis {
 
@@ -104,7 +107,54 @@ class BackgroundModel {
   // < 0: automatic (1 / min(n, history)); 0: frozen; > 0: fixed. Applies from the next enqueue.
   virtual void set_learning_rate(float rate) = 0;
   virtual long long frames_learned() const = 0;
+  // Starts the warm-start schedule again (alpha = 1 / min(n, history) from n = 1): the next frame that
+  // learns replaces the model. For the global-change guard; no effect on a fixed or frozen rate.
+  virtual void restart_learning() = 0;
   virtual ImageDesc frame_desc() const = 0;
+};
+
+// The regions one MaskRegions::enqueue found, as reference::connected_regions gives them.
+struct RegionList {
+  std::vector<reference::Region> regions;  // area >= min_area, canonical labels, sorted by label
+  std::int64_t foreground_pixels = 0;      // 255 pixels after morphology (dropped regions included)
+};
+
+// Post-processing of a foreground mask on the device: mask &= roi (when given), the 3x3 morphology passes
+// of RegionParams (the result replaces the mask), 8-connected labelling and per-region area, bounding
+// box and centroid. Only the region records come back, not the labels.
+class MaskRegions {
+ public:
+  virtual ~MaskRegions() = default;
+  // `mask` and `roi` (255 inside, 0 outside) are mask_desc() images; `roi` may be null.
+  virtual void enqueue(Stream& stream, DeviceImage& mask, const DeviceImage* roi) = 0;
+  // After stream.wait(): the regions of the last enqueue. When they outnumbered the records the download
+  // held, this records a larger download on `stream` and waits for it.
+  virtual RegionList collect(Stream& stream) = 0;
+  virtual ImageDesc mask_desc() const = 0;
+};
+
+// Area-mean downscaling by an integer factor (reference::downscale_area): the reduced-frame detection mode.
+class Downscale {
+ public:
+  virtual ~Downscale() = default;
+  virtual void enqueue(Stream& stream, const DeviceImage& src, DeviceImage& dst) = 0;
+  virtual ImageDesc input_desc() const = 0;
+  virtual ImageDesc output_desc() const = 0;
+};
+
+// One frame of the Fast Compressive Tracker on the device (reference::fct::run_frame): the frame's 32-bit
+// integral image, the coarse and the fine search (every candidate's features and naive-Bayes score, and
+// the argmax), then the training features at the best position -- one submission, nothing back to the
+// host in between.
+class FctScorer {
+ public:
+  virtual ~FctScorer() = default;
+  // `frame` is the planned size, 8-bit grey or B,G,R. `terms` may be empty when input.search is false.
+  virtual void enqueue(Stream& stream, const DeviceImage& frame, const reference::fct::ScoreTerms& terms,
+                       const reference::fct::FrameInput& input) = 0;
+  // After stream.wait(): the result of the last enqueue.
+  virtual reference::fct::FrameResult collect() = 0;
+  virtual const reference::fct::FrameSetup& setup() const = 0;
 };
 
 class Device {
@@ -119,6 +169,10 @@ class Device {
   virtual void download(Stream& stream, const DeviceImage& src, ImageView dst) = 0;
   virtual std::unique_ptr<Msrcr> create_msrcr(const MsrcrParams& params, const ImageDesc& input) = 0;
   virtual std::unique_ptr<BackgroundModel> create_background_model(const BackgroundParams& params, const ImageDesc& frame) = 0;
+  virtual std::unique_ptr<MaskRegions> create_mask_regions(const RegionParams& params, const ImageDesc& mask) = 0;
+  virtual std::unique_ptr<Downscale> create_downscale(const ImageDesc& input, int factor) = 0;
+  // `channels` of the frames (1 or 3); the frame size and the target's size are in `setup`.
+  virtual std::unique_ptr<FctScorer> create_fct_scorer(const reference::fct::FrameSetup& setup, int channels) = 0;
 };
 
 // Every device of every backend; backends that fail to load add a line to `problems` instead.

@@ -48,6 +48,9 @@ class FrameSink {
 // Images are written to a temporary name and renamed, so a failed write never leaves a partial file.
 std::unique_ptr<FrameSink> open_sink(const std::filesystem::path& output, MediaKind kind, double fps);
 
+// A mask image (a region of interest): one channel, nonzero -> 255. Throws Error(io) naming the file.
+HostImage read_mask(const std::filesystem::path& path);
+
 bool is_image_file(const std::filesystem::path& path);
 bool is_video_file(const std::filesystem::path& path);
 

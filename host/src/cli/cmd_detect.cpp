@@ -40,6 +40,8 @@ struct DetectCommand {
     auto mask_sink = masks.empty() ? nullptr : io::open_sink(masks, io::MediaKind::folder, 0);
     auto dev = device.open();
     Detector detector(*dev, params);
+    detect.apply_roi(detector);
+    int global_changes = 0;
     Progress progress(source->frame_count(), !quiet);
     int frames = 0, corrupt = 0;
     for (int n = 1;; ++n) {
@@ -55,14 +57,19 @@ struct DetectCommand {
       if (!frame) break;
       const Detection d = detector.detect(frame->image.view());
       ++frames;
+      global_changes += d.global_change;
       if (mask_sink) {
         // in000123.jpg -> in000123.png; video frames -> frame000123.png (1-based)
         std::string name = source->kind() == io::MediaKind::video ? "frame" + std::string(6 - std::min<std::size_t>(6, std::to_string(n).size()), '0') + std::to_string(n)
                                                                   : std::filesystem::path(frame->name).stem().string();
-        mask_sink->write(io::Frame{d.mask, name + ".png", n});
+        mask_sink->write(io::Frame{d.scale == 1 ? d.mask : full_frame_mask(d, frame->image.desc), name + ".png", n});
       }
       if (boxes_out.is_open()) {
-        nlohmann::json line{{"frame", n}, {"regions", nlohmann::json::array()}, {"target", nullptr}};
+        nlohmann::json line{{"frame", n},
+                            {"regions", nlohmann::json::array()},
+                            {"target", nullptr},
+                            {"foreground", d.foreground_fraction},
+                            {"global_change", d.global_change}};
         for (const auto& r : d.regions) line["regions"].push_back(region_json(r));
         if (d.target) line["target"] = region_json(*d.target);
         boxes_out << line.dump() << "\n" << std::flush;
@@ -71,7 +78,8 @@ struct DetectCommand {
     }
     progress.done();
     if (frames == 0) throw Error(ErrorKind::io, input + ": no decodable frames");
-    spdlog::info("detect: {} frames{}", frames, corrupt ? ", " + std::to_string(corrupt) + " corrupt frames skipped" : "");
+    spdlog::info("detect: {} frames{}{}", frames, corrupt ? ", " + std::to_string(corrupt) + " corrupt frames skipped" : "",
+                 global_changes ? ", " + std::to_string(global_changes) + " global changes (model re-learnt)" : "");
   }
 };
 
@@ -79,10 +87,10 @@ struct DetectCommand {
 
 void add_detect_command(CLI::App& app) {
   auto state = std::make_shared<DetectCommand>();
-  auto* cmd = app.add_subcommand("detect", "moving-target detection (background model, opening, connected regions)");
+  auto* cmd = app.add_subcommand("detect", "moving-target detection (background model, morphology, connected regions)");
   cmd->add_option("INPUT", state->input, "video, image folder, CDnet sequence (input/) or OTB/VOT sequence (img/)")->required();
   cmd->add_option("--masks", state->masks, "folder for one 8-bit PNG mask per frame (255 = foreground)");
-  cmd->add_option("--boxes", state->boxes, "JSON lines: frame, regions (box, area, centroid), target");
+  cmd->add_option("--boxes", state->boxes, "JSON lines: frame, regions (box, area, centroid), target, foreground share, global_change");
   cmd->add_flag("-q,--quiet", state->quiet, "no progress line");
   state->detect.add_to(*cmd);
   state->device.add_to(*cmd);

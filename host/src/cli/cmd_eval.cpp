@@ -40,6 +40,7 @@ struct EvalDetectCommand {
     const int flags = grey ? cv::IMREAD_GRAYSCALE : cv::IMREAD_COLOR;
     auto dev = device.open();
     Detector detector(*dev, detect.resolved());
+    detect.apply_roi(detector);
     cv::Ptr<cv::BackgroundSubtractor> mog, mog2;
     if (anchors) {
       mog = cv::bgsegm::createBackgroundSubtractorMOG();
@@ -58,7 +59,7 @@ struct EvalDetectCommand {
       }
       if (n >= seq.first_scored) {
         const HostImage gt = read_image(seq.groundtruth[std::size_t(n - 1)], cv::IMREAD_GRAYSCALE);
-        ours.add(d.mask.view(), gt.view(), seq.roi.view());
+        ours.add(d.scale == 1 ? d.mask.view() : full_frame_mask(d, img.desc).view(), gt.view(), seq.roi.view());
         for (auto [m, counts] : {std::pair{&m_mog, &mog_counts}, std::pair{&m_mog2, &mog2_counts}}) {
           if (!anchors) break;
           cv::Mat binary = *m > 200;
@@ -69,7 +70,7 @@ struct EvalDetectCommand {
     }
     progress.done();
     std::printf("%s: frames %d-%d scored (%s)\n", root.c_str(), seq.first_scored, seq.last_scored, grey ? "grey" : "colour");
-    print("aquavis " + detect.method + " + 3x3 opening", ours);
+    print("aquavis " + detect.method + " + morphology '" + detect.params.regions.morphology + "'", ours);
     if (anchors) {
       print("opencv bgsegm MOG (K=4)", mog_counts);
       print("opencv MOG2", mog2_counts);

@@ -6,8 +6,12 @@
 #include "aquavis/image.hpp"
 #include "aquavis/background_params.hpp"
 #include "aquavis/msrcr_params.hpp"
+#include "aquavis/fct_params.hpp"
+#include "aquavis/region_params.hpp"
 #include "background_constants.h"
 #include "msrcr_constants.h"
+#include "region_constants.h"
+#include "fct_constants.h"
 
 namespace aquavis {
 
@@ -69,6 +73,38 @@ void validate(const BackgroundParams& p) {
   if (!(p.min_sigma > 0.0f && p.min_sigma <= p.initial_sigma)) bad("min sigma must be in (0, initial sigma]");
   if (!(p.initial_weight > AQV_GMM_MIN_WEIGHT && p.initial_weight < 1.0f)) bad("initial weight must be in (1e-6, 1)");
   if (!(p.foreground_rate_factor >= 0.0f && p.foreground_rate_factor <= 1.0f)) bad("foreground rate factor must be in [0, 1]");
+}
+
+void check_morphology(std::string_view passes) {
+  if (passes.size() > AQV_MORPH_MAX_PASSES)
+    throw Error(ErrorKind::invalid_argument, "morphology: at most " + std::to_string(AQV_MORPH_MAX_PASSES) + " passes, got " +
+                                                 std::to_string(passes.size()) + " ('" + std::string(passes) + "')");
+  for (char c : passes)
+    if (c != 'e' && c != 'd')
+      throw Error(ErrorKind::invalid_argument, "morphology: '" + std::string(passes) +
+                                                   "' has a pass that is neither 'e' (erode) nor 'd' (dilate)");
+}
+
+void validate(const RegionParams& p) {
+  check_morphology(p.morphology);
+  if (p.min_area < 1) throw Error(ErrorKind::invalid_argument, "regions: min area must be >= 1, got " + std::to_string(p.min_area));
+}
+
+void validate(const FctParams& p) {
+  auto bad = [](const std::string& m) { throw Error(ErrorKind::invalid_argument, "FCT: " + m); };
+  if (p.features < 1 || p.features > AQV_FCT_MAX_FEATURES) bad("features must be in [1, " + std::to_string(AQV_FCT_MAX_FEATURES) + "]");
+  if (p.min_rects < 1 || p.max_rects > AQV_FCT_MAX_RECTS || p.min_rects > p.max_rects)
+    bad("rectangles per feature must satisfy 1 <= min <= max <= " + std::to_string(AQV_FCT_MAX_RECTS));
+  if (p.positive_radius < 1) bad("positive radius must be >= 1");
+  if (p.negative_inner < 0 || p.negative_outer <= p.negative_inner) bad("negative radii must satisfy 0 <= inner < outer");
+  if (p.max_negatives < 1) bad("max negatives must be >= 1");
+  if (!(p.learning_rate >= 0 && p.learning_rate < 1)) bad("learning rate must be in [0, 1)");
+  if (p.coarse_radius < 1 || p.coarse_step < 1 || p.fine_radius < 1 || p.fine_step < 1) bad("search radii and steps must be >= 1");
+  if (p.coarse_radius > 200 || p.fine_radius > 200 || p.negative_outer > 200) bad("radii above 200 px are not supported");
+  if (!(p.min_sigma > 0) || !std::isfinite(p.min_sigma)) bad("min sigma must be > 0");
+  if (!(p.process_noise > 0) || !(p.measurement_noise > 0)) bad("Kalman noise levels must be > 0");
+  if (!std::isfinite(p.lost_score)) bad("lost score must be finite");
+  if (p.max_predicted < 0) bad("max predicted frames must be >= 0");
 }
 
 }  // namespace aquavis

@@ -9,6 +9,8 @@
 #include "aquavis/error.hpp"
 #include "cpu_background.hpp"
 #include "cpu_msrcr.hpp"
+#include "cpu_regions.hpp"
+#include "aquavis/reference/downscale.hpp"
 
 namespace aquavis {
 namespace {
@@ -79,6 +81,7 @@ class CpuBackgroundModel final : public BackgroundModel {
   }
   void set_learning_rate(float rate) override { runner_.set_learning_rate(rate); }
   long long frames_learned() const override { return runner_.state().frames; }
+  void restart_learning() override { runner_.state().frames = 0; }
   ImageDesc frame_desc() const override {
     const auto& s = runner_.state();
     return {s.width, s.height, s.channels, PixelFormat::u8};
@@ -86,6 +89,65 @@ class CpuBackgroundModel final : public BackgroundModel {
 
  private:
   cpu::BackgroundRunner runner_;
+};
+
+class CpuMaskRegions final : public MaskRegions {
+ public:
+  CpuMaskRegions(const RegionParams& params, const ImageDesc& mask) : runner_(params, mask) {}
+  void enqueue(Stream&, DeviceImage& mask, const DeviceImage* roi) override {
+    if (roi) {
+      const ConstImageView roi_view = as_cpu(*roi).pixels.view();
+      runner_.run(as_cpu(mask).pixels.view(), &roi_view);
+    } else {
+      runner_.run(as_cpu(mask).pixels.view(), nullptr);
+    }
+  }
+  RegionList collect(Stream&) override { return runner_.last(); }
+  ImageDesc mask_desc() const override { return runner_.mask_desc(); }
+
+ private:
+  cpu::MaskRegionsRunner runner_;
+};
+
+class CpuDownscale final : public Downscale {
+ public:
+  CpuDownscale(const ImageDesc& input, int factor)
+      : input_(input), output_(reference::downscaled_desc(input, factor)), factor_(factor) {}
+  void enqueue(Stream&, const DeviceImage& src, DeviceImage& dst) override {
+    if (!(src.desc() == input_) || !(dst.desc() == output_))
+      throw Error(ErrorKind::invalid_argument, "downscale planned for " + to_string(input_) + " -> " + to_string(output_) + " got " +
+                                                   to_string(src.desc()) + " -> " + to_string(dst.desc()));
+    reference::downscale_area(as_cpu(src).pixels.view(), factor_, as_cpu(dst).pixels.view());
+  }
+  ImageDesc input_desc() const override { return input_; }
+  ImageDesc output_desc() const override { return output_; }
+
+ private:
+  ImageDesc input_, output_;
+  int factor_;
+};
+
+// The reference itself: one frame is ~0.5 ms at 320x240 on one core (~570 samples x 100 features).
+class CpuFctScorer final : public FctScorer {
+ public:
+  CpuFctScorer(reference::fct::FrameSetup setup, int channels) : setup_(std::move(setup)), channels_(channels) {
+    if (channels != 1 && channels != 3)
+      throw Error(ErrorKind::invalid_argument, "FCT frames have 1 or 3 channels, got " + std::to_string(channels));
+  }
+  void enqueue(Stream&, const DeviceImage& frame, const reference::fct::ScoreTerms& terms,
+               const reference::fct::FrameInput& input) override {
+    const ImageDesc want{setup_.frame_width, setup_.frame_height, channels_, PixelFormat::u8};
+    if (!(frame.desc() == want))
+      throw Error(ErrorKind::invalid_argument, "FCT planned for " + to_string(want) + " frames got " + to_string(frame.desc()));
+    last_ = reference::fct::run_frame(setup_, reference::fct::integral_image(as_cpu(frame).pixels.view()), terms, input);
+  }
+  reference::fct::FrameResult collect() override { return last_; }
+  const reference::fct::FrameSetup& setup() const override { return setup_; }
+
+ private:
+  reference::fct::FrameSetup setup_;
+  int channels_;
+  reference::fct::FrameResult last_;
 };
 
 std::string cpu_model_name() {
@@ -132,6 +194,15 @@ class CpuDevice final : public Device {
   }
   std::unique_ptr<BackgroundModel> create_background_model(const BackgroundParams& params, const ImageDesc& frame) override {
     return std::make_unique<CpuBackgroundModel>(params, frame);
+  }
+  std::unique_ptr<MaskRegions> create_mask_regions(const RegionParams& params, const ImageDesc& mask) override {
+    return std::make_unique<CpuMaskRegions>(params, mask);
+  }
+  std::unique_ptr<Downscale> create_downscale(const ImageDesc& input, int factor) override {
+    return std::make_unique<CpuDownscale>(input, factor);
+  }
+  std::unique_ptr<FctScorer> create_fct_scorer(const reference::fct::FrameSetup& setup, int channels) override {
+    return std::make_unique<CpuFctScorer>(setup, channels);
   }
 
  private:

@@ -200,6 +200,18 @@ class VideoSink final : public FrameSink {
 
 }  // namespace
 
+HostImage read_mask(const fs::path& p) {
+  const HostImage img = read_image(p);
+  HostImage mask(ImageDesc{img.desc.width, img.desc.height, 1, PixelFormat::u8});
+  const int c = img.desc.channels;
+  for (std::size_t i = 0; i < mask.bytes.size(); ++i) {
+    bool on = false;
+    for (int k = 0; k < c; ++k) on = on || img.bytes[i * std::size_t(c) + std::size_t(k)] != 0;
+    mask.bytes[i] = on ? 255 : 0;
+  }
+  return mask;
+}
+
 bool is_image_file(const fs::path& p) {
   static const std::set<std::string> exts{".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm", ".pgm", ".pnm", ".webp"};
   return exts.count(lower_extension(p)) > 0;

@@ -28,6 +28,7 @@ class ClBackgroundModel final : public BackgroundModel {
   void write_state(Stream& stream, const reference::BackgroundState& state) override;
   void set_learning_rate(float rate) override;
   long long frames_learned() const override { return frames_; }
+  void restart_learning() override { frames_ = 0; }
   ImageDesc frame_desc() const override { return frame_; }
 
  private:

@@ -285,6 +285,18 @@ std::unique_ptr<BackgroundModel> ClDevice::create_background_model(const Backgro
   return opencl::create_background_model(*this, params, frame);
 }
 
+std::unique_ptr<MaskRegions> ClDevice::create_mask_regions(const RegionParams& params, const ImageDesc& mask) {
+  return opencl::create_mask_regions(*this, params, mask);
+}
+
+std::unique_ptr<Downscale> ClDevice::create_downscale(const ImageDesc& input, int factor) {
+  return opencl::create_downscale(*this, input, factor);
+}
+
+std::unique_ptr<FctScorer> ClDevice::create_fct_scorer(const reference::fct::FrameSetup& setup, int channels) {
+  return opencl::create_fct_scorer(*this, setup, channels);
+}
+
 cl_program ClDevice::program(const std::string& name, const std::string& options) {
   const std::string full = "-cl-std=CL1.2 " + options;
   const std::string key = name + '\n' + full;

@@ -98,6 +98,9 @@ class ClDevice final : public Device {
   void download(Stream& stream, const DeviceImage& src, ImageView dst) override;
   std::unique_ptr<Msrcr> create_msrcr(const MsrcrParams& params, const ImageDesc& input) override;
   std::unique_ptr<BackgroundModel> create_background_model(const BackgroundParams& params, const ImageDesc& frame) override;
+  std::unique_ptr<MaskRegions> create_mask_regions(const RegionParams& params, const ImageDesc& mask) override;
+  std::unique_ptr<Downscale> create_downscale(const ImageDesc& input, int factor) override;
+  std::unique_ptr<FctScorer> create_fct_scorer(const reference::fct::FrameSetup& setup, int channels) override;
 
   cl_context context() const { return context_.get(); }
   cl_device_id device_id() const { return device_; }
@@ -124,5 +127,10 @@ class ClDevice final : public Device {
 std::unique_ptr<Msrcr> create_msrcr(ClDevice& device, const MsrcrParams& params, const ImageDesc& input);
 std::unique_ptr<BackgroundModel> create_background_model(ClDevice& device, const BackgroundParams& params,
                                                          const ImageDesc& frame);
+// cl_regions.cpp and cl_downscale.cpp.
+std::unique_ptr<MaskRegions> create_mask_regions(ClDevice& device, const RegionParams& params, const ImageDesc& mask);
+std::unique_ptr<Downscale> create_downscale(ClDevice& device, const ImageDesc& input, int factor);
+// cl_fct.cpp.
+std::unique_ptr<FctScorer> create_fct_scorer(ClDevice& device, const reference::fct::FrameSetup& setup, int channels);
 
 }  // namespace aquavis::opencl

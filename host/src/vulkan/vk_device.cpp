@@ -711,6 +711,18 @@ std::unique_ptr<BackgroundModel> VulkanDevice::create_background_model(const Bac
   return make_background_model(*this, params, frame);
 }
 
+std::unique_ptr<MaskRegions> VulkanDevice::create_mask_regions(const RegionParams& params, const ImageDesc& mask) {
+  return make_mask_regions(*this, params, mask);
+}
+
+std::unique_ptr<Downscale> VulkanDevice::create_downscale(const ImageDesc& input, int factor) {
+  return make_downscale(*this, input, factor);
+}
+
+std::unique_ptr<FctScorer> VulkanDevice::create_fct_scorer(const reference::fct::FrameSetup& setup, int channels) {
+  return make_fct_scorer(*this, setup, channels);
+}
+
 }  // namespace aquavis::vk
 
 namespace aquavis {

@@ -164,6 +164,9 @@ class VulkanDevice final : public Device {
   void download(Stream& stream, const DeviceImage& src, ImageView dst) override;
   std::unique_ptr<Msrcr> create_msrcr(const MsrcrParams& params, const ImageDesc& input) override;
   std::unique_ptr<BackgroundModel> create_background_model(const BackgroundParams& params, const ImageDesc& frame) override;
+  std::unique_ptr<MaskRegions> create_mask_regions(const RegionParams& params, const ImageDesc& mask) override;
+  std::unique_ptr<Downscale> create_downscale(const ImageDesc& input, int factor) override;
+  std::unique_ptr<FctScorer> create_fct_scorer(const reference::fct::FrameSetup& setup, int channels) override;
 
   // For the rest of the backend.
   VkDevice handle() const { return device_; }
@@ -263,6 +266,11 @@ std::unique_ptr<Msrcr> make_msrcr(VulkanDevice& device, const MsrcrParams& param
 // The GMM / GBM background models on a Vulkan device (vk_background.cpp).
 std::unique_ptr<BackgroundModel> make_background_model(VulkanDevice& device, const BackgroundParams& params,
                                                        const ImageDesc& frame);
+// vk_regions.cpp and vk_downscale.cpp.
+std::unique_ptr<MaskRegions> make_mask_regions(VulkanDevice& device, const RegionParams& params, const ImageDesc& mask);
+std::unique_ptr<Downscale> make_downscale(VulkanDevice& device, const ImageDesc& input, int factor);
+// vk_fct.cpp.
+std::unique_ptr<FctScorer> make_fct_scorer(VulkanDevice& device, const reference::fct::FrameSetup& setup, int channels);
 
 // The on-disk pipeline cache (vk_pipeline_cache.cpp): the file for this device, or "" when no cache
 // folder can be found; load returns empty data when there is no usable file. Never throw.

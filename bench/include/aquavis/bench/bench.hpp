@@ -36,6 +36,7 @@ struct BenchOptions {
 struct BenchRow {
   std::string stage;
   std::string impl;     // cpu | vulkan | opencl | the anchor's name (enhance: opencv_gaussianblur_msrcr)
+  std::string variant;  // the stage's input, when it has several: "grey" | "colour" (gmm, detect); else ""
   std::string device;   // device name; for the anchor "OpenCV <version> CPU, <n> threads"
   bool software = false;  // a CPU-emulated device (lavapipe, PoCL, the CPU backend)
   int width = 0, height = 0;
@@ -70,7 +71,7 @@ std::vector<BenchRow> run(const BenchOptions& options,
 // Aligned table: stage, impl, device (software flagged), size, median ms, p95 ms, fps, x anchor,
 // device ms, setup ms; the machine lines above it.
 void print_table(std::ostream& out, const MachineInfo& machine, const std::vector<BenchRow>& rows);
-// {"machine": {...}, "results": [{"stage", "impl", "device", "software", "width", "height", "frames",
+// {"machine": {...}, "results": [{"stage", "impl", "variant", "device", "software", "width", "height", "frames",
 //  "median_ms", "p95_ms", "fps", "ratio_to_anchor", "device_ms" (null when absent), "setup_ms"}]}
 nlohmann::json to_json(const MachineInfo& machine, const std::vector<BenchRow>& rows);
 // The machine lines and a markdown table of the rows.

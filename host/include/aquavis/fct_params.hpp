@@ -1,0 +1,41 @@
+// Parameters of the Fast Compressive Tracker (Zhang, Zhang & Yang, TPAMI 2014) and its Kalman prediction.
+#pragma once
+#include <cstdint>
+
+namespace aquavis {
+
+enum class KalmanModel {
+  off,                    // search around the last position (plain FCT)
+  constant_velocity,      // 4 states (x, y, vx, vy): the earlier prototype
+  constant_acceleration,  // 6 states (x, y, vx, vy, ax, ay): equation 10 of the amphibious-robot paper
+};
+
+struct FctParams {
+  int features = 100;          // m: random Haar-like features (sparse measurement matrix rows)
+  int min_rects = 2;           // rectangles per feature, drawn in [min_rects, max_rects]
+  int max_rects = 4;
+  std::uint32_t seed = 1;      // of the measurement matrix and of the negative sampling
+  int positive_radius = 4;     // training positives: offsets (px) with |o| < this
+  int negative_inner = 8;      // training negatives: inner <= |o| < outer, at most max_negatives of them
+  int negative_outer = 30;
+  int max_negatives = 100;
+  double learning_rate = 0.85; // lambda: weight of the old classifier in each update
+  int coarse_radius = 25;      // detection: coarse search |o| < radius at step...
+  int coarse_step = 4;
+  int fine_radius = 10;        // ...then fine around the coarse best
+  int fine_step = 1;
+  double min_sigma = 1.0;      // guard: a feature's standard deviation is at least this (feature units)
+
+  KalmanModel kalman = KalmanModel::constant_acceleration;
+  double process_noise = 1.0;      // q: spectral density of the white acceleration (jerk for CA), px^2/frame^k
+  double measurement_noise = 4.0;  // r: variance of a measured position, px^2
+  // Tracker state: a frame whose best score is below lost_score is PREDICTED (the box coasts on the
+  // prediction, no training); after max_predicted such frames in a row the target is LOST.
+  double lost_score = 0.0;
+  int max_predicted = 10;
+};
+
+// Throws Error(invalid_argument) naming the offending parameter.
+void validate(const FctParams& params);
+
+}  // namespace aquavis

@@ -1,0 +1,36 @@
+// Kalman prediction of a target's centre, so that the tracker searches where the target is going: the
+// constant-acceleration model of the amphibious-robot paper (equation 10: x, y, vx, vy, ax, ay) or the
+// constant-velocity model of the earlier prototype (x, y, vx, vy); time in frames (dt = 1).
+#pragma once
+#include <memory>
+
+#include "aquavis/fct_params.hpp"
+
+namespace aquavis {
+
+struct Point2 {
+  double x = 0, y = 0;
+};
+
+class KalmanPredictor {
+ public:
+  // `process_noise` q is the spectral density of the white noise driving the highest derivative
+  // (acceleration for CV, jerk for CA); `measurement_noise` r the variance of a measured position (px^2).
+  // KalmanModel::off predicts the last position.
+  KalmanPredictor(KalmanModel model, double process_noise, double measurement_noise);
+  ~KalmanPredictor();
+  KalmanPredictor(KalmanPredictor&&) noexcept;
+  KalmanPredictor& operator=(KalmanPredictor&&) noexcept;
+
+  void reset(Point2 position);  // at rest, with a wide prior on velocity (and acceleration)
+  Point2 predict();             // advances one frame; returns the predicted position
+  void correct(Point2 measured);
+  Point2 position() const;      // the current estimate
+  Point2 velocity() const;      // px / frame (0 with KalmanModel::off)
+
+ private:
+  struct State;
+  std::unique_ptr<State> s_;
+};
+
+}  // namespace aquavis

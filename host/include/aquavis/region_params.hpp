@@ -1,0 +1,21 @@
+// Parameters of the post-processing of a foreground mask: 3x3 morphology, then connected regions.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+namespace aquavis {
+
+struct RegionParams {
+  // The 3x3 binary morphology passes, in order: 'e' erodes, 'd' dilates ("ed" is an opening, "de" a
+  // closing, "" none); at most AQV_MORPH_MAX_PASSES (16).
+  std::string morphology = "ed";
+  std::int64_t min_area = 20;  // regions (8-connected) smaller than this many pixels are dropped
+};
+
+// Throws Error(invalid_argument) naming the offending parameter.
+void validate(const RegionParams& params);
+// Throws Error(invalid_argument) unless `passes` is at most AQV_MORPH_MAX_PASSES of 'e' and 'd'.
+void check_morphology(std::string_view passes);
+
+}  // namespace aquavis

@@ -1,0 +1,249 @@
+// Mask post-processing on OpenCL: kernels/opencl/regions.cl. Each enqueue records, in order:
+//   regions_roi / regions_erode[_roi] / regions_dilate[_roi]  mask &= roi, then the morphology passes,
+//                  ping-ponging between the mask and a scratch buffer (the roi fused into the first pass;
+//                  regions_copy brings an odd pass count's result back into the mask)
+//   regions_clear  the two counters (clEnqueueFillBuffer): the only per-frame fill, since the labels and
+//                  statistics of a pixel are written before they are read
+//   regions_init, regions_merge, regions_stats, regions_compact  union-find labelling with atomic_min,
+//                  per-root statistics, one record per region with area >= min_area
+//   regions_read   the counters and the records, into host memory of this object (non-blocking)
+// The roots are the regions' first pixels in raster order, so the result does not depend on the order
+// the atomics ran in. A work-item owns a row segment of AQV_SEG pixels: one on GPUs, vec x unroll of the
+// tuning on CPU devices such as PoCL (which run a work-group as a loop on one core). Runs of pixels in a
+// row, cut into pieces of at most AQV_RUN, cost one union and one set of statistics atomics per piece
+// instead of per pixel, which keeps a nearly full mask from serialising on one root. When a frame has more
+// regions than the download held, collect() grows the record buffer and runs regions_compact again: it
+// reads only the labels and statistics, which stay until the next enqueue.
+#include <algorithm>
+#include <climits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "../core/region_records.hpp"
+#include "cl_device.hpp"
+#include "region_constants.h"
+
+namespace aquavis::opencl {
+namespace {
+
+class ClMaskRegions final : public MaskRegions {
+ public:
+  ClMaskRegions(ClDevice& device, const RegionParams& params, const ImageDesc& mask);
+  void enqueue(Stream& stream, DeviceImage& mask, const DeviceImage* roi) override;
+  RegionList collect(Stream& stream) override;
+  ImageDesc mask_desc() const override { return desc_; }
+
+ private:
+  MemHandle buffer(std::size_t bytes) const;
+  void allocate_results(std::size_t capacity);
+  std::size_t max_local(cl_kernel kernel) const;
+  void launch(ClStream& stream, cl_kernel kernel, const char* step);  // one work-item per row segment
+  void enqueue_clear(ClStream& stream);
+  void enqueue_compact_and_read(ClStream& stream);
+
+  ClDevice& device_;
+  RegionParams params_;
+  ImageDesc desc_;
+  std::size_t pixels_ = 0;
+  std::size_t segment_ = 1;  // AQV_SEG
+  std::size_t local_[2] = {1, 1};
+  cl_kernel k_roi_ = nullptr, k_erode_ = nullptr, k_dilate_ = nullptr, k_erode_roi_ = nullptr, k_dilate_roi_ = nullptr,
+            k_init_ = nullptr, k_merge_ = nullptr, k_stats_ = nullptr, k_compact_ = nullptr;
+  MemHandle scratch_, labels_, stats_;
+  // Counters (AQV_REGION_COUNTER_WORDS) then `capacity_` records: one buffer, one download per frame.
+  MemHandle results_;
+  std::size_t capacity_ = 0;
+  std::shared_ptr<std::vector<cl_uint>> host_results_;  // kept alive by the stream while the read runs
+  bool enqueued_ = false;
+};
+
+ClMaskRegions::ClMaskRegions(ClDevice& device, const RegionParams& params, const ImageDesc& mask)
+    : device_(device), params_(params), desc_(mask) {
+  validate(params_);
+  if (mask.channels != 1 || mask.format != PixelFormat::u8 || mask.width < 1 || mask.height < 1)
+    throw Error(ErrorKind::invalid_argument, "mask regions take a non-empty one-channel 8-bit mask, got " + to_string(mask));
+  pixels_ = mask.pixels();
+  // Labels are 32-bit pixel indices with UINT_MAX for the background; statistics are one record per pixel.
+  if (pixels_ >= std::size_t(UINT_MAX))
+    throw Error(ErrorKind::invalid_argument, "mask regions on OpenCL take masks of less than 2^32 - 1 pixels, got " +
+                                                 to_string(mask));
+  const std::size_t stats_bytes = pixels_ * AQV_REGION_RECORD_WORDS * sizeof(cl_uint);
+  if (stats_bytes > device.max_allocation())
+    throw Error(ErrorKind::invalid_argument, "mask regions on " + to_string(mask) + " need " + std::to_string(stats_bytes) +
+                                                 " bytes of region statistics, more than the largest allocation of '" +
+                                                 device.info().name + "' (" + std::to_string(device.max_allocation()) + ")");
+
+  const Tuning& t = device.tuning();
+  segment_ = std::size_t(t.vec) * std::size_t(t.unroll);
+  // Pieces of at least 32 pixels: a region filling whole rows costs a few unions and atomics per row.
+  const std::size_t run = round_up(32, segment_);
+  const std::string options = "-DAQV_VEC=" + std::to_string(t.vec) + " -DAQV_SEG=" + std::to_string(segment_) +
+                              " -DAQV_RUN=" + std::to_string(run);
+  cl_program program = device.program("regions", options);
+  k_roi_ = device.kernel(program, "regions_roi");
+  k_erode_ = device.kernel(program, "regions_erode");
+  k_dilate_ = device.kernel(program, "regions_dilate");
+  k_erode_roi_ = device.kernel(program, "regions_erode_roi");
+  k_dilate_roi_ = device.kernel(program, "regions_dilate_roi");
+  k_init_ = device.kernel(program, "regions_init");
+  k_merge_ = device.kernel(program, "regions_merge");
+  k_stats_ = device.kernel(program, "regions_stats");
+  k_compact_ = device.kernel(program, "regions_compact");
+  // One work-group shape for every kernel, under each kernel's own limit.
+  const std::size_t limit =
+      std::max<std::size_t>(1, std::min({max_local(k_roi_), max_local(k_erode_), max_local(k_dilate_), max_local(k_erode_roi_),
+                                         max_local(k_dilate_roi_), max_local(k_init_), max_local(k_merge_),
+                                         max_local(k_stats_), max_local(k_compact_)}));
+  local_[0] = t.pixel_local[0];
+  local_[1] = t.pixel_local[1];
+  while (local_[0] * local_[1] > limit) {
+    if (local_[1] > 1) local_[1] /= 2;
+    else local_[0] = std::max<std::size_t>(1, local_[0] / 2);
+  }
+
+  if (!params_.morphology.empty()) scratch_ = buffer(round_up(pixels_, 4));
+  labels_ = buffer(pixels_ * sizeof(cl_uint));
+  stats_ = buffer(stats_bytes);
+  allocate_results(AQV_REGION_INITIAL_CAPACITY);
+  // Touched once now, on a queue of its own, so that the first frame does not pay for the first writes to
+  // the pages of the statistics (measured: 0.25 s at 1920x1080 on PoCL). The contents do not matter.
+  cl_int err = CL_SUCCESS;
+  QueueHandle queue(clCreateCommandQueue(device.context(), device.device_id(), 0, &err));
+  AQV_CL_CHECK_CODE("clCreateCommandQueue", err);
+  const cl_uint zero = 0;
+  AQV_CL_CHECK(clEnqueueFillBuffer(queue.get(), labels_.get(), &zero, sizeof zero, 0, pixels_ * sizeof(cl_uint), 0, nullptr,
+                                   nullptr));
+  AQV_CL_CHECK(clEnqueueFillBuffer(queue.get(), stats_.get(), &zero, sizeof zero, 0, stats_bytes, 0, nullptr, nullptr));
+  AQV_CL_CHECK(clFinish(queue.get()));
+}
+
+MemHandle ClMaskRegions::buffer(std::size_t bytes) const {
+  cl_int err = CL_SUCCESS;
+  MemHandle mem(clCreateBuffer(device_.context(), CL_MEM_READ_WRITE, bytes, nullptr, &err));
+  AQV_CL_CHECK_CODE("clCreateBuffer", err);
+  return mem;
+}
+
+void ClMaskRegions::allocate_results(std::size_t capacity) {
+  const std::size_t words = AQV_REGION_COUNTER_WORDS + capacity * AQV_REGION_RECORD_WORDS;
+  results_ = buffer(words * sizeof(cl_uint));
+  host_results_ = std::make_shared<std::vector<cl_uint>>(words, 0u);
+  capacity_ = capacity;
+}
+
+std::size_t ClMaskRegions::max_local(cl_kernel kernel) const {
+  std::size_t max = 0;
+  AQV_CL_CHECK(clGetKernelWorkGroupInfo(kernel, device_.device_id(), CL_KERNEL_WORK_GROUP_SIZE, sizeof max, &max, nullptr));
+  return max;
+}
+
+void ClMaskRegions::launch(ClStream& stream, cl_kernel kernel, const char* step) {
+  const std::size_t segments = (std::size_t(desc_.width) + segment_ - 1) / segment_;
+  const std::size_t global[2] = {round_up(segments, local_[0]), round_up(std::size_t(desc_.height), local_[1])};
+  cl_event event = nullptr;
+  const cl_int rc = clEnqueueNDRangeKernel(stream.queue(), kernel, 2, nullptr, global, local_, 0, nullptr, &event);
+  if (rc != CL_SUCCESS) throw_cl_error(("clEnqueueNDRangeKernel(" + std::string(step) + ")").c_str(), rc, __FILE__, __LINE__);
+  stream.record(step, event);
+}
+
+void ClMaskRegions::enqueue_clear(ClStream& stream) {
+  const cl_uint zero = 0;
+  cl_event event = nullptr;
+  AQV_CL_CHECK(clEnqueueFillBuffer(stream.queue(), results_.get(), &zero, sizeof zero, 0,
+                                   AQV_REGION_COUNTER_WORDS * sizeof(cl_uint), 0, nullptr, &event));
+  stream.record("regions_clear", event);
+}
+
+void ClMaskRegions::enqueue_compact_and_read(ClStream& stream) {
+  const cl_uint w = static_cast<cl_uint>(desc_.width), h = static_cast<cl_uint>(desc_.height);
+  const cl_uint capacity = static_cast<cl_uint>(capacity_);
+  // Areas are below 2^32 - 1, so a larger min_area keeps nothing, as UINT_MAX does.
+  const cl_uint min_area = static_cast<cl_uint>(std::min<std::int64_t>(params_.min_area, UINT_MAX));
+  const cl_mem labels = labels_.get(), stats = stats_.get(), results = results_.get();
+  set_args(k_compact_, "regions_compact", labels, stats, results, capacity, min_area, w, h);
+  launch(stream, k_compact_, "regions_compact");
+  cl_event event = nullptr;
+  AQV_CL_CHECK(clEnqueueReadBuffer(stream.queue(), results, CL_FALSE, 0, host_results_->size() * sizeof(cl_uint),
+                                   host_results_->data(), 0, nullptr, &event));
+  stream.record("regions_read", event);
+  stream.keep_alive(host_results_);
+}
+
+void ClMaskRegions::enqueue(Stream& stream, DeviceImage& mask, const DeviceImage* roi) {
+  if (!(mask.desc() == desc_) || (roi && !(roi->desc() == desc_)))
+    throw Error(ErrorKind::invalid_argument, "mask regions planned for " + to_string(desc_) + " got a mask of " +
+                                                 to_string(mask.desc()) +
+                                                 (roi ? " and a region of interest of " + to_string(roi->desc()) : std::string()));
+  ClStream& s = device_.stream_of(stream);
+  const cl_mem mask_mem = device_.image_of(mask, "region mask").mem();
+  const cl_mem roi_mem = roi ? device_.image_of(*roi, "region of interest").mem() : nullptr;
+  const cl_uint w = static_cast<cl_uint>(desc_.width), h = static_cast<cl_uint>(desc_.height);
+
+  // Region of interest and morphology: pass k reads the mask when k is even, the scratch buffer when odd.
+  const std::string& passes = params_.morphology;
+  if (passes.empty() && roi) {
+    set_args(k_roi_, "regions_roi", mask_mem, roi_mem, w, h);
+    launch(s, k_roi_, "regions_roi");
+  }
+  for (std::size_t k = 0; k < passes.size(); ++k) {
+    const bool erode = passes[k] == 'e';
+    const cl_mem src = k % 2 == 0 ? mask_mem : scratch_.get();
+    const cl_mem dst = k % 2 == 0 ? scratch_.get() : mask_mem;
+    const char* step = erode ? "regions_erode" : "regions_dilate";
+    if (k == 0 && roi) {
+      cl_kernel kernel = erode ? k_erode_roi_ : k_dilate_roi_;
+      set_args(kernel, erode ? "regions_erode_roi" : "regions_dilate_roi", src, roi_mem, dst, w, h);
+      launch(s, kernel, step);
+    } else {
+      cl_kernel kernel = erode ? k_erode_ : k_dilate_;
+      set_args(kernel, step, src, dst, w, h);
+      launch(s, kernel, step);
+    }
+  }
+  if (passes.size() % 2 == 1) {
+    cl_event event = nullptr;
+    AQV_CL_CHECK(clEnqueueCopyBuffer(s.queue(), scratch_.get(), mask_mem, 0, 0, pixels_, 0, nullptr, &event));
+    s.record("regions_copy", event);
+  }
+
+  const cl_mem labels = labels_.get(), stats = stats_.get(), results = results_.get();
+  enqueue_clear(s);
+  set_args(k_init_, "regions_init", mask_mem, labels, stats, results, w, h);
+  launch(s, k_init_, "regions_init");
+  set_args(k_merge_, "regions_merge", mask_mem, labels, w, h);
+  launch(s, k_merge_, "regions_merge");
+  set_args(k_stats_, "regions_stats", mask_mem, labels, stats, w, h);
+  launch(s, k_stats_, "regions_stats");
+  enqueue_compact_and_read(s);
+  enqueued_ = true;
+}
+
+RegionList ClMaskRegions::collect(Stream& stream) {
+  if (!enqueued_) return {};
+  const std::size_t count = (*host_results_)[AQV_REGION_COUNTER_REGIONS];
+  const std::int64_t foreground = (*host_results_)[AQV_REGION_COUNTER_FOREGROUND];
+  if (count > capacity_) {
+    // The next power of two (at most one record per pixel), kept for the frames that follow.
+    std::size_t capacity = capacity_;
+    while (capacity < count) capacity *= 2;
+    allocate_results(std::max(count, std::min(capacity, pixels_)));
+    ClStream& s = device_.stream_of(stream);
+    enqueue_clear(s);
+    enqueue_compact_and_read(s);
+    s.finish();
+    const std::size_t recount = (*host_results_)[AQV_REGION_COUNTER_REGIONS];
+    if (recount != count)
+      throw Error(ErrorKind::device, "OpenCL mask regions on '" + device_.info().name + "' counted " + std::to_string(count) +
+                                         " regions, then " + std::to_string(recount) + " when collecting them again");
+  }
+  return regions_from_records(host_results_->data() + AQV_REGION_COUNTER_WORDS, count, foreground);
+}
+
+}  // namespace
+
+std::unique_ptr<MaskRegions> create_mask_regions(ClDevice& device, const RegionParams& params, const ImageDesc& mask) {
+  return std::make_unique<ClMaskRegions>(device, params, mask);
+}
+
+}  // namespace aquavis::opencl
