@@ -214,6 +214,8 @@ void training_features(const FrameSetup& s, const std::vector<std::uint32_t>& ii
 FrameResult run_frame(const FrameSetup& s, const std::vector<std::uint32_t>& ii, const ScoreTerms& terms, const FrameInput& in) {
   if (!fits(in.start, s.bank.box_w, s.bank.box_h, s.frame_width, s.frame_height))
     throw Error(ErrorKind::invalid_argument, "FCT: the start position must keep the box inside the frame");
+  if (in.search && terms.words.size() != std::size_t(s.bank.count) * AQV_FCT_TERM_WORDS)
+    throw Error(ErrorKind::invalid_argument, "FCT: a search needs the classifier terms of all " + std::to_string(s.bank.count) + " features");
   FrameResult r;
   r.coarse_best = r.best = in.start;
   if (in.search) {
