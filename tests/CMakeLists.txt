@@ -21,6 +21,8 @@ aquavis_test(reference_background_test reference reference/background_reference_
 aquavis_test(background_parity_test parity parity/background_parity_test.cpp)
 aquavis_test(regions_parity_test parity parity/regions_parity_test.cpp)
 aquavis_test(detector_test parity parity/detector_test.cpp)
+aquavis_test(fct_parity_test parity parity/fct_parity_test.cpp)
+aquavis_test(tracker_test parity parity/tracker_test.cpp)
 aquavis_test(reference_fidelity_test reference reference/msrcr_fidelity_test.cpp)
 aquavis_test(msrcr_parity_test parity parity/msrcr_parity_test.cpp)
 aquavis_test(device_test device parity/device_test.cpp)
@@ -46,4 +48,7 @@ set_tests_properties(background_parity_opencl_gpu_path PROPERTIES LABELS parity
   ENVIRONMENT "${AQUAVIS_TEST_ENV};AQUAVIS_OPENCL_TUNING=vec=1,unroll=1,fused=0,parts=0")
 add_test(NAME regions_parity_opencl_gpu_path COMMAND regions_parity_test --gtest_filter=*opencl*)
 set_tests_properties(regions_parity_opencl_gpu_path PROPERTIES LABELS parity
+  ENVIRONMENT "${AQUAVIS_TEST_ENV};AQUAVIS_OPENCL_TUNING=vec=1,unroll=1,fused=0,parts=0")
+add_test(NAME fct_parity_opencl_gpu_path COMMAND fct_parity_test --gtest_filter=*opencl*)
+set_tests_properties(fct_parity_opencl_gpu_path PROPERTIES LABELS parity
   ENVIRONMENT "${AQUAVIS_TEST_ENV};AQUAVIS_OPENCL_TUNING=vec=1,unroll=1,fused=0,parts=0")

@@ -26,12 +26,21 @@ struct FctParams {
   int fine_step = 1;
   double min_sigma = 1.0;      // guard: a feature's standard deviation is at least this (feature units)
 
-  KalmanModel kalman = KalmanModel::constant_acceleration;
-  double process_noise = 1.0;      // q: spectral density of the white acceleration (jerk for CA), px^2/frame^k
-  double measurement_noise = 4.0;  // r: variance of a measured position, px^2
-  // Tracker state: a frame whose best score is below lost_score is PREDICTED (the box coasts on the
-  // prediction, no training); after max_predicted such frames in a row the target is LOST.
-  double lost_score = 0.0;
+  // Motion prediction. Measured on the five OTB/VOT sequences of shared/data (mean success AUC, see
+  // docs/benchmarks.md): CV q = 0.01, r = 25 gave 0.482-0.490 across nearby q and r, CA 0.37-0.45 (its
+  // extrapolation overshoots on erratic targets), no prediction 0.505.
+  KalmanModel kalman = KalmanModel::constant_velocity;
+  double process_noise = 0.01;     // q: spectral density of the white acceleration (jerk for CA), px^2/frame^k
+  double measurement_noise = 25.0; // r: variance of a measured position, px^2 (FCT's jitter is a few px)
+  // Tracker state. The confidence of a frame is its best naive-Bayes score divided by the typical score of
+  // the tracked frames so far (an exponential mean, weight confidence_memory for the newest): about 1
+  // while the target looks as it did. Below min_confidence the frame is PREDICTED (the box coasts on the
+  // prediction and the classifier does not learn); after max_predicted such frames in a row the target
+  // is LOST. The search goes on around the last position, and a confident frame tracks again.
+  // 0: a frame is PREDICTED when its best candidate looks more like background than target (H < 0).
+  // Measured: 0 gave AUC 0.505 without prediction, 0.2-0.5 gave 0.41-0.42 (occlusions made the box coast away).
+  double min_confidence = 0.0;
+  double confidence_memory = 0.1;
   int max_predicted = 10;
 };
 

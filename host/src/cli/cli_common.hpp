@@ -49,6 +49,8 @@ void add_run_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
 void add_detect_command(CLI::App& app);
 void add_eval_command(CLI::App& app);
+void add_track_command(CLI::App& app);
+void add_eval_track_command(CLI::App& eval);  // under `eval`
 
 // Parses "5,24,48" into floats; throws CLI::ValidationError naming the option on bad input.
 std::vector<float> parse_float_list(const std::string& text, const char* option);

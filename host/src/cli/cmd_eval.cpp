@@ -91,6 +91,7 @@ void add_eval_command(CLI::App& app) {
   state->detect.add_to(*cmd);
   state->device.add_to(*cmd);
   cmd->callback([state] { state->run(); });
+  add_eval_track_command(*eval);
 }
 
 }  // namespace aquavis::cli

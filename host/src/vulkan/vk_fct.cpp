@@ -1,8 +1,375 @@
-// FCT scoring on Vulkan: not implemented yet (issue 4 is in progress); asking for it is a clear error,
-// never a silent fallback to another backend.
+// One frame of the Fast Compressive Tracker on the Vulkan backend (FctScorer), equal to
+// reference::fct::run_frame word for word and bit for bit. Buffers, all device-local:
+//  - static:   the feature bank (m x AQV_FCT_FEATURE_WORDS int32), then the coarse and the fine offsets
+//              (dx, dy pairs), uploaded once at creation;
+//  - integral: the frame's (w+1) x (h+1) uint32 integral image, rewritten by every enqueue;
+//  - inputs:   the frame's classifier terms (m x AQV_FCT_TERM_WORDS floats), then the positive and the
+//              frame's negative offsets, uploaded per enqueue through the stream's staging arena;
+//  - results:  a header (coarse best x, y, best x, y, coarse score, score), the coarse and the fine
+//              scores per offset, the valid flags of the training samples (positives, then negatives)
+//              and their features ([sample][feature]).
+// One enqueue records in the stream's command buffer (so in one submission, with the stream's barrier
+// before every command): the upload of the inputs, kernels/vulkan/fct_integral.comp (row sums, then
+// column sums), and when searching the four search steps of kernels/vulkan/fct_samples.comp (coarse
+// scores, coarse argmax, fine scores around the coarse best that the argmax left in the results header,
+// fine argmax), then the training features at the best position, and the download of the results into
+// the staging arena, copied to host memory when the submission completes. collect() builds the
+// FrameResult from that copy. The offsets (start position, list offsets, counts) and the terms' summed
+// offset travel as push constants.
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cstring>
+#include <string>
+#include <utility>
+
+#include "fct_constants.h"
 #include "vk_device.hpp"
+
 namespace aquavis::vk {
-std::unique_ptr<FctScorer> make_fct_scorer(VulkanDevice&, const reference::fct::FrameSetup&, int) {
-  throw Error(ErrorKind::backend_unavailable, "the FCT tracker is not implemented on the Vulkan backend yet");
+namespace {
+
+namespace fct = reference::fct;
+
+// This op's names for the bindings and specialisation ids of the shared layout (vk_device.hpp).
+constexpr std::uint32_t binding_frame = binding_input;        // u8 frame, as uint words
+constexpr std::uint32_t binding_static = binding_tables;      // feature bank, coarse and fine offsets
+constexpr std::uint32_t binding_integral = binding_intensity; // uint32 integral image
+constexpr std::uint32_t binding_inputs = binding_planes_a;    // terms, positive and negative offsets
+constexpr std::uint32_t binding_results = binding_planes_b;   // header, scores, valid flags, features
+constexpr SpecId spec_step = spec_mode;                       // fct_integral: IntegralStep; fct_samples: SampleStep
+
+// The STEP constants of fct_integral.comp and fct_samples.comp.
+enum class IntegralStep : std::uint32_t { rows = 0, columns = 1 };
+enum class SampleStep : std::uint32_t { score_coarse = 0, score_fine = 1, best_coarse = 2, best_fine = 3, features = 4 };
+
+// The results header (fct_samples.comp: HEADER_*), padded to 8 words.
+constexpr std::uint32_t header_coarse_x = 0, header_coarse_y = 1, header_best_x = 2, header_best_y = 3;
+constexpr std::uint32_t header_coarse_score = 4, header_score = 5;
+constexpr std::uint32_t header_words = 8;
+
+// Negative offsets the buffers hold at first (FctParams::max_negatives is 100 by default); more grow them.
+constexpr std::uint32_t initial_negatives = 128;
+
+// The `Push` block of fct_integral.comp and fct_samples.comp over the 80 bytes of PushConstants.
+struct FctPush {
+  std::uint32_t width = 0, height = 0, items = 0, count = 0;
+  std::int32_t box_w = 0, box_h = 0, start_x = 0, start_y = 0;
+  std::uint32_t features = 0, list_offset = 0, scores_offset = 0, base_from_best = 0;
+  std::uint32_t valid_offset = 0, values_offset = 0, reserved0 = 0, reserved1 = 0;
+  float score_offset = 0;
+  std::uint32_t reserved[3] = {};
+};
+static_assert(sizeof(FctPush) == sizeof(PushConstants));
+
+constexpr VkBufferUsageFlags input_usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+constexpr VkBufferUsageFlags plane_usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+constexpr VkBufferUsageFlags results_usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT;
+
+class VulkanFctScorer final : public FctScorer {
+ public:
+  VulkanFctScorer(VulkanDevice& device, const fct::FrameSetup& setup, int channels);
+  ~VulkanFctScorer() override { device_.wait_idle(); }  // submitted work may still use the buffers
+  VulkanFctScorer(const VulkanFctScorer&) = delete;
+  VulkanFctScorer& operator=(const VulkanFctScorer&) = delete;
+
+  void enqueue(Stream& stream, const DeviceImage& frame, const fct::ScoreTerms& terms, const fct::FrameInput& input) override;
+  fct::FrameResult collect() override;
+  const fct::FrameSetup& setup() const override { return setup_; }
+
+ private:
+  // The results of one enqueue, written by the completion of its submission; shared with that
+  // completion, which may run after this op is gone.
+  struct Download {
+    std::vector<std::uint32_t> words;  // the results buffer's first words
+    std::uint64_t enqueue = 0;         // which enqueue (1, 2, ...) they belong to; 0: none yet
+    bool search = false;
+    fct::Position start;
+    std::size_t negatives = 0;
+  };
+
+  // Word offsets in the inputs and results buffers for `negatives` negative offsets.
+  std::uint32_t inputs_words(std::uint32_t negatives) const { return positives_offset_ + 2 * (positives_ + negatives); }
+  std::uint32_t valid_offset() const { return header_words + coarse_ + fine_; }
+  std::uint32_t values_offset(std::uint32_t negatives) const { return valid_offset() + positives_ + negatives; }
+  std::uint32_t results_words(std::uint32_t negatives) const {
+    return values_offset(negatives) + (positives_ + negatives) * features_;
+  }
+  void allocate_frame_buffers(std::uint32_t negatives);
+  VkDescriptorSet bind(VulkanStream& s, VkBuffer frame) const;
+
+  VulkanDevice& device_;
+  fct::FrameSetup setup_;
+  ImageDesc desc_;
+  std::uint32_t features_ = 0, coarse_ = 0, fine_ = 0, positives_ = 0;
+  std::uint32_t coarse_offset_ = 0, fine_offset_ = 0;  // static words
+  std::uint32_t positives_offset_ = 0;                 // inputs words (the terms come first)
+  std::uint32_t negative_capacity_ = 0;
+  Buffer static_, integral_, inputs_, results_;
+  std::vector<Buffer> retired_;  // outgrown buffers that recorded work may still name; freed with the op
+  VkPipeline rows_ = VK_NULL_HANDLE, columns_ = VK_NULL_HANDLE;
+  VkPipeline score_coarse_ = VK_NULL_HANDLE, score_fine_ = VK_NULL_HANDLE;
+  VkPipeline best_coarse_ = VK_NULL_HANDLE, best_fine_ = VK_NULL_HANDLE, features_pipeline_ = VK_NULL_HANDLE;
+  Grid rows_grid_, columns_grid_, coarse_grid_, fine_grid_, one_grid_;
+  std::shared_ptr<Download> download_ = std::make_shared<Download>();
+  std::uint64_t enqueues_ = 0;
+};
+
+VulkanFctScorer::VulkanFctScorer(VulkanDevice& device, const fct::FrameSetup& setup, int channels)
+    : device_(device), setup_(setup) {
+  // The CPU backend's checks, with its message, then what the kernels rely on.
+  if (channels != 1 && channels != 3)
+    throw Error(ErrorKind::invalid_argument, "FCT frames have 1 or 3 channels, got " + std::to_string(channels));
+  const fct::FeatureBank& bank = setup.bank;
+  if (setup.frame_width < 1 || setup.frame_height < 1 || bank.box_w < 1 || bank.box_h < 1 || bank.box_w > setup.frame_width ||
+      bank.box_h > setup.frame_height)
+    throw Error(ErrorKind::invalid_argument, "FCT: a " + std::to_string(bank.box_w) + "x" + std::to_string(bank.box_h) +
+                                                 " box does not fit a " + std::to_string(setup.frame_width) + "x" +
+                                                 std::to_string(setup.frame_height) + " frame");
+  if (bank.count < 1 || bank.count > AQV_FCT_MAX_FEATURES ||
+      bank.words.size() != std::size_t(bank.count) * AQV_FCT_FEATURE_WORDS)
+    throw Error(ErrorKind::invalid_argument, "FCT: the feature bank must hold 1 to " + std::to_string(AQV_FCT_MAX_FEATURES) +
+                                                 " features of " + std::to_string(AQV_FCT_FEATURE_WORDS) + " words each");
+  desc_ = ImageDesc{setup.frame_width, setup.frame_height, channels, PixelFormat::u8};
+  // The kernels index the frame's bytes and the integral image with 32-bit uints; descriptors cover
+  // whole buffers.
+  const std::uint64_t integral_words = (std::uint64_t(setup.frame_width) + 1) * (std::uint64_t(setup.frame_height) + 1);
+  const std::uint64_t limit = device.limits().maxStorageBufferRange;
+  if (integral_words >= (std::uint64_t(1) << 32) || std::uint64_t(desc_.bytes()) >= (std::uint64_t(1) << 32) ||
+      4 * integral_words > limit)
+    throw Error(ErrorKind::invalid_argument, "FCT: the integral image of a " + to_string(desc_) + " frame needs " +
+                                                 std::to_string(4 * integral_words) +
+                                                 " bytes, more than this device's maxStorageBufferRange (" + std::to_string(limit) + ")");
+
+  features_ = std::uint32_t(bank.count);
+  coarse_ = std::uint32_t(setup.coarse.size());
+  fine_ = std::uint32_t(setup.fine.size());
+  positives_ = std::uint32_t(setup.positives.size());
+
+  // The static words: the bank, the coarse and the fine offsets.
+  coarse_offset_ = std::uint32_t(bank.words.size());
+  fine_offset_ = coarse_offset_ + 2 * coarse_;
+  std::vector<std::int32_t> words(bank.words);
+  for (const std::vector<fct::Offset>* list : {&setup.coarse, &setup.fine})
+    for (const fct::Offset& o : *list) words.insert(words.end(), {o.dx, o.dy});
+  const VkDeviceSize static_bytes = 4 * VkDeviceSize(words.size());
+  static_ = Buffer(device, static_bytes, input_usage, MemoryUse::device);
+  {
+    Buffer staging(device, static_bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryUse::staging);
+    std::memcpy(staging.mapped(), words.data(), std::size_t(static_bytes));
+    device.run_now([&](VkCommandBuffer cmd) {
+      const VkBufferCopy region{0, 0, static_bytes};
+      vkCmdCopyBuffer(cmd, staging.handle(), static_.handle(), 1, &region);
+    });
+  }
+  integral_ = Buffer(device, 4 * integral_words, plane_usage, MemoryUse::device);
+  positives_offset_ = features_ * AQV_FCT_TERM_WORDS;
+  allocate_frame_buffers(initial_negatives);
+
+  const std::uint32_t local = device.local_size();
+  SpecConstants k{};
+  k[spec_local_size] = local;
+  k[spec_channels] = std::uint32_t(channels);
+  auto integral = [&](IntegralStep step) {
+    SpecConstants c = k;
+    c[spec_step] = std::uint32_t(step);
+    return device.pipeline("fct_integral", c);
+  };
+  rows_ = integral(IntegralStep::rows);
+  columns_ = integral(IntegralStep::columns);
+  auto samples = [&](SampleStep step) {
+    SpecConstants c{};
+    c[spec_local_size] = step == SampleStep::best_coarse || step == SampleStep::best_fine ? 1u : local;
+    c[spec_step] = std::uint32_t(step);
+    return device.pipeline("fct_samples", c);
+  };
+  score_coarse_ = samples(SampleStep::score_coarse);
+  score_fine_ = samples(SampleStep::score_fine);
+  best_coarse_ = samples(SampleStep::best_coarse);
+  best_fine_ = samples(SampleStep::best_fine);
+  features_pipeline_ = samples(SampleStep::features);
+  rows_grid_ = device.grid(std::uint64_t(setup.frame_height) + 1, local);
+  columns_grid_ = device.grid(std::uint64_t(setup.frame_width) + 1, local);
+  coarse_grid_ = device.grid(coarse_, local);
+  fine_grid_ = device.grid(fine_, local);
+  one_grid_ = device.grid(1, 1);
 }
+
+void VulkanFctScorer::allocate_frame_buffers(std::uint32_t negatives) {
+  const std::uint64_t limit = device_.limits().maxStorageBufferRange;
+  const std::uint64_t results = 4 * std::uint64_t(results_words(negatives));
+  if (results > limit || std::uint64_t(results_words(negatives)) >= (std::uint64_t(1) << 32) / 4)
+    throw Error(ErrorKind::invalid_argument, "FCT: the training features of " + std::to_string(negatives) + " negatives need " +
+                                                 std::to_string(results) + " bytes, more than this device's maxStorageBufferRange (" +
+                                                 std::to_string(limit) + ")");
+  if (inputs_) retired_.push_back(std::move(inputs_));
+  if (results_) retired_.push_back(std::move(results_));
+  inputs_ = Buffer(device_, 4 * VkDeviceSize(inputs_words(negatives)), input_usage, MemoryUse::device);
+  results_ = Buffer(device_, results, results_usage, MemoryUse::device);
+  negative_capacity_ = negatives;
+}
+
+VkDescriptorSet VulkanFctScorer::bind(VulkanStream& s, VkBuffer frame) const {
+  const VkDescriptorSet set = s.descriptor_set();
+  const std::array<std::pair<std::uint32_t, VkBuffer>, 5> buffers{{{binding_frame, frame},
+                                                                   {binding_static, static_.handle()},
+                                                                   {binding_integral, integral_.handle()},
+                                                                   {binding_inputs, inputs_.handle()},
+                                                                   {binding_results, results_.handle()}}};
+  std::array<VkDescriptorBufferInfo, buffers.size()> infos{};
+  std::array<VkWriteDescriptorSet, buffers.size()> writes{};
+  for (std::size_t i = 0; i < buffers.size(); ++i) {
+    infos[i] = {buffers[i].second, 0, VK_WHOLE_SIZE};
+    writes[i].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
+    writes[i].dstSet = set;
+    writes[i].dstBinding = buffers[i].first;
+    writes[i].descriptorCount = 1;
+    writes[i].descriptorType = descriptor_type(buffers[i].first);
+    writes[i].pBufferInfo = &infos[i];
+  }
+  vkUpdateDescriptorSets(device_.handle(), std::uint32_t(writes.size()), writes.data(), 0, nullptr);
+  return set;
+}
+
+void VulkanFctScorer::enqueue(Stream& stream, const DeviceImage& frame, const fct::ScoreTerms& terms, const fct::FrameInput& input) {
+  VulkanStream& s = device_.stream_of(stream);
+  // The checks of the CPU backend and of run_frame, with their messages.
+  if (!(frame.desc() == desc_))
+    throw Error(ErrorKind::invalid_argument, "FCT planned for " + to_string(desc_) + " frames got " + to_string(frame.desc()));
+  const fct::FeatureBank& bank = setup_.bank;
+  if (!fct::fits(input.start, bank.box_w, bank.box_h, setup_.frame_width, setup_.frame_height))
+    throw Error(ErrorKind::invalid_argument, "FCT: the start position must keep the box inside the frame");
+  if (input.search && terms.words.size() != std::size_t(features_) * AQV_FCT_TERM_WORDS)
+    throw Error(ErrorKind::invalid_argument, "FCT: a search needs the classifier terms of all " + std::to_string(features_) + " features");
+  const VkBuffer frame_buffer = device_.image_of(frame, "FCT frame").buffer.handle();
+  if (input.negatives.size() > negative_capacity_) {
+    if (input.negatives.size() > std::size_t(0x10000000))
+      throw Error(ErrorKind::invalid_argument, "FCT: " + std::to_string(input.negatives.size()) + " negatives are too many");
+    allocate_frame_buffers(std::bit_ceil(std::uint32_t(input.negatives.size())));
+  }
+  const std::uint32_t negatives = std::uint32_t(input.negatives.size());
+
+  // The frame's inputs: terms (zeros when not searching), positive and negative offsets.
+  const std::uint32_t in_words = inputs_words(negatives);
+  const VulkanStream::StagingSlice in = s.stage(4 * VkDeviceSize(in_words));
+  {
+    auto* w = reinterpret_cast<std::uint32_t*>(in.data);
+    if (input.search) std::memcpy(w, terms.words.data(), 4 * std::size_t(positives_offset_));
+    else std::memset(w, 0, 4 * std::size_t(positives_offset_));
+    std::uint32_t at = positives_offset_;
+    const std::array<const std::vector<fct::Offset>*, 2> lists{&setup_.positives, &input.negatives};
+    for (const std::vector<fct::Offset>* list : lists)
+      for (const fct::Offset& o : *list) {
+        w[at++] = std::uint32_t(o.dx);
+        w[at++] = std::uint32_t(o.dy);
+      }
+  }
+  s.copy("fct_upload", in.buffer, in.offset, inputs_.handle(), 0, 4 * VkDeviceSize(in_words));
+
+  const VkDescriptorSet set = bind(s, frame_buffer);
+  FctPush push;
+  push.width = std::uint32_t(setup_.frame_width);
+  push.height = std::uint32_t(setup_.frame_height);
+  push.box_w = bank.box_w;
+  push.box_h = bank.box_h;
+  push.start_x = input.start.x;
+  push.start_y = input.start.y;
+  push.features = features_;
+  push.score_offset = input.search ? terms.offset : 0.0f;
+  auto run = [&](const char* name, VkPipeline pipeline, FctPush p, Grid grid) {
+    s.dispatch(name, pipeline, set, std::bit_cast<PushConstants>(p), grid);
+  };
+
+  FctPush p = push;
+  p.items = push.height + 1;
+  run("fct_integral_rows", rows_, p, rows_grid_);
+  p.items = push.width + 1;
+  run("fct_integral_cols", columns_, p, columns_grid_);
+
+  if (input.search) {
+    p = push;
+    p.count = p.items = coarse_;
+    p.list_offset = coarse_offset_;
+    p.scores_offset = header_words;
+    run("fct_score_coarse", score_coarse_, p, coarse_grid_);
+    p.items = 1;
+    run("fct_best_coarse", best_coarse_, p, one_grid_);
+    p = push;
+    p.count = p.items = fine_;
+    p.list_offset = fine_offset_;
+    p.scores_offset = header_words + coarse_;
+    run("fct_score_fine", score_fine_, p, fine_grid_);
+    p.items = 1;
+    run("fct_best_fine", best_fine_, p, one_grid_);
+  }
+
+  const std::uint64_t samples = std::uint64_t(positives_) + negatives;
+  if (samples > 0) {
+    p = push;
+    p.count = std::uint32_t(samples);
+    p.items = std::uint32_t(samples * features_);
+    p.list_offset = positives_offset_;
+    p.base_from_best = input.search ? 1u : 0u;
+    p.valid_offset = valid_offset();
+    p.values_offset = values_offset(negatives);
+    run("fct_training_features", features_pipeline_, p, device_.grid(samples * features_, device_.local_size()));
+  }
+
+  const VkDeviceSize bytes = 4 * VkDeviceSize(results_words(negatives));
+  const VulkanStream::StagingSlice out = s.stage(bytes);
+  s.copy("fct_download", results_.handle(), 0, out.buffer, out.offset, bytes);
+  ++enqueues_;
+  s.on_complete(
+      [download = download_, data = out.data, bytes, enqueue = enqueues_, search = input.search, start = input.start,
+       count = input.negatives.size()] {
+        download->words.resize(std::size_t(bytes / 4));
+        std::memcpy(download->words.data(), data, std::size_t(bytes));
+        download->enqueue = enqueue;
+        download->search = search;
+        download->start = start;
+        download->negatives = count;
+      },
+      true);
+}
+
+fct::FrameResult VulkanFctScorer::collect() {
+  if (enqueues_ == 0) throw Error(ErrorKind::invalid_argument, "FCT: collect() before any enqueue()");
+  const Download& d = *download_;
+  if (d.enqueue != enqueues_)
+    throw Error(ErrorKind::invalid_argument, "FCT: collect() before the stream of the last enqueue() was waited for");
+  const std::uint32_t* w = d.words.data();
+  const std::uint32_t negatives = std::uint32_t(d.negatives);
+  auto floats = [&](std::uint32_t offset, std::uint32_t count) {
+    std::vector<float> v(static_cast<std::size_t>(count));
+    std::memcpy(v.data(), w + offset, 4 * std::size_t(count));
+    return v;
+  };
+  fct::FrameResult r;
+  r.coarse_best = r.best = d.start;
+  if (d.search) {
+    r.coarse_best = {std::int32_t(w[header_coarse_x]), std::int32_t(w[header_coarse_y])};
+    r.best = {std::int32_t(w[header_best_x]), std::int32_t(w[header_best_y])};
+    r.coarse_score = std::bit_cast<float>(w[header_coarse_score]);
+    r.score = std::bit_cast<float>(w[header_score]);
+    r.coarse_scores = floats(header_words, coarse_);
+    r.fine_scores = floats(header_words + coarse_, fine_);
+  }
+  const std::size_t m = features_;
+  const std::uint32_t* valid = w + valid_offset();
+  const std::uint32_t* values = w + values_offset(negatives);
+  for (std::uint32_t o = 0; o < positives_; ++o) r.positive_valid.push_back(static_cast<std::uint8_t>(valid[o]));
+  for (std::uint32_t o = 0; o < negatives; ++o) r.negative_valid.push_back(static_cast<std::uint8_t>(valid[positives_ + o]));
+  r.positive_features.resize(std::size_t(positives_) * m);
+  r.negative_features.resize(std::size_t(negatives) * m);
+  std::memcpy(r.positive_features.data(), values, 4 * r.positive_features.size());
+  std::memcpy(r.negative_features.data(), values + r.positive_features.size(), 4 * r.negative_features.size());
+  return r;
+}
+
+}  // namespace
+
+std::unique_ptr<FctScorer> make_fct_scorer(VulkanDevice& device, const reference::fct::FrameSetup& setup, int channels) {
+  return std::make_unique<VulkanFctScorer>(device, setup, channels);
+}
+
 }  // namespace aquavis::vk

@@ -1,0 +1,109 @@
+// The FCT tracker on every device, on scenes the test makes: it follows a moving textured target, every
+// backend gives the CPU backend's boxes exactly (the scorer is bit-exact), boxes stay inside the image,
+// bad initial boxes are clear errors, and an occluded target is predicted, then lost.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "aquavis/error.hpp"
+#include "aquavis/kalman.hpp"
+#include "aquavis/tracker.hpp"
+#include "support/backends.hpp"
+
+using namespace aquavis;
+
+namespace {
+
+constexpr int kW = 160, kH = 120;
+
+// A textured patch moving at constant velocity over a textured background; `hidden` frames replace it
+// by background (an occlusion).
+HostImage scene(int t, bool hidden = false) {
+  HostImage img(ImageDesc{kW, kH, 1, PixelFormat::u8});
+  std::mt19937 bg(7);
+  for (auto& b : img.bytes) b = std::uint8_t(60 + bg() % 40);
+  if (!hidden) {
+    const int x0 = 20 + 3 * t, y0 = 30 + 2 * t;
+    for (int y = 0; y < 24; ++y)
+      for (int x = 0; x < 20; ++x)
+        if (x0 + x < kW && y0 + y < kH) img.view().row(y0 + y)[x0 + x] = std::uint8_t((x / 4 + y / 4) % 2 ? 230 : 20);
+  }
+  return img;
+}
+Box truth(int t) { return {20.0 + 3 * t, 30.0 + 2 * t, 20, 24}; }
+
+class TrackerOnDevice : public testing::TestWithParam<test::DeviceCase> {
+ protected:
+  void TearDown() override { test::expect_no_validation_messages(); }
+};
+
+TEST_P(TrackerOnDevice, FollowsAMovingTargetWithTheCpuBackendsBoxes) {
+  AQV_OPEN_DEVICE_OR_SKIP(device, GetParam());
+  auto cpu = open_device(Backend::cpu, 0);
+  auto tracker = make_fct_tracker(*device, FctParams{});
+  auto reference = make_fct_tracker(*cpu, FctParams{});
+  EXPECT_EQ(tracker->init(scene(0).view(), truth(0)).box, truth(0));
+  reference->init(scene(0).view(), truth(0));
+  for (int t = 1; t < 30; ++t) {
+    const TrackResult r = tracker->update(scene(t).view());
+    const TrackResult want = reference->update(scene(t).view());
+    ASSERT_EQ(r.box, want.box) << "frame " << t;
+    EXPECT_EQ(r.score, want.score) << "frame " << t;
+    EXPECT_EQ(r.state, TrackState::tracking) << "frame " << t;
+    EXPECT_GT(iou(r.box, truth(t)), 0.6) << "frame " << t;
+    EXPECT_GE(r.box.x, 0);
+    EXPECT_LE(r.box.x + r.box.w, kW);
+  }
+}
+
+TEST_P(TrackerOnDevice, AnOccludedTargetIsPredictedThenLost) {
+  AQV_OPEN_DEVICE_OR_SKIP(device, GetParam());
+  FctParams p;
+  p.max_predicted = 3;
+  auto tracker = make_fct_tracker(*device, p);
+  tracker->init(scene(0).view(), truth(0));
+  for (int t = 1; t < 10; ++t) ASSERT_EQ(tracker->update(scene(t).view()).state, TrackState::tracking);
+  std::vector<TrackState> states;
+  for (int t = 10; t < 16; ++t) states.push_back(tracker->update(scene(t, true).view()).state);
+  EXPECT_EQ(states[0], TrackState::predicted);
+  EXPECT_EQ(states.back(), TrackState::lost);
+}
+
+TEST_P(TrackerOnDevice, BadInitialBoxesAndFramesAreClearErrors) {
+  AQV_OPEN_DEVICE_OR_SKIP(device, GetParam());
+  auto tracker = make_fct_tracker(*device, FctParams{});
+  EXPECT_THROW(tracker->update(scene(0).view()), Error);  // not started
+  EXPECT_THROW(tracker->init(scene(0).view(), Box{10, 10, 0, 20}), Error);
+  EXPECT_THROW(tracker->init(scene(0).view(), Box{kW + 5.0, 10, 20, 20}), Error);
+  EXPECT_THROW(tracker->init(scene(0).view(), Box{std::nan(""), 10, 20, 20}), Error);
+  EXPECT_THROW(tracker->init(scene(0).view(), Box{0, 0, kW, kH}), Error);  // no room for background samples
+  // Partly outside: clipped.
+  const TrackResult r = tracker->init(scene(0).view(), Box{-5.5, 30, 25.5, 24});
+  EXPECT_EQ(r.box, (Box{0, 30, 20, 24}));
+  HostImage other(ImageDesc{kW + 1, kH, 1, PixelFormat::u8});
+  EXPECT_THROW(tracker->update(other.view()), Error);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllDevices, TrackerOnDevice, testing::ValuesIn(test::device_cases()), test::case_name);
+
+TEST(Kalman, ConstantVelocityAndAccelerationFollowTheirMotion) {
+  for (KalmanModel model : {KalmanModel::constant_velocity, KalmanModel::constant_acceleration}) {
+    KalmanPredictor k(model, 0.01, 1.0);
+    k.reset({0, 0});
+    Point2 p{};
+    for (int t = 1; t <= 30; ++t) {
+      p = k.predict();
+      k.correct({3.0 * t, -2.0 * t});
+    }
+    p = k.predict();
+    EXPECT_NEAR(p.x, 93, 1.0) << int(model);
+    EXPECT_NEAR(p.y, -62, 1.0) << int(model);
+    EXPECT_NEAR(k.velocity().x, 3, 0.2) << int(model);
+  }
+  KalmanPredictor off(KalmanModel::off, 1, 1);
+  off.reset({5, 6});
+  off.correct({7, 8});
+  EXPECT_EQ(off.predict().x, 7);
+}
+
+}  // namespace
