@@ -10,7 +10,7 @@
 #   machine.cpp         CPU, memory, OS, compiler, OpenCV, commit, devices
 #   report.cpp          table, JSON, markdown
 add_library(aquavis_bench STATIC
-  bench.cpp stages.cpp stage_enhance.cpp stage_gmm.cpp stage_detect.cpp measure.cpp stats.cpp anchor_msrcr.cpp
+  bench.cpp stages.cpp stage_enhance.cpp stage_gmm.cpp stage_detect.cpp stage_track.cpp measure.cpp stats.cpp anchor_msrcr.cpp
   anchor_background.cpp synthetic_frame.cpp
   machine.cpp report.cpp)
 add_library(aquavis::bench ALIAS aquavis_bench)

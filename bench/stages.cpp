@@ -7,10 +7,11 @@
 
 namespace aquavis::bench {
 namespace {
-const std::array<StageEntry, 3> kStages{{
+const std::array<StageEntry, 4> kStages{{
     {"enhance", kAnchorMsrcrName, &run_enhance},  // MSRCR colour enhancement
     {"gmm", "opencv_bgsegm_mog", &run_gmm},       // Gaussian-mixture update alone, K = 4, grey and colour
     {"detect", "opencv_bgsegm_mog", &run_detect}, // + opening + connected regions, grey and colour
+    {"track", "opencv_mil", &run_track},          // one FCT frame (search + training), grey
 }};
 }  // namespace
 

@@ -46,5 +46,6 @@ const StageEntry* find_stage(std::string_view name);  // nullptr when unknown
 std::vector<BenchRow> run_enhance(const StageContext& context);
 std::vector<BenchRow> run_gmm(const StageContext& context);
 std::vector<BenchRow> run_detect(const StageContext& context);
+std::vector<BenchRow> run_track(const StageContext& context);
 
 }  // namespace aquavis::bench

@@ -18,6 +18,7 @@ endfunction()
 
 aquavis_test(reference_msrcr_test reference reference/msrcr_reference_test.cpp reference/box_blur_test.cpp)
 aquavis_test(reference_background_test reference reference/background_reference_test.cpp reference/post_processing_test.cpp)
+aquavis_test(otb_test reference reference/otb_test.cpp)
 aquavis_test(background_parity_test parity parity/background_parity_test.cpp)
 aquavis_test(regions_parity_test parity parity/regions_parity_test.cpp)
 aquavis_test(detector_test parity parity/detector_test.cpp)
@@ -43,6 +44,7 @@ add_test(NAME msrcr_parity_opencl_gpu_path COMMAND msrcr_parity_test --gtest_fil
 set_tests_properties(msrcr_parity_opencl_gpu_path PROPERTIES LABELS parity
   ENVIRONMENT "${AQUAVIS_TEST_ENV};AQUAVIS_OPENCL_TUNING=vec=1,unroll=1,fused=0,parts=0")
 aquavis_test(data_detection_test data data/detection_data_test.cpp)
+aquavis_test(data_tracking_test data data/tracking_data_test.cpp)
 add_test(NAME background_parity_opencl_gpu_path COMMAND background_parity_test --gtest_filter=*opencl*)
 set_tests_properties(background_parity_opencl_gpu_path PROPERTIES LABELS parity
   ENVIRONMENT "${AQUAVIS_TEST_ENV};AQUAVIS_OPENCL_TUNING=vec=1,unroll=1,fused=0,parts=0")

@@ -255,6 +255,77 @@ TEST_F(Cli, BadDetectOptionsAreUsageErrorsNamingTheOption) {
   EXPECT_NE(r.output.find("missing.png"), std::string::npos) << r.output;
 }
 
+// An OTB-style sequence: a textured square moving right over a flat background; tab-separated 1-based
+// ground truth without a final newline.
+void write_tracking_sequence(const fs::path& root, int frames) {
+  fs::create_directories(root / "img");
+  std::ofstream gt(root / "groundtruth_rect.txt");
+  for (int t = 1; t <= frames; ++t) {
+    cv::Mat m(90, 120, CV_8UC3, cv::Scalar(70, 90, 110));
+    const cv::Rect box(10 + 2 * t, 30, 16, 16);
+    for (int y = 0; y < box.height; ++y)
+      for (int x = 0; x < box.width; ++x)
+        m.at<cv::Vec3b>(box.y + y, box.x + x) = (x / 4 + y / 4) % 2 ? cv::Vec3b(240, 240, 240) : cv::Vec3b(10, 10, 10);
+    char name[32];
+    std::snprintf(name, sizeof name, "%04d.png", t);
+    cv::imwrite((root / "img" / name).string(), m);
+    gt << box.x + 1 << "\t" << box.y + 1 << "\t" << box.width << "\t" << box.height << (t < frames ? "\n" : "");
+  }
+}
+
+TEST_F(Cli, TrackWritesABoxPerFrameStartingWithTheInitialBox) {
+  write_tracking_sequence(dir / "seq", 20);
+  const auto r = run("track " + (dir / "seq").string() + " --init 12.5,30,16,16 --backend cpu -q --boxes " +
+                     (dir / "boxes.txt").string() + " --json " + (dir / "track.jsonl").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream boxes(dir / "boxes.txt");
+  std::vector<std::string> rows;
+  for (std::string line; std::getline(boxes, line);) rows.push_back(line);
+  ASSERT_EQ(rows.size(), 20u);
+  EXPECT_EQ(rows[0], "12.5,30,16,16");
+  double x = 0, y = 0, w = 0, h = 0;
+  ASSERT_EQ(std::sscanf(rows[19].c_str(), "%lf,%lf,%lf,%lf", &x, &y, &w, &h), 4) << rows[19];
+  EXPECT_NEAR(x, 50, 1.0) << rows[19];  // the square is at 10 + 2 * 20 in the last frame
+  EXPECT_NEAR(y, 30, 1.0) << rows[19];
+  EXPECT_EQ(w, 16);
+  std::ifstream json(dir / "track.jsonl");
+  std::string last;
+  for (std::string line; std::getline(json, line);) last = line;
+  EXPECT_NE(last.find("\"state\":\"tracking\""), std::string::npos) << last;
+  EXPECT_NE(last.find("\"score\""), std::string::npos) << last;
+}
+
+TEST_F(Cli, BadTrackInputsAreClearErrors) {
+  write_tracking_sequence(dir / "seq", 3);
+  const std::string base = "track " + (dir / "seq").string() + " --backend cpu -q";
+  auto r = run(base + " --init 1,2,3");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("--init"), std::string::npos) << r.output;
+  r = run(base + " --init 1,2,x,4");
+  EXPECT_EQ(r.code, 2) << r.output;
+  r = run(base + " --init 500,20,10,10");  // outside the 120x90 frame
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("does not overlap"), std::string::npos) << r.output;
+  r = run(base + " --init 10,20,0,10");
+  EXPECT_EQ(r.code, 2) << r.output;
+  r = run(base + " --init 10,20,10,10 --kalman fast");
+  EXPECT_EQ(r.code, 2) << r.output;
+  r = run("track " + (dir / "missing").string() + " --init 1,2,3,4 -q");
+  EXPECT_EQ(r.code, 3) << r.output;
+}
+
+TEST_F(Cli, EvalTrackScoresOtbSequencesAndWritesPlots) {
+  write_tracking_sequence(dir / "seq", 20);
+  const auto r = run("eval track " + (dir / "seq").string() + " --backend cpu --plots " + (dir / "plots").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("aquavis fct+kalman(cv)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("aquavis fct (no prediction)"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(dir / "plots/overall.png"));
+  EXPECT_TRUE(fs::exists(dir / "plots/seq.png"));
+  const auto missing = run("eval track " + (dir / "nothing").string() + " --backend cpu");
+  EXPECT_EQ(missing.code, 3) << missing.output;
+}
+
 TEST_F(Cli, RunWithoutInputEnhancesTheSyntheticScene) {
   const auto r = run("run --frames 3 -q --backend cpu -o " + (dir / "run").string());
   ASSERT_EQ(r.code, 0) << r.output;
