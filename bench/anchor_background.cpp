@@ -101,4 +101,32 @@ BenchRow bench_background_anchor(const StageContext& ctx, const char* stage, con
   return row;
 }
 
+std::vector<BenchRow> run_background_stage(const StageContext& ctx, const char* stage, bool post_process,
+                                           BackgroundDeviceRow device_row) {
+  std::vector<BenchRow> rows;
+  for (const auto& [width, height] : ctx.options.sizes)
+    for (int channels : {1, 3}) {
+      const auto frames = background_frames(width, height, channels);
+      const std::string what = fmt::format("{} {}x{} {}", stage, width, height, variant_name(channels));
+      if (ctx.options.include_anchor) {
+        ctx.say(what + ": OpenCV bgsegm MOG and MOG2 (CPU, OpenCL)" +
+                (post_process ? " + morphologyEx + connectedComponentsWithStats" : ""));
+        for (auto anchor : {BackgroundAnchor::mog, BackgroundAnchor::mog2, BackgroundAnchor::mog2_opencl}) try {
+            rows.push_back(bench_background_anchor(ctx, stage, frames, anchor, post_process));
+          } catch (const Error& e) {
+            ctx.say(what + ": skipped " + anchor_impl(anchor) + ": " + e.what());
+          }
+      }
+      for (const auto& target : ctx.devices) {
+        ctx.say(what + ": " + describe(target.info));
+        try {
+          rows.push_back(device_row(ctx, target, frames));
+        } catch (const Error& e) {
+          ctx.say(what + ": skipped " + target.info.name + ": " + e.what());
+        }
+      }
+    }
+  return rows;
+}
+
 }  // namespace aquavis::bench

@@ -29,4 +29,10 @@ const char* anchor_impl(BackgroundAnchor anchor);  // "opencv_bgsegm_mog", "open
 BenchRow bench_background_anchor(const StageContext& ctx, const char* stage, const std::vector<cv::Mat>& frames,
                                  BackgroundAnchor anchor, bool post_process);
 
+// A whole stage over the sizes, grey and colour: the three anchors (skipped with a line when absent),
+// then `device_row` for every device (a failing device is skipped with a line).
+using BackgroundDeviceRow = BenchRow (*)(const StageContext&, const BenchDevice&, const std::vector<cv::Mat>& frames);
+std::vector<BenchRow> run_background_stage(const StageContext& ctx, const char* stage, bool post_process,
+                                           BackgroundDeviceRow device_row);
+
 }  // namespace aquavis::bench

@@ -42,29 +42,7 @@ BenchRow bench_device(const StageContext& ctx, const BenchDevice& target, const 
 }  // namespace
 
 std::vector<BenchRow> run_detect(const StageContext& ctx) {
-  std::vector<BenchRow> rows;
-  for (const auto& [width, height] : ctx.options.sizes)
-    for (int channels : {1, 3}) {
-      const auto frames = background_frames(width, height, channels);
-      const std::string what = fmt::format("{} {}x{} {}", kStage, width, height, variant_name(channels));
-      if (ctx.options.include_anchor) {
-        ctx.say(what + ": OpenCV MOG / MOG2 + morphologyEx + connectedComponentsWithStats");
-        for (auto anchor : {BackgroundAnchor::mog, BackgroundAnchor::mog2, BackgroundAnchor::mog2_opencl}) try {
-            rows.push_back(bench_background_anchor(ctx, kStage, frames, anchor, true));
-          } catch (const Error& e) {
-            ctx.say(what + ": skipped " + anchor_impl(anchor) + ": " + e.what());
-          }
-      }
-      for (const auto& target : ctx.devices) {
-        ctx.say(what + ": " + describe(target.info));
-        try {
-          rows.push_back(bench_device(ctx, target, frames));
-        } catch (const Error& e) {
-          ctx.say(what + ": skipped " + target.info.name + ": " + e.what());
-        }
-      }
-    }
-  return rows;
+  return run_background_stage(ctx, kStage, true, bench_device);
 }
 
 }  // namespace aquavis::bench

@@ -80,6 +80,7 @@ struct EvalTrackCommand {
           {"opencv CSRT", [] { return cv::TrackerCSRT::create(); }}};
       for (const auto& [label, make] : opencv) {
         cv::Ptr<cv::Tracker> t = make();
+        bool warned = false;
         const Box& b = *seq.truth[0];
         runs.push_back(run_tracker(label, seq, n,
                                    [&] {
@@ -88,7 +89,15 @@ struct EvalTrackCommand {
                                    },
                                    [&](std::size_t i) {
                                      cv::Rect r;
-                                     if (!t->update(as_mat(frames[i]), r)) return std::optional<Box>();
+                                     // OpenCV's trackers may throw on a box that drifted off the frame
+                                     // (seen with KCF on Dog1): that frame is a failure, like update() = false.
+                                     try {
+                                       if (!t->update(as_mat(frames[i]), r)) return std::optional<Box>();
+                                     } catch (const cv::Exception& e) {
+                                       if (!warned) spdlog::warn("{} on {} frame {}: {}", label, seq.name, i + 1, e.what());
+                                       warned = true;
+                                       return std::optional<Box>();
+                                     }
                                      return std::optional<Box>(Box{double(r.x), double(r.y), double(r.width), double(r.height)});
                                    }));
       }

@@ -124,7 +124,8 @@ void draw_panel(cv::Mat& canvas, cv::Rect area, const std::string& title, const 
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
   auto key = [&](std::size_t i) { return success ? curves[i].scores.auc : curves[i].scores.precision20; };
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key(a) > key(b); });
-  int legend_y = success ? bottom - 18 * int(curves.size()) : top + 18;
+  // Both legends sit low: success curves fall to the right, precision curves rise to the right.
+  int legend_y = bottom - 18 * int(curves.size());
   for (std::size_t rank = 0; rank < order.size(); ++rank) {
     const std::size_t i = order[rank];
     const cv::Scalar colour = colours[i % std::size(colours)];
@@ -133,7 +134,7 @@ void draw_panel(cv::Mat& canvas, cv::Rect area, const std::string& title, const 
     for (std::size_t k = 0; k < ys.size(); ++k) pts.emplace_back(px(xmax * double(k) / double(ys.size() - 1)), py(ys[k]));
     cv::polylines(canvas, pts, false, colour, 2, cv::LINE_AA);
     const std::string label = cv::format("%s [%.3f]", curves[i].label.c_str(), key(i));
-    const int lx = success ? left + 10 : right - 230;
+    const int lx = success ? left + 10 : right - 300;
     cv::line(canvas, {lx, legend_y - 4}, {lx + 24, legend_y - 4}, colour, 2, cv::LINE_AA);
     cv::putText(canvas, label, {lx + 30, legend_y}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
     legend_y += 18;

@@ -152,18 +152,7 @@ void VulkanBackgroundModel::enqueue(Stream& stream, const DeviceImage& frame, De
                                                                    {binding_weight, weight_.handle()},
                                                                    {binding_variance, variance_.handle()},
                                                                    {binding_mean, mean_.handle()}}};
-  std::array<VkDescriptorBufferInfo, buffers.size()> infos{};
-  std::array<VkWriteDescriptorSet, buffers.size()> writes{};
-  for (std::size_t i = 0; i < buffers.size(); ++i) {
-    infos[i] = {buffers[i].second, 0, VK_WHOLE_SIZE};
-    writes[i].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
-    writes[i].dstSet = set;
-    writes[i].dstBinding = buffers[i].first;
-    writes[i].descriptorCount = 1;
-    writes[i].descriptorType = descriptor_type(buffers[i].first);
-    writes[i].pBufferInfo = &infos[i];
-  }
-  vkUpdateDescriptorSets(device_.handle(), std::uint32_t(writes.size()), writes.data(), 0, nullptr);
+  bind_whole_buffers(device_.handle(), set, buffers);
   s.dispatch("background_update", pipeline_, set, std::bit_cast<PushConstants>(push), grid_);
   if (c.alpha > 0.0f) ++frames_;
 }

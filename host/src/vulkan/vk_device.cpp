@@ -30,6 +30,21 @@ void check_desc(const ImageDesc& desc) {
 
 }  // namespace
 
+void bind_whole_buffers(VkDevice device, VkDescriptorSet set, std::span<const BufferBinding> buffers) {
+  std::vector<VkDescriptorBufferInfo> infos(buffers.size());
+  std::vector<VkWriteDescriptorSet> writes(buffers.size());
+  for (std::size_t i = 0; i < buffers.size(); ++i) {
+    infos[i] = {buffers[i].second, 0, VK_WHOLE_SIZE};
+    writes[i].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
+    writes[i].dstSet = set;
+    writes[i].dstBinding = buffers[i].first;
+    writes[i].descriptorCount = 1;
+    writes[i].descriptorType = descriptor_type(buffers[i].first);
+    writes[i].pBufferInfo = &infos[i];
+  }
+  vkUpdateDescriptorSets(device, std::uint32_t(writes.size()), writes.data(), 0, nullptr);
+}
+
 VkDescriptorType descriptor_type(std::uint32_t binding) {
   switch (binding) {
     case binding_tables_uniform: return VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;

@@ -30,6 +30,8 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <span>
+#include <utility>
 #include <vector>
 
 #include "vk_common.hpp"
@@ -134,6 +136,10 @@ struct PushConstants {
 static_assert(sizeof(PushConstants) == 80);
 
 VkDescriptorType descriptor_type(std::uint32_t binding);
+
+// Points storage-buffer bindings of `set` at whole buffers: {binding, buffer} pairs.
+using BufferBinding = std::pair<std::uint32_t, VkBuffer>;
+void bind_whole_buffers(VkDevice device, VkDescriptorSet set, std::span<const BufferBinding> buffers);
 
 // A dispatch grid: (x, y) spread the groups of one z slice past maxComputeWorkGroupCount[0].
 struct Grid {

@@ -216,18 +216,7 @@ VkDescriptorSet VulkanFctScorer::bind(VulkanStream& s, VkBuffer frame) const {
                                                                    {binding_integral, integral_.handle()},
                                                                    {binding_inputs, inputs_.handle()},
                                                                    {binding_results, results_.handle()}}};
-  std::array<VkDescriptorBufferInfo, buffers.size()> infos{};
-  std::array<VkWriteDescriptorSet, buffers.size()> writes{};
-  for (std::size_t i = 0; i < buffers.size(); ++i) {
-    infos[i] = {buffers[i].second, 0, VK_WHOLE_SIZE};
-    writes[i].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
-    writes[i].dstSet = set;
-    writes[i].dstBinding = buffers[i].first;
-    writes[i].descriptorCount = 1;
-    writes[i].descriptorType = descriptor_type(buffers[i].first);
-    writes[i].pBufferInfo = &infos[i];
-  }
-  vkUpdateDescriptorSets(device_.handle(), std::uint32_t(writes.size()), writes.data(), 0, nullptr);
+  bind_whole_buffers(device_.handle(), set, buffers);
   return set;
 }
 

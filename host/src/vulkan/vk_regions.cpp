@@ -178,18 +178,7 @@ VkDescriptorSet VulkanMaskRegions::bind(VulkanStream& s, VkBuffer source, VkBuff
                                                                    {binding_labels, labels_.handle()},
                                                                    {binding_stats, stats_.handle()},
                                                                    {binding_results, results_.handle()}}};
-  std::array<VkDescriptorBufferInfo, buffers.size()> infos{};
-  std::array<VkWriteDescriptorSet, buffers.size()> writes{};
-  for (std::size_t i = 0; i < buffers.size(); ++i) {
-    infos[i] = {buffers[i].second, 0, VK_WHOLE_SIZE};
-    writes[i].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
-    writes[i].dstSet = set;
-    writes[i].dstBinding = buffers[i].first;
-    writes[i].descriptorCount = 1;
-    writes[i].descriptorType = descriptor_type(buffers[i].first);
-    writes[i].pBufferInfo = &infos[i];
-  }
-  vkUpdateDescriptorSets(device_.handle(), std::uint32_t(writes.size()), writes.data(), 0, nullptr);
+  bind_whole_buffers(device_.handle(), set, buffers);
   return set;
 }
 
