@@ -8,8 +8,12 @@
  *   AQV_VEC            lanes per work-item (1, 2, 4, 8 or 16): adjacent pixels of the flat pixel index
  *                      i = y * w + x. The last work-item of an image whose pixel count is not a multiple
  *                      of AQV_VEC gathers with the index clamped to the last pixel and stores only its
- *                      own pixels.
- * The state is in the reference's planes: weight [k][i], variance [k][i], mean [k][c][i], n floats each.
+ *                      own pixels (a separate inlined copy of the body, so full work-items carry no
+ *                      per-lane tail code).
+ *   AQV_BG_SORT_EXIT   optional, default 1 in grey, 0 in colour: end a sort step's inner loop once no
+ *                      lane moves (any()); the values are the same either way.
+ * The state is in the reference's planes: weight [k][i], variance [k][i], mean [k][c][i], n pixels each,
+ * `stride` floats apart (the host pads the planes: see cl_background.cpp).
  * The frame's learning-rate constants come from reference::background_constants, computed on the host.
  *
  * The per-pixel branches of the reference become per-lane selects (the same values in every lane that
@@ -17,7 +21,26 @@
  * sort, and the sort's `break` becomes a mask that, once clear, stays clear for the rest of the inner
  * loop. Every float that is stored or compared is computed by the reference's expression, in its order.
  * The host builds without -cl-fast-relaxed-math and -cl-mad-enable, and contraction into fma/mad is
- * switched off below: only correctly rounded add, sub and mul. No division, no sqrt. */
+ * switched off below: only correctly rounded add, sub and mul. No division, no sqrt.
+ *
+ * Measurements that chose the CPU-device (PoCL 3.1, AVX-512, this 2-core AMD EPYC) form, 640x480 K = 4,
+ * kernel time alone, one PoCL thread, ms (a loaded machine: compare within a row):
+ *                                                       grey   colour
+ *   before: helpers called, loops rolled, vec = 16        2.5     4.1
+ *   every component/channel/sort loop `#pragma unroll`    1.22    2.6   (the arrays become registers)
+ *   helpers always_inline (PoCL called them, vectors
+ *   passed through memory)                                0.78    1.75
+ *   full / tail work-items as separate copies             0.78    1.49
+ *   planes padded by the host (a cache line's stagger;
+ *   one run, before -> after: 0.95 -> 0.87, 1.69 -> 1.38)  0.75    1.38
+ *   vec = 8 instead of 16, all of the above               1.04    level (1.59-1.64 vs 1.64-1.71 one
+ *                                                                 thread; bench, 2 threads: either way
+ *                                                                 in the noise): 16 kept for both
+ *   the sort's early exit (grey 0.771 -> 0.754; colour 1.79 -> 1.82): grey only, as on the CPU.
+ *   local size 32, 64, 256: level (8: +12%); kept 64.
+ * bench --stages gmm --sizes 640x480 (upload + update + download, 2 threads, medians, same session;
+ * CPU backend with OMP_PROC_BIND=true): grey 2.78 -> 0.89 ms (CPU 0.62), colour 4.1 -> 1.57 ms (CPU 1.7
+ * on a quiet moment). */
 #pragma OPENCL FP_CONTRACT OFF
 
 #include "background_constants.h"
@@ -33,6 +56,12 @@
 #endif
 #ifndef AQV_VEC
 #define AQV_VEC 1
+#endif
+
+/* The insertion sort's early exit: a step after which no lane moves ends that j. On by default in grey;
+ * colour is level or slower with it (see the top comment). */
+#ifndef AQV_BG_SORT_EXIT
+#define AQV_BG_SORT_EXIT (AQV_BG_CHANNELS == 1)
 #endif
 
 #define K AQV_BG_COMPONENTS
@@ -62,6 +91,7 @@ typedef uchar ucharv;
 #define AQV_VSTORE(v, p) (*(p) = (v))
 #define AQV_CONVERT_FLOATV convert_float
 #define AQV_MASK_BYTES(m) ((uchar)((m) ? 255 : 0))
+#define AQV_ANY(m) (m)
 #elif AQV_VEC == 2 || AQV_VEC == 4 || AQV_VEC == 8 || AQV_VEC == 16
 typedef AQV_CAT(float, AQV_VEC) floatv;
 typedef AQV_CAT(int, AQV_VEC) intv;
@@ -70,14 +100,18 @@ typedef AQV_CAT(uchar, AQV_VEC) ucharv;
 #define AQV_VSTORE(v, p) AQV_CAT(vstore, AQV_VEC)((v), 0, (p))
 #define AQV_CONVERT_FLOATV AQV_CAT(convert_float, AQV_VEC)
 #define AQV_MASK_BYTES(m) AQV_CAT(convert_uchar, AQV_VEC)((m) & 255)
+#define AQV_ANY(m) any(m)
 #else
 #error "AQV_VEC must be 1, 2, 4, 8 or 16"
 #endif
 
 #define AQV_TRUE ((intv)(-1))
 
+/* Helpers are always inlined: PoCL (LLVM) otherwise calls them, passing vectors through memory. */
+#define AQV_INLINE inline __attribute__((always_inline))
+
 /* One float plane's AQV_VEC lanes from pixel i0 on; `full`: all lanes are pixels of the image. */
-inline floatv load_lanes(__global const float* plane, uint i0, uint n, int full) {
+AQV_INLINE floatv load_lanes(__global const float* plane, uint i0, uint n, int full) {
 #if AQV_VEC == 1
   (void)n;
   (void)full;
@@ -85,12 +119,13 @@ inline floatv load_lanes(__global const float* plane, uint i0, uint n, int full)
 #else
   if (full) return AQV_VLOAD(plane + i0);
   float t[AQV_VEC];
+  #pragma unroll
   for (int l = 0; l < AQV_VEC; ++l) t[l] = plane[min(i0 + (uint)l, n - 1u)];
   return AQV_VLOAD(t);
 #endif
 }
 
-inline void store_lanes(floatv v, __global float* plane, uint i0, uint n, int full) {
+AQV_INLINE void store_lanes(floatv v, __global float* plane, uint i0, uint n, int full) {
 #if AQV_VEC == 1
   (void)n;
   (void)full;
@@ -102,12 +137,13 @@ inline void store_lanes(floatv v, __global float* plane, uint i0, uint n, int fu
   }
   float t[AQV_VEC];
   AQV_VSTORE(v, t);
+  #pragma unroll
   for (int l = 0; l < AQV_VEC; ++l)
     if (i0 + (uint)l < n) plane[i0 + (uint)l] = t[l];
 #endif
 }
 
-inline void store_mask(intv foreground, __global uchar* mask, uint i0, uint n, int full) {
+AQV_INLINE void store_mask(intv foreground, __global uchar* mask, uint i0, uint n, int full) {
   const ucharv bytes = AQV_MASK_BYTES(foreground);
 #if AQV_VEC == 1
   (void)n;
@@ -120,13 +156,14 @@ inline void store_mask(intv foreground, __global uchar* mask, uint i0, uint n, i
   }
   uchar t[AQV_VEC];
   AQV_VSTORE(bytes, t);
+  #pragma unroll
   for (int l = 0; l < AQV_VEC; ++l)
     if (i0 + (uint)l < n) mask[i0 + (uint)l] = t[l];
 #endif
 }
 
 /* The pixels' samples as floats: x[c] lane l = frame[(i0 + l) * C + c]. */
-inline void load_samples(__global const uchar* frame, uint i0, uint n, int full, floatv* x) {
+AQV_INLINE void load_samples(__global const uchar* frame, uint i0, uint n, int full, floatv* x) {
 #if C == 1
 #if AQV_VEC == 1
   (void)n;
@@ -137,6 +174,7 @@ inline void load_samples(__global const uchar* frame, uint i0, uint n, int full,
     x[0] = AQV_CONVERT_FLOATV(AQV_VLOAD(frame + i0));
   } else {
     uchar t[AQV_VEC];
+    #pragma unroll
     for (int l = 0; l < AQV_VEC; ++l) t[l] = frame[min(i0 + (uint)l, n - 1u)];
     x[0] = AQV_CONVERT_FLOATV(AQV_VLOAD(t));
   }
@@ -145,19 +183,25 @@ inline void load_samples(__global const uchar* frame, uint i0, uint n, int full,
 #if AQV_VEC == 1
   (void)n;
   (void)full;
+  #pragma unroll
   for (int c = 0; c < C; ++c) x[c] = convert_float(frame[i0 * 3u + (uint)c]);
 #else
   uchar t[3 * AQV_VEC];
   if (full) {
+    #pragma unroll
     for (int q = 0; q < 3; ++q) AQV_VSTORE(AQV_VLOAD(frame + i0 * 3u + (uint)(q * AQV_VEC)), t + q * AQV_VEC);
   } else {
+    #pragma unroll
     for (int l = 0; l < AQV_VEC; ++l) {
       const uint p = min(i0 + (uint)l, n - 1u) * 3u;
+      #pragma unroll
       for (int c = 0; c < 3; ++c) t[3 * l + c] = frame[p + (uint)c];
     }
   }
+  #pragma unroll
   for (int c = 0; c < 3; ++c) {
     float f[AQV_VEC];
+    #pragma unroll
     for (int l = 0; l < AQV_VEC; ++l) f[l] = convert_float(t[3 * l + c]);
     x[c] = AQV_VLOAD(f);
   }
@@ -168,13 +212,10 @@ inline void load_samples(__global const uchar* frame, uint i0, uint n, int full,
 /* ---------------------------------------------------------------------------------------------------- */
 /* One frame: update every pixel's model and classify it. One work-item per AQV_VEC adjacent pixels.   */
 
-__kernel void background_update(__global const uchar* frame, __global uchar* mask, __global float* weight,
-                                __global float* variance, __global float* mean, uint n, float alpha, float match2,
-                                float ratio, float var0, float var_min, float weight0, float foreground_factor) {
-  const uint g = (uint)get_global_id(0);
-  if (g >= (n + (uint)(AQV_VEC - 1)) / (uint)AQV_VEC) return;
-  const uint i0 = g * (uint)AQV_VEC;
-  const int full = n - i0 >= (uint)AQV_VEC;
+AQV_INLINE void update_pixels(__global const uchar* frame, __global uchar* mask, __global float* weight,
+                              __global float* variance, __global float* mean, uint n, uint stride, float alpha,
+                              float match2, float ratio, float var0, float var_min, float weight0, float foreground_factor, uint i0,
+                              int full) {
   floatv x[C];
   load_samples(frame, i0, n, full, x);
 
@@ -182,15 +223,19 @@ __kernel void background_update(__global const uchar* frame, __global uchar* mas
   (void)foreground_factor;
   floatv w[K], var[K], mu[K][C], d2[K];
   intv hit[K];
+  #pragma unroll
   for (int j = 0; j < K; ++j) {
-    w[j] = load_lanes(weight + (uint)j * n, i0, n, full);
-    var[j] = load_lanes(variance + (uint)j * n, i0, n, full);
-    for (int c = 0; c < C; ++c) mu[j][c] = load_lanes(mean + (uint)(j * C + c) * n, i0, n, full);
+    w[j] = load_lanes(weight + (uint)j * stride, i0, n, full);
+    var[j] = load_lanes(variance + (uint)j * stride, i0, n, full);
+    #pragma unroll
+    for (int c = 0; c < C; ++c) mu[j][c] = load_lanes(mean + (uint)(j * C + c) * stride, i0, n, full);
   }
   /* 1. The first used component, in sorted order, within d^2 var. */
   intv found = (intv)0;
+  #pragma unroll
   for (int j = 0; j < K; ++j) {
     d2[j] = (floatv)0.0f;
+    #pragma unroll
     for (int c = 0; c < C; ++c) {
       const floatv diff = x[c] - mu[j][c];
       d2[j] = d2[j] + diff * diff;
@@ -200,16 +245,19 @@ __kernel void background_update(__global const uchar* frame, __global uchar* mas
   }
   if (alpha > 0.0f) {
     /* 2. Weights of the used components; the hit learns; no hit: the last component is replaced. */
+    #pragma unroll
     for (int j = 0; j < K; ++j) {
       floatv nw = select(w[j] - alpha * w[j], w[j] + alpha * (1.0f - w[j]), hit[j]);
       nw = select(nw, (floatv)0.0f, nw < AQV_GMM_MIN_WEIGHT);
       w[j] = select(w[j], nw, w[j] > 0.0f);
     }
+    #pragma unroll
     for (int j = 0; j < K; ++j) {
       /* d2[j] is the hit's sum of squared differences: the means have not changed since step 1. */
       floatv v = var[j] + alpha * (d2[j] - var[j]);
       v = select((floatv)var_min, v, v > var_min);
       var[j] = select(var[j], v, hit[j]);
+      #pragma unroll
       for (int c = 0; c < C; ++c) {
         floatv m = mu[j][c] + alpha * (x[c] - mu[j][c]);
         m = select(m, (floatv)0.0f, m < AQV_BG_MIN_MEAN);
@@ -220,21 +268,28 @@ __kernel void background_update(__global const uchar* frame, __global uchar* mas
       const intv miss = !found;
       w[K - 1] = select(w[K - 1], (floatv)weight0, miss);
       var[K - 1] = select(var[K - 1], (floatv)var0, miss);
+      #pragma unroll
       for (int c = 0; c < C; ++c) mu[K - 1][c] = select(mu[K - 1][c], x[c], miss);
       hit[K - 1] = hit[K - 1] | miss;
     }
     /* Stable insertion sort by fitness, descending: i moves before i-1 iff w_i^2 var_(i-1) > w_(i-1)^2 var_i;
      * a lane whose comparison fails stops moving for the rest of this j (the reference's break). */
+    #pragma unroll
     for (int j = 1; j < K; ++j) {
       intv moving = AQV_TRUE;
+      #pragma unroll
       for (int i = j; i > 0; --i) {
         const floatv a = w[i] * w[i] * var[i - 1], b = w[i - 1] * w[i - 1] * var[i];
         moving = moving & (a > b);
+#if AQV_BG_SORT_EXIT
+        if (!AQV_ANY(moving)) break; /* no lane moves further: the rest of this j is a no-op */
+#endif
         const floatv tw = w[i], tv = var[i];
         w[i] = select(w[i], w[i - 1], moving);
         w[i - 1] = select(w[i - 1], tw, moving);
         var[i] = select(var[i], var[i - 1], moving);
         var[i - 1] = select(var[i - 1], tv, moving);
+        #pragma unroll
         for (int c = 0; c < C; ++c) {
           const floatv tm = mu[i][c];
           mu[i][c] = select(mu[i][c], mu[i - 1][c], moving);
@@ -245,15 +300,18 @@ __kernel void background_update(__global const uchar* frame, __global uchar* mas
         hit[i - 1] = select(hit[i - 1], th, moving);
       }
     }
+    #pragma unroll
     for (int j = 0; j < K; ++j) {
-      store_lanes(w[j], weight + (uint)j * n, i0, n, full);
-      store_lanes(var[j], variance + (uint)j * n, i0, n, full);
-      for (int c = 0; c < C; ++c) store_lanes(mu[j][c], mean + (uint)(j * C + c) * n, i0, n, full);
+      store_lanes(w[j], weight + (uint)j * stride, i0, n, full);
+      store_lanes(var[j], variance + (uint)j * stride, i0, n, full);
+      #pragma unroll
+      for (int c = 0; c < C; ++c) store_lanes(mu[j][c], mean + (uint)(j * C + c) * stride, i0, n, full);
     }
   }
   /* 3. Background iff the weights sorted before the pixel's component are <= T * (all weights). */
   floatv total = (floatv)0.0f, before = (floatv)0.0f;
   intv any = (intv)0;
+  #pragma unroll
   for (int j = 0; j < K; ++j) {
     before = select(before, total, hit[j]);
     total = total + w[j];
@@ -266,9 +324,11 @@ __kernel void background_update(__global const uchar* frame, __global uchar* mas
   floatv w = load_lanes(weight, i0, n, full);
   floatv var = load_lanes(variance, i0, n, full);
   floatv mu[C];
-  for (int c = 0; c < C; ++c) mu[c] = load_lanes(mean + (uint)c * n, i0, n, full);
+  #pragma unroll
+  for (int c = 0; c < C; ++c) mu[c] = load_lanes(mean + (uint)c * stride, i0, n, full);
   const intv first = !(w > 0.0f); /* the first frame this pixel sees is its background */
   floatv d2 = (floatv)0.0f;
+  #pragma unroll
   for (int c = 0; c < C; ++c) {
     const floatv diff = x[c] - mu[c];
     d2 = d2 + diff * diff;
@@ -276,11 +336,12 @@ __kernel void background_update(__global const uchar* frame, __global uchar* mas
   const intv foreground = !(d2 < match2 * var) & !first;
   if (alpha > 0.0f) {
     const floatv rate = select((floatv)alpha, (floatv)(alpha * foreground_factor), foreground);
+    #pragma unroll
     for (int c = 0; c < C; ++c) {
       floatv m = mu[c] + rate * (x[c] - mu[c]);
       m = select(m, (floatv)0.0f, m < AQV_BG_MIN_MEAN);
       mu[c] = select(m, x[c], first);
-      store_lanes(mu[c], mean + (uint)c * n, i0, n, full);
+      store_lanes(mu[c], mean + (uint)c * stride, i0, n, full);
     }
     floatv v = var + rate * (d2 - var);
     v = select((floatv)var_min, v, v > var_min);
@@ -291,4 +352,19 @@ __kernel void background_update(__global const uchar* frame, __global uchar* mas
   }
   store_mask(foreground, mask, i0, n, full);
 #endif
+}
+
+/* One work-item per AQV_VEC adjacent pixels; `full` is a constant in each call, so that the image's
+ * last, partial work-item alone carries the gathers and the per-lane stores. */
+__kernel void background_update(__global const uchar* frame, __global uchar* mask, __global float* weight,
+                                __global float* variance, __global float* mean, uint n, uint stride, float alpha,
+                                float match2, float ratio, float var0, float var_min, float weight0,
+                                float foreground_factor) {
+  const uint g = (uint)get_global_id(0);
+  if (g >= (n + (uint)(AQV_VEC - 1)) / (uint)AQV_VEC) return;
+  const uint i0 = g * (uint)AQV_VEC;
+  if (n - i0 >= (uint)AQV_VEC)
+    update_pixels(frame, mask, weight, variance, mean, n, stride, alpha, match2, ratio, var0, var_min, weight0, foreground_factor, i0, 1);
+  else
+    update_pixels(frame, mask, weight, variance, mean, n, stride, alpha, match2, ratio, var0, var_min, weight0, foreground_factor, i0, 0);
 }

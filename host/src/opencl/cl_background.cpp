@@ -3,7 +3,11 @@
 //
 // The state lives on the device in the reference's planes (weight [k][i], variance [k][i], mean [k][c][i],
 // i = y * w + x), three buffers filled at creation as reference::make_background_state fills a new
-// model; frames never copy it back. Each enqueue is one dispatch, "background_update": a work-item
+// model; frames never copy it back. On the device the planes are `stride_` floats apart, not n: n rounded
+// up to 1024 plus one cache line, so that plane p starts p lines past a 4 KiB boundary. Unpadded, the
+// planes of 640x480 (and any multiple of 4 KiB) fall into one L1 set, and a work-item's 12 (grey) or 20
+// (colour, K = 4) lines evict each other between its loads and its stores (PoCL, 640x480, one thread:
+// grey 0.95 -> 0.87 ms, colour 1.69 -> 1.38 ms). State reads and writes are rect copies. Each enqueue is one dispatch, "background_update": a work-item
 // updates AQV_VEC adjacent pixels (1 on GPUs; the device's vector width on CPU devices such as PoCL,
 // which run a work-group as a loop on one core) from the 8-bit frame and writes the 8-bit mask. Frames are counted here, as in the CPU backend: only frames learned
 // with alpha > 0 count, and frame n + 1 takes the constants of frame number frames + 1.
@@ -33,7 +37,7 @@ class ClBackgroundModel final : public BackgroundModel {
 
  private:
   ImageDesc mask_desc() const { return {frame_.width, frame_.height, 1, PixelFormat::u8}; }
-  std::size_t plane_bytes() const { return pixels_ * sizeof(float); }
+  std::size_t plane_bytes() const { return stride_ * sizeof(float); }
   MemHandle buffer(std::size_t bytes);
 
   ClDevice& device_;
@@ -41,6 +45,7 @@ class ClBackgroundModel final : public BackgroundModel {
   ImageDesc frame_;
   int components_ = 1;
   std::size_t pixels_ = 0;
+  std::size_t stride_ = 0;  // floats from one state plane to the next on the device
   long long frames_ = 0;
   int vec_ = 1;
   std::size_t local_ = 64;
@@ -60,7 +65,8 @@ ClBackgroundModel::ClBackgroundModel(ClDevice& device, const BackgroundParams& p
   const bool gmm = params_.method == BackgroundMethod::gmm;
   components_ = gmm ? params_.components : 1;
   pixels_ = frame.pixels();
-  const std::size_t mean_floats = std::size_t(components_) * std::size_t(frame.channels) * pixels_;
+  stride_ = round_up(pixels_, 1024) + 16;
+  const std::size_t mean_floats = std::size_t(components_) * std::size_t(frame.channels) * stride_;
   if (mean_floats > std::size_t(INT_MAX) || mean_floats * sizeof(float) > device.max_allocation())
     throw Error(ErrorKind::invalid_argument, "background model of " + to_string(frame) + " needs " +
                                                  std::to_string(mean_floats * sizeof(float)) +
@@ -68,8 +74,8 @@ ClBackgroundModel::ClBackgroundModel(ClDevice& device, const BackgroundParams& p
                                                  device.info().name + "' (" + std::to_string(device.max_allocation()) + ")");
 
   // Lanes per work-item: the tuning's (AQUAVIS_OPENCL_TUNING vec= overrides): the device's float vector
-  // width on CPU devices (16 on AVX-512 PoCL; measured faster than 8 for colour K = 5 and level for grey
-  // K = 4), one pixel per work-item on GPUs.
+  // width on CPU devices (16 on AVX-512 PoCL; 640x480 K = 4, one thread: grey 0.77 ms vs 1.04 with 8,
+  // colour level; background.cl's top comment), one pixel per work-item on GPUs.
   vec_ = device.tuning().vec;
   const std::string options = "-DAQV_BG_METHOD=" + std::to_string(gmm ? AQV_BG_METHOD_GMM : AQV_BG_METHOD_GBM) +
                               " -DAQV_BG_COMPONENTS=" + std::to_string(components_) +
@@ -123,8 +129,9 @@ void ClBackgroundModel::enqueue(Stream& stream, const DeviceImage& frame, Device
   const cl_mem out = device_.image_of(mask, "background mask").mem();
   const reference::BackgroundConstants k = reference::background_constants(params_, frame_.channels, frames_ + 1);
   const cl_uint n = static_cast<cl_uint>(pixels_);
-  set_args(kernel_, "background_update", in, out, weight_.get(), variance_.get(), mean_.get(), n, k.alpha, k.match2,
-           k.ratio, k.var0, k.var_min, k.weight0, k.foreground_factor);
+  const cl_uint stride = static_cast<cl_uint>(stride_);
+  set_args(kernel_, "background_update", in, out, weight_.get(), variance_.get(), mean_.get(), n, stride, k.alpha,
+           k.match2, k.ratio, k.var0, k.var_min, k.weight0, k.foreground_factor);
   const std::size_t items = (pixels_ + std::size_t(vec_) - 1) / std::size_t(vec_);
   const std::size_t global = round_up(items, local_);
   cl_event event = nullptr;
@@ -139,8 +146,9 @@ void ClBackgroundModel::enqueue_read_state(Stream& stream, reference::Background
   reference::shape_background_state(state, frame_, components_, frames_);
   auto read = [&](const char* step, const MemHandle& mem, std::vector<float>& dst) {
     cl_event event = nullptr;
-    AQV_CL_CHECK(clEnqueueReadBuffer(s.queue(), mem.get(), CL_FALSE, 0, dst.size() * sizeof(float), dst.data(), 0, nullptr,
-                                     &event));
+    const std::size_t origin[3] = {0, 0, 0}, region[3] = {pixels_ * sizeof(float), dst.size() / pixels_, 1};
+    AQV_CL_CHECK(clEnqueueReadBufferRect(s.queue(), mem.get(), CL_FALSE, origin, origin, region, plane_bytes(), 0,
+                                         pixels_ * sizeof(float), 0, dst.data(), 0, nullptr, &event));
     s.record(step, event);
   };
   read("background_read_weight", weight_, state.weight);
@@ -155,8 +163,9 @@ void ClBackgroundModel::write_state(Stream& stream, const reference::BackgroundS
   auto write = [&](const char* step, const MemHandle& mem, const std::vector<float>& src) {
     auto staging = std::make_shared<std::vector<float>>(src);
     cl_event event = nullptr;
-    AQV_CL_CHECK(clEnqueueWriteBuffer(s.queue(), mem.get(), CL_FALSE, 0, staging->size() * sizeof(float), staging->data(), 0,
-                                      nullptr, &event));
+    const std::size_t origin[3] = {0, 0, 0}, region[3] = {pixels_ * sizeof(float), staging->size() / pixels_, 1};
+    AQV_CL_CHECK(clEnqueueWriteBufferRect(s.queue(), mem.get(), CL_FALSE, origin, origin, region, plane_bytes(), 0,
+                                          pixels_ * sizeof(float), 0, staging->data(), 0, nullptr, &event));
     s.record(step, event);
     s.keep_alive(std::move(staging));
   };
