@@ -326,11 +326,18 @@ TEST_F(Cli, EvalTrackScoresOtbSequencesAndWritesPlots) {
   EXPECT_EQ(missing.code, 3) << missing.output;
 }
 
-TEST_F(Cli, RunWithoutInputEnhancesTheSyntheticScene) {
-  const auto r = run("run --frames 3 -q --backend cpu -o " + (dir / "run").string());
+TEST_F(Cli, RunWithoutInputDetectsAndTracksTheFishOfTheSyntheticScene) {
+  const auto r = run("run --frames 20 -q --backend cpu -o " + (dir / "run").string() + " --json " + (dir / "run.jsonl").string());
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("synthetic"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("accuracy on the synthetic scene"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("track ms p50"), std::string::npos) << r.output;
   EXPECT_TRUE(fs::exists(dir / "run/frame_000003.png"));
+  std::ifstream json(dir / "run.jsonl");
+  int lines = 0, tracking = 0;
+  for (std::string line; std::getline(json, line); ++lines) tracking += line.find("\"mode\":\"track\"") != std::string::npos;
+  EXPECT_EQ(lines, 20);
+  EXPECT_GT(tracking, 0) << "the pipeline should wake on the fish within 20 frames";
 }
 
 }  // namespace

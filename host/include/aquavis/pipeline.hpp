@@ -1,0 +1,75 @@
+// The robot's job on one device: enhance each frame (MSRCR), detect in the idle mode (reduced frame,
+// every n-th frame) until a region large enough persists, then track it (FCT with Kalman prediction)
+// from the detected box, and go back to detection when the track is lost.
+#pragma once
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "aquavis/detector.hpp"
+#include "aquavis/enhancer.hpp"
+#include "aquavis/tracker.hpp"
+
+namespace aquavis {
+
+struct PipelineParams {
+  bool enhance = true;
+  MsrcrParams msrcr;
+  DetectorParams detect = idle_detector();
+  int detect_every = 1;          // idle mode: detect on every n-th frame (the others report no regions)
+  int wake_frames = 3;           // the target must be found on this many detection frames in a row...
+  std::int64_t wake_area = 100;  // ...with at least this many full-frame pixels
+  FctParams track;
+  // While tracking the detector keeps running: a track whose box overlaps no moving region for this many
+  // frames in a row has drifted onto the background (FCT's classic failure: its classifier then learns
+  // the background and stays confident), and the pipeline goes back to detection. 0 switches it off.
+  // Measured on the synthetic scene (mean IoU of the tracked frames with the fish): off 0.03 (the track
+  // drifted by frame 15 and stayed confident), 15 frames 0.18, 5 frames 0.43, 3 frames 0.49.
+  int verify_frames = 3;
+
+  // The detector of the idle mode: half resolution (the earlier prototype detected at 160x120).
+  static DetectorParams idle_detector() {
+    DetectorParams d;
+    d.downscale = 2;
+    return d;
+  }
+};
+
+// Throws Error(invalid_argument) naming the offending parameter.
+void validate(const PipelineParams& params);
+
+enum class PipelineMode { detect, track };
+std::string_view to_string(PipelineMode mode);
+
+struct PipelineFrame {
+  int index = 0;       // 0-based
+  double t = 0;        // the frame's capture time (s), as given
+  PipelineMode mode = PipelineMode::detect;  // the mode this frame was processed in
+  bool detected = false;                     // detect mode: the detector ran on this frame
+  std::vector<reference::Region> regions;    // detect mode: full-frame regions
+  std::optional<TrackResult> track;          // track mode (the frame that wakes the tracker included)
+  double enhance_ms = 0, detect_ms = 0, track_ms = 0, total_ms = 0;
+};
+
+class Pipeline {
+ public:
+  Pipeline(Device& device, PipelineParams params);
+  ~Pipeline();
+  // Throws Error(invalid_argument) when a frame's size or channels differ from the first frame's.
+  PipelineFrame process(ConstImageView frame, double t);
+  PipelineMode mode() const { return mode_; }
+  // The last frame as the stages saw it (enhanced; empty when enhancement is off).
+  const HostImage& last_enhanced() const { return enhanced_; }
+
+ private:
+  Device& device_;
+  PipelineParams params_;
+  std::unique_ptr<FrameEnhancer> enhancer_;
+  std::unique_ptr<Detector> detector_;
+  std::unique_ptr<Tracker> tracker_;
+  HostImage enhanced_;
+  PipelineMode mode_ = PipelineMode::detect;
+  int index_ = 0, streak_ = 0, detect_count_ = 0, unconfirmed_ = 0;
+};
+
+}  // namespace aquavis

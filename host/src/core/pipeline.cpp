@@ -1,0 +1,94 @@
+#include "aquavis/pipeline.hpp"
+
+#include <chrono>
+#include <string>
+
+#include "aquavis/error.hpp"
+
+namespace aquavis {
+namespace {
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+void validate(const PipelineParams& p) {
+  if (p.enhance) validate(p.msrcr);
+  validate(p.detect);
+  validate(p.track);
+  if (p.detect_every < 1) throw Error(ErrorKind::invalid_argument, "pipeline: detect_every must be >= 1");
+  if (p.wake_frames < 1) throw Error(ErrorKind::invalid_argument, "pipeline: wake_frames must be >= 1");
+  if (p.wake_area < 1) throw Error(ErrorKind::invalid_argument, "pipeline: wake_area must be >= 1");
+  if (p.verify_frames < 0) throw Error(ErrorKind::invalid_argument, "pipeline: verify_frames must be >= 0");
+}
+
+std::string_view to_string(PipelineMode mode) { return mode == PipelineMode::detect ? "detect" : "track"; }
+
+Pipeline::Pipeline(Device& device, PipelineParams params) : device_(device), params_(std::move(params)) {
+  validate(params_);
+  if (params_.enhance) enhancer_ = std::make_unique<FrameEnhancer>(device_, params_.msrcr);
+  detector_ = std::make_unique<Detector>(device_, params_.detect);
+  tracker_ = make_fct_tracker(device_, params_.track);
+}
+
+Pipeline::~Pipeline() = default;
+
+PipelineFrame Pipeline::process(ConstImageView frame, double t) {
+  const auto start = std::chrono::steady_clock::now();
+  PipelineFrame out;
+  out.index = index_++;
+  out.t = t;
+  out.mode = mode_;
+  ConstImageView view = frame;
+  if (enhancer_) {
+    const auto t0 = std::chrono::steady_clock::now();
+    enhanced_ = enhancer_->enhance(frame);
+    view = enhanced_.view();
+    out.enhance_ms = ms_since(t0);
+  }
+  if (mode_ == PipelineMode::detect) {
+    if (detect_count_++ % params_.detect_every == 0) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const Detection d = detector_->detect(view);
+      out.detect_ms = ms_since(t0);
+      out.detected = true;
+      out.regions = d.regions;
+      streak_ = d.target && d.target->area >= params_.wake_area ? streak_ + 1 : 0;
+      if (streak_ >= params_.wake_frames) {  // wake up: track from the detected box on this frame
+        const auto t1 = std::chrono::steady_clock::now();
+        out.track = tracker_->init(view, d.target->box);
+        out.track_ms = ms_since(t1);
+        mode_ = PipelineMode::track;
+        streak_ = 0;
+        unconfirmed_ = 0;
+      }
+    }
+  } else {
+    const auto t0 = std::chrono::steady_clock::now();
+    out.track = tracker_->update(view);
+    out.track_ms = ms_since(t0);
+    bool confirmed = true;
+    if (params_.verify_frames > 0) {
+      const auto t1 = std::chrono::steady_clock::now();
+      const Detection d = detector_->detect(view);
+      out.detect_ms = ms_since(t1);
+      out.detected = true;
+      out.regions = d.regions;
+      confirmed = false;
+      for (const auto& r : d.regions) confirmed = confirmed || iou(r.box, out.track->box) > 0.1;
+      unconfirmed_ = confirmed ? 0 : unconfirmed_ + 1;
+    }
+    if (out.track->state == TrackState::lost || unconfirmed_ >= std::max(1, params_.verify_frames)) {
+      // Back to the idle mode; the background has not been watched while tracking, so learn it again.
+      mode_ = PipelineMode::detect;
+      detect_count_ = 0;
+      detector_->model().restart_learning();
+    }
+  }
+  out.total_ms = ms_since(start);
+  return out;
+}
+
+}  // namespace aquavis
