@@ -338,6 +338,10 @@ TEST_F(Cli, RunWithoutInputDetectsAndTracksTheFishOfTheSyntheticScene) {
   for (std::string line; std::getline(json, line); ++lines) tracking += line.find("\"mode\":\"track\"") != std::string::npos;
   EXPECT_EQ(lines, 20);
   EXPECT_GT(tracking, 0) << "the pipeline should wake on the fish within 20 frames";
+  std::ifstream again(dir / "run.jsonl");
+  std::string last;
+  for (std::string line; std::getline(again, line);) last = line;
+  EXPECT_NE(last.find("\"command\""), std::string::npos) << last;
 }
 
 }  // namespace

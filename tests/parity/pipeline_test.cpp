@@ -35,13 +35,39 @@ TEST_P(PipelineOnDevice, WakesOnTheFishAndTracksItWithTheCpuBackendsResults) {
     if (got.track) {
       ASSERT_EQ(got.track->box, want.track->box) << "frame " << i;
       if (woke_at < 0) woke_at = i;
-      if (got.track->state != TrackState::lost) ++tracked, iou_sum += iou(got.track->box, scene.target_box(i));
+      if (got.track->state != TrackState::lost) {
+        ++tracked;
+        iou_sum += iou(got.track->box, scene.target_box(i));
+        ASSERT_TRUE(got.guidance) << "frame " << i;
+        EXPECT_EQ(got.guidance->command, want.guidance->command) << "frame " << i;
+      }
     }
   }
   EXPECT_GE(woke_at, 0) << "the pipeline never woke";
   EXPECT_LT(woke_at, 15);
   ASSERT_GT(tracked, 20);
   EXPECT_GT(iou_sum / tracked, 0.3) << "mean IoU of the tracked frames with the fish";
+}
+
+TEST(Guidance, TurnsClimbsAndClosesInWithADeadBand) {
+  const GuidanceParams p;  // set-point 0.25, dead band 0.1
+  // A 80x60 box (0.25 of a 320x240 frame) in the centre: hold.
+  Guidance g = guidance_for(Box{120, 90, 80, 60}, 320, 240, p);
+  EXPECT_DOUBLE_EQ(g.offset_x, 0);
+  EXPECT_DOUBLE_EQ(g.size_ratio, 1);
+  EXPECT_EQ(g.command, Command::hold);
+  // Inside the dead band on every axis: still hold.
+  EXPECT_EQ(guidance_for(Box{130, 95, 80, 60}, 320, 240, p).command, Command::hold);
+  // Far to the left: turn left, whatever the size.
+  g = guidance_for(Box{0, 90, 40, 30}, 320, 240, p);
+  EXPECT_LT(g.offset_x, -0.8);
+  EXPECT_EQ(g.command, Command::left);
+  EXPECT_EQ(guidance_for(Box{120, 200, 80, 40}, 320, 240, p).command, Command::down);
+  EXPECT_EQ(guidance_for(Box{150, 112, 20, 15}, 320, 240, p).command, Command::forward);  // small: too far
+  EXPECT_EQ(guidance_for(Box{60, 45, 200, 150}, 320, 240, p).command, Command::back);    // large: too close
+  GuidanceParams bad;
+  bad.dead_band = 1.5;
+  EXPECT_THROW(guidance_for(Box{0, 0, 1, 1}, 10, 10, bad), Error);
 }
 
 TEST(Pipeline, BadParametersAreClearErrors) {

@@ -8,6 +8,7 @@
 
 #include "aquavis/detector.hpp"
 #include "aquavis/enhancer.hpp"
+#include "aquavis/guidance.hpp"
 #include "aquavis/tracker.hpp"
 
 namespace aquavis {
@@ -26,6 +27,7 @@ struct PipelineParams {
   // Measured on the synthetic scene (mean IoU of the tracked frames with the fish): off 0.03 (the track
   // drifted by frame 15 and stayed confident), 15 frames 0.18, 5 frames 0.43, 3 frames 0.49.
   int verify_frames = 3;
+  GuidanceParams guidance;
 
   // The detector of the idle mode: half resolution (the earlier prototype detected at 160x120).
   static DetectorParams idle_detector() {
@@ -48,6 +50,7 @@ struct PipelineFrame {
   bool detected = false;                     // detect mode: the detector ran on this frame
   std::vector<reference::Region> regions;    // detect mode: full-frame regions
   std::optional<TrackResult> track;          // track mode (the frame that wakes the tracker included)
+  std::optional<Guidance> guidance;          // from the track box, unless the track is lost
   double enhance_ms = 0, detect_ms = 0, track_ms = 0, total_ms = 0;
 };
 

@@ -99,6 +99,11 @@ struct RunCommand {
         if (r.track)
           line["track"] = {{"box", {r.track->box.x, r.track->box.y, r.track->box.w, r.track->box.h}},
                            {"state", std::string(to_string(r.track->state))}, {"score", r.track->score}};
+        line["guidance"] = nullptr;
+        if (r.guidance)
+          line["guidance"] = {{"offset", {r.guidance->offset_x, r.guidance->offset_y}},
+                              {"size_ratio", r.guidance->size_ratio},
+                              {"command", std::string(to_string(r.guidance->command))}};
         json_out << line.dump() << "\n" << std::flush;
       }
       // The enhanced frame is what the stages saw; written for inspection.

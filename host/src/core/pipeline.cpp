@@ -22,6 +22,7 @@ void validate(const PipelineParams& p) {
   if (p.wake_frames < 1) throw Error(ErrorKind::invalid_argument, "pipeline: wake_frames must be >= 1");
   if (p.wake_area < 1) throw Error(ErrorKind::invalid_argument, "pipeline: wake_area must be >= 1");
   if (p.verify_frames < 0) throw Error(ErrorKind::invalid_argument, "pipeline: verify_frames must be >= 0");
+  guidance_for(Box{0, 0, 1, 1}, 1, 1, p.guidance);  // throws on a bad set-point or dead band
 }
 
 std::string_view to_string(PipelineMode mode) { return mode == PipelineMode::detect ? "detect" : "track"; }
@@ -87,6 +88,8 @@ PipelineFrame Pipeline::process(ConstImageView frame, double t) {
       detector_->model().restart_learning();
     }
   }
+  if (out.track && out.track->state != TrackState::lost)
+    out.guidance = guidance_for(out.track->box, frame.desc.width, frame.desc.height, params_.guidance);
   out.total_ms = ms_since(start);
   return out;
 }

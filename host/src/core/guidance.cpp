@@ -1,0 +1,43 @@
+#include "aquavis/guidance.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "aquavis/error.hpp"
+
+namespace aquavis {
+
+std::string_view to_string(Command c) {
+  switch (c) {
+    case Command::hold: return "hold";
+    case Command::forward: return "forward";
+    case Command::back: return "back";
+    case Command::left: return "left";
+    case Command::right: return "right";
+    case Command::up: return "up";
+    case Command::down: return "down";
+  }
+  return "hold";
+}
+
+Guidance guidance_for(const Box& box, int frame_width, int frame_height, const GuidanceParams& p) {
+  if (!(p.size_setpoint > 0 && p.size_setpoint <= 1) || !(p.dead_band >= 0 && p.dead_band < 1))
+    throw Error(ErrorKind::invalid_argument, "guidance: the size set-point must be in (0, 1] and the dead band in [0, 1)");
+  if (frame_width < 1 || frame_height < 1) throw Error(ErrorKind::invalid_argument, "guidance: empty frame");
+  Guidance g;
+  const double half_w = frame_width / 2.0, half_h = frame_height / 2.0;
+  g.offset_x = std::clamp((box.cx() - half_w) / half_w, -1.0, 1.0);
+  g.offset_y = std::clamp((box.cy() - half_h) / half_h, -1.0, 1.0);
+  g.size_ratio = std::sqrt(box.area() / (double(frame_width) * frame_height)) / p.size_setpoint;
+  // The axis with the largest error beyond its dead band wins: one command at a time.
+  const double ex = std::abs(g.offset_x) - p.dead_band, ey = std::abs(g.offset_y) - p.dead_band;
+  const double es = std::abs(g.size_ratio - 1.0) - p.dead_band;
+  const double worst = std::max({ex, ey, es});
+  if (worst <= 0) g.command = Command::hold;
+  else if (worst == ex) g.command = g.offset_x < 0 ? Command::left : Command::right;
+  else if (worst == ey) g.command = g.offset_y < 0 ? Command::up : Command::down;
+  else g.command = g.size_ratio < 1 ? Command::forward : Command::back;
+  return g;
+}
+
+}  // namespace aquavis
