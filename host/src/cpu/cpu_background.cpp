@@ -93,6 +93,23 @@ struct GmmLanes {
   vf zero, var_min_v, var0_v, weight0_v;
 };
 
+// A block's L*C interleaved 8-bit samples as C vectors of L floats (channel c of lane l = src[l*C + c]).
+template <int C, int L>
+AQV_INLINE void load_samples(const std::uint8_t* src, typename Lanes<L>::vf (&x)[C]) {
+  using vf = typename Lanes<L>::vf;
+  using vi = typename Lanes<L>::vi;
+  std::int32_t f[C][L];
+  AQV_UNROLL
+  for (int c = 0; c < C; ++c)
+    for (int l = 0; l < L; ++l) f[c][l] = src[l * C + c];
+  AQV_UNROLL
+  for (int c = 0; c < C; ++c) {
+    vi v;
+    std::memcpy(&v, f[c], sizeof(vi));
+    x[c] = __builtin_convertvector(v, vf);
+  }
+}
+
 // One block's model: L pixels' components.
 template <int K, int C, int L>
 struct GmmBlock {
@@ -112,18 +129,7 @@ AQV_INLINE void gmm_update(const GmmLanes<L>& g, GmmBlock<K, C, L>& m, const std
   vf(&var)[K] = m.var;
   vf(&mu)[K][C] = m.mu;
   vf x[C];
-  {
-    std::int32_t f[C][L];
-    AQV_UNROLL
-    for (int c = 0; c < C; ++c)
-      for (int l = 0; l < L; ++l) f[c][l] = src[l * C + c];
-    AQV_UNROLL
-    for (int c = 0; c < C; ++c) {
-      vi v;
-      std::memcpy(&v, f[c], sizeof(vi));
-      x[c] = __builtin_convertvector(v, vf);
-    }
-  }
+  load_samples<C, L>(src, x);
   vf d2[K];
   vi hit[K];
   // 1. The first used component, in sorted order, within d^2 var.
@@ -301,19 +307,7 @@ AQV_INLINE void gbm_blocks(const Span& s, const Planes& p, const BackgroundConst
   for (std::size_t b = 0; b < blocks; ++b) {
     const std::size_t i = s.i0 + b * std::size_t(L);
     vf x[C];
-    {
-      const std::uint8_t* src = in + b * std::size_t(L * C);
-      std::int32_t f[C][L];
-      AQV_UNROLL
-      for (int c = 0; c < C; ++c)
-        for (int l = 0; l < L; ++l) f[c][l] = src[l * C + c];
-      AQV_UNROLL
-      for (int c = 0; c < C; ++c) {
-        vi v;
-        std::memcpy(&v, f[c], sizeof(vi));
-        x[c] = __builtin_convertvector(v, vf);
-      }
-    }
+    load_samples<C, L>(in + b * std::size_t(L * C), x);
     vf w, var, mu[C];
     std::memcpy(&w, weight + i, sizeof(vf));
     std::memcpy(&var, variance + i, sizeof(vf));
