@@ -14,6 +14,8 @@
 #include "aquavis/msrcr_params.hpp"
 #include "aquavis/reference/fct.hpp"
 #include "aquavis/reference/regions.hpp"
+#include "aquavis/reference/siam_features.hpp"
+#include "aquavis/reference/xcorr.hpp"
 #include "aquavis/region_params.hpp"
 
 namespace aquavis {
@@ -157,6 +159,51 @@ class FctScorer {
   virtual const reference::fct::FrameSetup& setup() const = 0;
 };
 
+// A float tensor [count][channels][height][width] in device memory: feature maps, correlation kernels
+// and responses of the Siamese tracker, passed between its ops without a trip to the host.
+class DeviceTensor {
+ public:
+  virtual ~DeviceTensor() = default;
+  const reference::TensorShape& shape() const { return shape_; }
+
+ protected:
+  explicit DeviceTensor(const reference::TensorShape& shape) : shape_(shape) {}
+
+ private:
+  reference::TensorShape shape_;
+};
+
+// Batched cross-correlation of template maps with search maps (reference::cross_correlate), planned for
+// one set of shapes: depthwise or up-channel, one template per search map or one shared by all.
+class CrossCorrelation {
+ public:
+  virtual ~CrossCorrelation() = default;
+  // `templ`, `search`, `out` have the plan's template_shape(), search_shape() and output_shape().
+  virtual void enqueue(Stream& stream, const DeviceTensor& templ, const DeviceTensor& search, DeviceTensor& out) = 0;
+  virtual const reference::XCorrPlan& plan() const = 0;
+
+ protected:
+  // Throws Error(invalid_argument) naming the tensor whose shape is not the plan's.
+  void check_tensors(const DeviceTensor& templ, const DeviceTensor& search, const DeviceTensor& out) const;
+};
+
+// The Siamese tracker's hand-made feature maps of crops of a frame (reference::siam::crop_features).
+class SiamFeatures {
+ public:
+  virtual ~SiamFeatures() = default;
+  // Records the maps of `crops` (1..max_crops()) of `frame` (frame_desc()) into the first crops.size()
+  // maps of `out`, a {count >= crops.size(), AQV_SIAM_CHANNELS, cells(), cells()} tensor.
+  virtual void enqueue(Stream& stream, const DeviceImage& frame, const std::vector<reference::siam::CropWindow>& crops,
+                       reference::siam::FillColour fill, DeviceTensor& out) = 0;
+  virtual ImageDesc frame_desc() const = 0;
+  virtual int cells() const = 0;
+  virtual int max_crops() const = 0;
+
+ protected:
+  // Throws Error(invalid_argument) for a frame of another desc, too many or no crops, or a wrong `out`.
+  void check_call(const DeviceImage& frame, std::size_t crops, const DeviceTensor& out) const;
+};
+
 class Device {
  public:
   virtual ~Device() = default;
@@ -173,6 +220,14 @@ class Device {
   virtual std::unique_ptr<Downscale> create_downscale(const ImageDesc& input, int factor) = 0;
   // `channels` of the frames (1 or 3); the frame size and the target's size are in `setup`.
   virtual std::unique_ptr<FctScorer> create_fct_scorer(const reference::fct::FrameSetup& setup, int channels) = 0;
+  virtual std::unique_ptr<DeviceTensor> create_tensor(const reference::TensorShape& shape) = 0;
+  // Reads shape().elements() floats from `src` now and records the copy into `dst`.
+  virtual void upload_tensor(Stream& stream, const float* src, DeviceTensor& dst) = 0;
+  // Records the copy of `src` into `dst` (shape().elements() floats), valid after stream.wait().
+  virtual void download_tensor(Stream& stream, const DeviceTensor& src, float* dst) = 0;
+  virtual std::unique_ptr<CrossCorrelation> create_xcorr(const reference::XCorrPlan& plan) = 0;
+  // `frame` is 8-bit grey or B,G,R; cells per side of every crop's maps; at most max_crops crops a call.
+  virtual std::unique_ptr<SiamFeatures> create_siam_features(const ImageDesc& frame, int cells, int max_crops) = 0;
 };
 
 // Every device of every backend; backends that fail to load add a line to `problems` instead.

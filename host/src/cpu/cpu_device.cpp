@@ -10,6 +10,7 @@
 #include "cpu_background.hpp"
 #include "cpu_msrcr.hpp"
 #include "cpu_regions.hpp"
+#include "cpu_siam.hpp"
 #include "aquavis/reference/downscale.hpp"
 
 namespace aquavis {
@@ -34,6 +35,7 @@ CpuImage& as_cpu(DeviceImage& image) {
   return *p;
 }
 const CpuImage& as_cpu(const DeviceImage& image) { return as_cpu(const_cast<DeviceImage&>(image)); }
+ConstImageView pixels_of(const DeviceImage& image) { return as_cpu(image).pixels.view(); }
 
 void copy_rows(ConstImageView src, ImageView dst) {
   const std::size_t row = src.desc.row_bytes();
@@ -203,6 +205,23 @@ class CpuDevice final : public Device {
   }
   std::unique_ptr<FctScorer> create_fct_scorer(const reference::fct::FrameSetup& setup, int channels) override {
     return std::make_unique<CpuFctScorer>(setup, channels);
+  }
+  std::unique_ptr<DeviceTensor> create_tensor(const reference::TensorShape& shape) override {
+    if (shape.count < 1 || shape.channels < 1 || shape.height < 1 || shape.width < 1)
+      throw Error(ErrorKind::invalid_argument, "tensor shape " + to_string(shape) + " has an empty dimension");
+    return std::make_unique<CpuTensor>(shape);
+  }
+  void upload_tensor(Stream&, const float* src, DeviceTensor& dst) override {
+    std::vector<float>& v = as_cpu(dst).values;
+    std::copy(src, src + v.size(), v.begin());
+  }
+  void download_tensor(Stream&, const DeviceTensor& src, float* dst) override {
+    const std::vector<float>& v = as_cpu(src).values;
+    std::copy(v.begin(), v.end(), dst);
+  }
+  std::unique_ptr<CrossCorrelation> create_xcorr(const reference::XCorrPlan& plan) override { return make_cpu_xcorr(plan); }
+  std::unique_ptr<SiamFeatures> create_siam_features(const ImageDesc& frame, int cells, int max_crops) override {
+    return make_cpu_siam_features(frame, cells, max_crops, pixels_of);
   }
 
  private:

@@ -101,6 +101,11 @@ class ClDevice final : public Device {
   std::unique_ptr<MaskRegions> create_mask_regions(const RegionParams& params, const ImageDesc& mask) override;
   std::unique_ptr<Downscale> create_downscale(const ImageDesc& input, int factor) override;
   std::unique_ptr<FctScorer> create_fct_scorer(const reference::fct::FrameSetup& setup, int channels) override;
+  std::unique_ptr<DeviceTensor> create_tensor(const reference::TensorShape& shape) override;
+  void upload_tensor(Stream& stream, const float* src, DeviceTensor& dst) override;
+  void download_tensor(Stream& stream, const DeviceTensor& src, float* dst) override;
+  std::unique_ptr<CrossCorrelation> create_xcorr(const reference::XCorrPlan& plan) override;
+  std::unique_ptr<SiamFeatures> create_siam_features(const ImageDesc& frame, int cells, int max_crops) override;
 
   cl_context context() const { return context_.get(); }
   cl_device_id device_id() const { return device_; }
