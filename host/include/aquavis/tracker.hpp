@@ -6,6 +6,7 @@
 #include "aquavis/box.hpp"
 #include "aquavis/device.hpp"
 #include "aquavis/fct_params.hpp"
+#include "aquavis/siam_params.hpp"
 
 namespace aquavis {
 
@@ -36,5 +37,9 @@ class Tracker {
 // The Fast Compressive Tracker with Kalman prediction; its per-frame work (integral image, search,
 // scoring, training features) runs on `device`, which must outlive the tracker.
 std::unique_ptr<Tracker> make_fct_tracker(Device& device, const FctParams& params);
+
+// The SiamRPN-style tracker (siam_params.hpp): crop features and correlations on `device`, proposal
+// selection on the host.
+std::unique_ptr<Tracker> make_siam_tracker(Device& device, const SiamParams& params);
 
 }  // namespace aquavis

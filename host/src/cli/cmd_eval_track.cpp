@@ -62,17 +62,15 @@ struct EvalTrackCommand {
     if (!seq.truth[0]) throw Error(ErrorKind::io, seq.root.string() + ": the first frame has no ground-truth box to start from");
     std::vector<Run> runs;
     auto ours = [&](const std::string& label, KalmanModel model) {
-      FctParams p = track.resolved();
-      p.kalman = model;
-      auto tracker = make_fct_tracker(dev, p);
+      auto tracker = track.make(dev, model);
       runs.push_back(run_tracker(label, seq, n, [&] { tracker->init(frames[0].view(), *seq.truth[0]); }, [&](std::size_t i) {
         const TrackResult r = tracker->update(frames[i].view());
         return r.state == TrackState::lost ? std::nullopt : std::optional<Box>(r.box);
       }));
     };
     const KalmanModel model = parse_kalman(track.kalman);
-    ours(model == KalmanModel::off ? "aquavis fct" : "aquavis fct+kalman(" + track.kalman + ")", model);
-    if (model != KalmanModel::off) ours("aquavis fct (no prediction)", KalmanModel::off);
+    ours(track.label(model), model);
+    if (model != KalmanModel::off) ours(track.label(KalmanModel::off) + " (no prediction)", KalmanModel::off);
     if (anchors) {
       const std::vector<std::pair<std::string, std::function<cv::Ptr<cv::Tracker>()>>> opencv{
           {"opencv MIL", [] { return cv::TrackerMIL::create(); }},
@@ -106,7 +104,7 @@ struct EvalTrackCommand {
   }
 
   void run() const {
-    (void)track.resolved();
+    track.check();
     std::vector<otb::Sequence> sequences;
     for (const auto& r : roots) sequences.push_back(otb::open_sequence(r));
     auto dev = device.open();

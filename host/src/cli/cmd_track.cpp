@@ -44,7 +44,7 @@ struct TrackCommand {
 
   void run() const {
     const Box initial = parse_box(init);
-    (void)track.resolved();  // bad options fail before any file is touched
+    track.check();  // bad options fail before any file is touched
     auto source = io::open_source(input);
     auto open = [](const std::string& path) {
       std::ofstream out;

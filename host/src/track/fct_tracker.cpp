@@ -14,6 +14,7 @@
 #include "aquavis/error.hpp"
 #include "aquavis/kalman.hpp"
 #include "aquavis/tracker.hpp"
+#include "initial_box.hpp"
 
 namespace aquavis {
 
@@ -41,15 +42,8 @@ class FctTracker final : public Tracker {
 
   TrackResult init(ConstImageView frame, const Box& box) override {
     check_view(frame, "tracker frame");
-    if (!std::isfinite(box.x) || !std::isfinite(box.y) || !std::isfinite(box.w) || !std::isfinite(box.h) || box.w <= 0 || box.h <= 0)
-      throw Error(ErrorKind::invalid_argument, "the initial box " + describe(box) + " must be finite with a positive width and height");
     const int W = frame.desc.width, H = frame.desc.height;
-    const double x0 = std::max(0.0, box.x), y0 = std::max(0.0, box.y);
-    const double x1 = std::min(double(W), box.x + box.w), y1 = std::min(double(H), box.y + box.h);
-    if (x1 - x0 < 1 || y1 - y0 < 1)
-      throw Error(ErrorKind::invalid_argument, "the initial box " + describe(box) + " does not overlap the " + std::to_string(W) + "x" +
-                                                   std::to_string(H) + " frame by a pixel");
-    const Box clipped{x0, y0, x1 - x0, y1 - y0};
+    const Box clipped = clip_initial_box(box, frame.desc);
     box_w_ = std::clamp(int(std::lround(clipped.w)), 1, W);
     box_h_ = std::clamp(int(std::lround(clipped.h)), 1, H);
     desc_ = frame.desc;
@@ -100,9 +94,6 @@ class FctTracker final : public Tracker {
   }
 
  private:
-  static std::string describe(const Box& b) {
-    return std::to_string(b.x) + "," + std::to_string(b.y) + "," + std::to_string(b.w) + "," + std::to_string(b.h);
-  }
   // The integer top-left of a box centred at (cx, cy), kept inside the frame.
   fct::Position clamp_position(double cx, double cy) const {
     const int x = int(std::lround(cx - box_w_ / 2.0)), y = int(std::lround(cy - box_h_ / 2.0));
