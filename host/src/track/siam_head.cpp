@@ -5,7 +5,6 @@
 #include <numeric>
 
 #include "aquavis/error.hpp"
-#include "siam_constants.h"
 
 namespace aquavis::siam {
 
@@ -115,7 +114,7 @@ AnchorKernels make_kernels(const std::vector<float>& raw_templates, const std::v
 }
 
 Selection select_proposal(const std::vector<float>& classification, const std::vector<float>& regression,
-                          const AnchorKernels& kernels, int response, const SearchWindow& window, const Box& current,
+                          const AnchorKernels& kernels, int response, double stride, const SearchWindow& window, const Box& current,
                           const SiamParams& params) {
   const int k = kernels.anchors, R = response;
   const std::size_t plane = std::size_t(R) * std::size_t(R);
@@ -125,7 +124,7 @@ Selection select_proposal(const std::vector<float>& classification, const std::v
   if (hann.size() != plane) hann = cosine_window(R);
   const std::vector<Box> shapes = anchor_shapes(current, params.anchor_ratios);
   const double side = context_side(current.w, current.h, params.context), ratio = current.w / current.h;
-  const double cell_px = AQV_SIAM_CELL * window.step;
+  const double cell_px = stride * window.step;  // frame px between neighbouring response locations
 
   std::vector<Proposal> all;
   all.reserve(plane * std::size_t(k));

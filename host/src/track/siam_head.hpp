@@ -58,10 +58,10 @@ struct Selection {
   int kept = 0;           // proposals NMS kept
 };
 
-// `classification` [2k][R][R] and `regression` [4k][R][R] as the correlations gave them; `current` the
-// target's box before this frame.
+// `classification` [2k][R][R] and `regression` [4k][R][R] as the correlations gave them; `stride` crop
+// samples between neighbouring response locations; `current` the target's box before this frame.
 Selection select_proposal(const std::vector<float>& classification, const std::vector<float>& regression,
-                          const AnchorKernels& kernels, int response, const SearchWindow& window, const Box& current,
+                          const AnchorKernels& kernels, int response, double stride, const SearchWindow& window, const Box& current,
                           const SiamParams& params);
 
 // SiamRPN's size measure: sqrt((w + p)(h + p)), p = context (w + h).

@@ -9,6 +9,7 @@
 
 #include "aquavis/error.hpp"
 #include "aquavis/kalman.hpp"
+#include "aquavis/siam_backbone.hpp"
 #include "aquavis/tracker.hpp"
 #include "initial_box.hpp"
 #include "siam_head.hpp"
@@ -39,17 +40,95 @@ namespace {
 
 constexpr int kBackgroundCrops = 4;  // left, right, above, below
 
+// Where the feature maps come from: the hand-made features on the device, or an ONNX backbone on the
+// host whose maps are uploaded. Either way the maps land in device tensors for the correlations.
+class MapSource {
+ public:
+  virtual ~MapSource() = default;
+  virtual int channels() const = 0;
+  virtual int exemplar_cells() const = 0;
+  virtual int search_cells() const = 0;
+  // The frame the next enqueue_maps calls crop (kept until the next set_frame).
+  virtual void set_frame(Stream& stream, ConstImageView frame, reference::siam::FillColour fill) = 0;
+  virtual void enqueue_maps(Stream& stream, const std::vector<reference::siam::CropWindow>& crops, bool exemplar, DeviceTensor& out) = 0;
+};
+
+class HandmadeMaps final : public MapSource {
+ public:
+  HandmadeMaps(Device& device, const ImageDesc& desc, const SiamParams& p, int max_exemplars)
+      : device_(device), image_(device.create_image(desc)),
+        exemplar_(device.create_siam_features(desc, p.exemplar_cells, max_exemplars)),
+        search_(device.create_siam_features(desc, p.search_cells, 1)) {}
+  int channels() const override { return AQV_SIAM_CHANNELS; }
+  int exemplar_cells() const override { return exemplar_->cells(); }
+  int search_cells() const override { return search_->cells(); }
+  void set_frame(Stream& stream, ConstImageView frame, reference::siam::FillColour fill) override {
+    device_.upload(stream, frame, *image_);
+    fill_ = fill;
+  }
+  void enqueue_maps(Stream& stream, const std::vector<reference::siam::CropWindow>& crops, bool exemplar, DeviceTensor& out) override {
+    (exemplar ? exemplar_ : search_)->enqueue(stream, *image_, crops, fill_, out);
+  }
+
+ private:
+  Device& device_;
+  std::unique_ptr<DeviceImage> image_;
+  std::unique_ptr<SiamFeatures> exemplar_, search_;
+  reference::siam::FillColour fill_{};
+};
+
+class BackboneMaps final : public MapSource {
+ public:
+  BackboneMaps(Device& device, const ImageDesc& desc, const SiamParams& p)
+      : device_(device), backbone_(p.backbone_onnx), exemplar_samples_(p.exemplar_cells * AQV_SIAM_CELL),
+        search_samples_(p.search_cells * AQV_SIAM_CELL) {
+    HostImage probe(ImageDesc{exemplar_samples_, exemplar_samples_, desc.channels, PixelFormat::u8});
+    const FeatureMaps z = backbone_.features(probe.view());
+    probe = HostImage(ImageDesc{search_samples_, search_samples_, desc.channels, PixelFormat::u8});
+    const FeatureMaps x = backbone_.features(probe.view());
+    if (z.height != z.width || x.height != x.width || x.height <= z.height || x.channels != z.channels || z.height > AQV_XCORR_MAX_TEMPLATE)
+      throw Error(ErrorKind::invalid_argument, "siam backbone " + p.backbone_onnx + " maps a " + std::to_string(exemplar_samples_) +
+                                                   " px exemplar to " + std::to_string(z.width) + "x" + std::to_string(z.height) +
+                                                   " and a " + std::to_string(search_samples_) + " px search to " + std::to_string(x.width) +
+                                                   "x" + std::to_string(x.height) + ": need square maps, the search's larger");
+    channels_ = z.channels;
+    exemplar_cells_ = z.height;
+    search_cells_ = x.height;
+  }
+  int channels() const override { return channels_; }
+  int exemplar_cells() const override { return exemplar_cells_; }
+  int search_cells() const override { return search_cells_; }
+  void set_frame(Stream&, ConstImageView frame, reference::siam::FillColour fill) override {
+    frame_ = frame;
+    fill_ = fill;
+  }
+  void enqueue_maps(Stream& stream, const std::vector<reference::siam::CropWindow>& crops, bool exemplar, DeviceTensor& out) override {
+    const int samples = exemplar ? exemplar_samples_ : search_samples_;
+    std::vector<float>& host = exemplar ? exemplar_host_ : search_host_;
+    host.resize(static_cast<std::size_t>(out.shape().elements()));
+    const std::size_t map = host.size() / std::size_t(out.shape().count);
+    for (std::size_t i = 0; i < crops.size(); ++i) {
+      const FeatureMaps f = backbone_.features(crop_pixels(frame_, crops[i], fill_, samples).view());
+      std::copy(f.values.begin(), f.values.end(), host.begin() + long(i * map));
+    }
+    device_.upload_tensor(stream, host.data(), out);
+  }
+
+ private:
+  Device& device_;
+  OnnxBackbone backbone_;
+  int exemplar_samples_, search_samples_, channels_ = 0, exemplar_cells_ = 0, search_cells_ = 0;
+  ConstImageView frame_;
+  reference::siam::FillColour fill_{};
+  std::vector<float> exemplar_host_, search_host_;
+};
+
 class SiamTracker final : public Tracker {
  public:
   SiamTracker(Device& device, const SiamParams& params)
       : device_(device), params_(params), kalman_(params.kalman, params.process_noise, params.measurement_noise) {
     validate(params_);
-    if (!params_.backbone_onnx.empty())
-      throw Error(ErrorKind::invalid_argument, "siam tracker: an ONNX backbone goes through make_siam_tracker_with_backbone");
     k_ = int(params_.anchor_ratios.size());
-    n_ = params_.exemplar_cells;
-    N_ = params_.search_cells;
-    R_ = N_ - n_ + 1;
   }
 
   TrackResult init(ConstImageView frame, const Box& box) override {
@@ -57,8 +136,7 @@ class SiamTracker final : public Tracker {
     const Box clipped = clip_initial_box(box, frame.desc);
     if (!(frame.desc == desc_)) plan(frame.desc);
     box_ = clipped;
-    device_.upload(*stream_, frame, *image_);
-    fill_ = reference::siam::mean_colour(frame);
+    maps_->set_frame(*stream_, frame, reference::siam::mean_colour(frame));
     learn(1.0);
     kalman_.reset({box_.cx(), box_.cy()});
     misses_ = 0;
@@ -75,18 +153,17 @@ class SiamTracker final : public Tracker {
     siam::SearchWindow window;
     window.cx = std::clamp(predicted.x, 0.0, double(desc_.width));
     window.cy = std::clamp(predicted.y, 0.0, double(desc_.height));
-    const double search_side = siam::context_side(box_.w, box_.h, params_.context) * N_ / n_;
-    window.step = search_side / (N_ * AQV_SIAM_CELL);
-    fill_ = reference::siam::mean_colour(frame);
-    device_.upload(*stream_, frame, *image_);
-    search_features_->enqueue(*stream_, *image_, {reference::siam::crop_around(window.cx - 0.5, window.cy - 0.5, search_side, search_side, N_)},
-                              fill_, *search_maps_);
+    const double search_side = siam::context_side(box_.w, box_.h, params_.context) * params_.search_cells / params_.exemplar_cells;
+    window.step = search_side / (params_.search_cells * AQV_SIAM_CELL);
+    maps_->set_frame(*stream_, frame, reference::siam::mean_colour(frame));
+    maps_->enqueue_maps(*stream_, {reference::siam::crop_around(window.cx - 0.5, window.cy - 0.5, search_side, search_side, params_.search_cells)},
+                        false, *search_maps_);
     classify_->enqueue(*stream_, *cls_kernels_, *search_maps_, *cls_out_);
     regress_->enqueue(*stream_, *reg_kernels_, *search_maps_, *reg_out_);
     device_.download_tensor(*stream_, *cls_out_, cls_.data());
     device_.download_tensor(*stream_, *reg_out_, reg_.data());
     stream_->finish();
-    const siam::Selection s = siam::select_proposal(cls_, reg_, kernels_, R_, window, box_, params_);
+    const siam::Selection s = siam::select_proposal(cls_, reg_, kernels_, R_, stride_, window, box_, params_);
     last_.score = s.best.score;
     if (s.best.score >= params_.min_score) {
       misses_ = 0;
@@ -112,15 +189,20 @@ class SiamTracker final : public Tracker {
   void plan(const ImageDesc& desc) {
     desc_ = desc;
     stream_ = device_.create_stream();
-    image_ = device_.create_image(desc);
     const int exemplars = k_ * (1 + kBackgroundCrops);
-    exemplar_features_ = device_.create_siam_features(desc, n_, exemplars);
-    search_features_ = device_.create_siam_features(desc, N_, 1);
-    exemplar_maps_ = device_.create_tensor({exemplars, AQV_SIAM_CHANNELS, n_, n_});
-    search_maps_ = device_.create_tensor({1, AQV_SIAM_CHANNELS, N_, N_});
+    if (params_.backbone_onnx.empty()) maps_ = std::make_unique<HandmadeMaps>(device_, desc, params_, exemplars);
+    else maps_ = std::make_unique<BackboneMaps>(device_, desc, params_);
+    C_ = maps_->channels();
+    n_ = maps_->exemplar_cells();
+    N_ = maps_->search_cells();
+    R_ = N_ - n_ + 1;
+    // Crop samples between neighbouring response locations: 8 for the hand-made cells.
+    stride_ = double((params_.search_cells - params_.exemplar_cells) * AQV_SIAM_CELL) / (N_ - n_);
+    exemplar_maps_ = device_.create_tensor({exemplars, C_, n_, n_});
+    search_maps_ = device_.create_tensor({1, C_, N_, N_});
     reference::XCorrPlan p;
     p.mode = reference::XCorrMode::up_channel;
-    p.channels = AQV_SIAM_CHANNELS;
+    p.channels = C_;
     p.template_height = p.template_width = n_;
     p.search_height = p.search_width = N_;
     p.out_channels = 2 * k_;
@@ -150,12 +232,13 @@ class SiamTracker final : public Tracker {
     for (const Box& a : shapes) {
       // The window that makes a box_-shaped target look a-shaped at the search's scale.
       const double w = side * box_.w / a.w, h = side * box_.h / a.h;
-      for (int c = 0; c <= kBackgroundCrops; ++c) crops.push_back(reference::siam::crop_around(cx + dx[c], cy + dy[c], w, h, n_));
+      for (int c = 0; c <= kBackgroundCrops; ++c)
+        crops.push_back(reference::siam::crop_around(cx + dx[c], cy + dy[c], w, h, params_.exemplar_cells));
     }
-    exemplar_features_->enqueue(*stream_, *image_, crops, fill_, *exemplar_maps_);
+    maps_->enqueue_maps(*stream_, crops, true, *exemplar_maps_);
     device_.download_tensor(*stream_, *exemplar_maps_, exemplar_values_.data());
     stream_->finish();
-    const std::size_t map = std::size_t(AQV_SIAM_CHANNELS) * std::size_t(n_ * n_);
+    const std::size_t map = std::size_t(C_) * std::size_t(n_ * n_);
     std::vector<float> templates(map * std::size_t(k_)), backgrounds(map * std::size_t(k_), 0.0f);
     for (int a = 0; a < k_; ++a) {
       const float* base = exemplar_values_.data() + std::size_t(a * (1 + kBackgroundCrops)) * map;
@@ -178,7 +261,7 @@ class SiamTracker final : public Tracker {
       const std::vector<float> m = siam::box_mask(n_ * a.w / side + params_.mask_margin, n_ * a.h / side + params_.mask_margin, n_);
       masks.insert(masks.end(), m.begin(), m.end());
     }
-    kernels_ = siam::make_kernels(templates_, backgrounds_, masks, k_, AQV_SIAM_CHANNELS, n_);
+    kernels_ = siam::make_kernels(templates_, backgrounds_, masks, k_, C_, n_);
     device_.upload_tensor(*stream_, kernels_.classification.data(), *cls_kernels_);
     device_.upload_tensor(*stream_, kernels_.regression.data(), *reg_kernels_);
   }
@@ -200,16 +283,15 @@ class SiamTracker final : public Tracker {
   Device& device_;
   SiamParams params_;
   KalmanPredictor kalman_;
-  int k_ = 0, n_ = 0, N_ = 0, R_ = 0;
+  int k_ = 0, C_ = 0, n_ = 0, N_ = 0, R_ = 0;  // anchors, map channels, exemplar/search/response cells
+  double stride_ = AQV_SIAM_CELL;
   ImageDesc desc_{0, 0, 0, PixelFormat::u8};
   std::unique_ptr<Stream> stream_;
-  std::unique_ptr<DeviceImage> image_;
-  std::unique_ptr<SiamFeatures> exemplar_features_, search_features_;
+  std::unique_ptr<MapSource> maps_;
   std::unique_ptr<DeviceTensor> exemplar_maps_, search_maps_, cls_kernels_, reg_kernels_, cls_out_, reg_out_;
   std::unique_ptr<CrossCorrelation> classify_, regress_;
   std::vector<float> exemplar_values_, templates_, backgrounds_, cls_, reg_;
   siam::AnchorKernels kernels_;
-  reference::siam::FillColour fill_{};
   Box box_;
   int misses_ = 0;
   TrackResult last_;
