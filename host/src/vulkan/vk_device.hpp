@@ -21,7 +21,8 @@
 //    uniform texel buffer views; one push-constant block), created lazily per kernel and
 //    specialisation constants and kept for the device's lifetime, with a VkPipelineCache loaded from
 //    and saved to disk. Descriptor sets come from per-submission pools, reset when it completes.
-//  - Destroying an image or an Msrcr waits for the queue to be idle first (its buffers may be in use).
+//  - Destroying an image, a tensor or an op that owns buffers waits for the queue to be idle first (its
+//    buffers may be in use).
 #pragma once
 #include <array>
 #include <chrono>
@@ -156,6 +157,15 @@ class VulkanImage final : public DeviceImage {
   Buffer buffer;
 };
 
+// A float tensor (vk_siam.cpp): shape().elements() floats in one device-local storage buffer, [n][c][y][x].
+class VulkanTensor final : public DeviceTensor {
+ public:
+  VulkanTensor(VulkanDevice& device, const reference::TensorShape& shape);
+  ~VulkanTensor() override;  // waits until submitted work is done: the buffer may still be in use
+  VulkanDevice* owner;
+  Buffer buffer;
+};
+
 class VulkanDevice final : public Device {
  public:
   VulkanDevice(std::shared_ptr<Instance> instance, VkPhysicalDevice physical, int index);
@@ -201,6 +211,7 @@ class VulkanDevice final : public Device {
   void run_now(const std::function<void(VkCommandBuffer)>& record);
   VulkanStream& stream_of(Stream& stream);
   VulkanImage& image_of(const DeviceImage& image, const char* what);
+  VulkanTensor& tensor_of(const DeviceTensor& tensor, const char* what);
 
  private:
   std::shared_ptr<Instance> instance_;
@@ -282,6 +293,9 @@ std::unique_ptr<MaskRegions> make_mask_regions(VulkanDevice& device, const Regio
 std::unique_ptr<Downscale> make_downscale(VulkanDevice& device, const ImageDesc& input, int factor);
 // vk_fct.cpp.
 std::unique_ptr<FctScorer> make_fct_scorer(VulkanDevice& device, const reference::fct::FrameSetup& setup, int channels);
+// vk_xcorr.cpp and vk_siam_features.cpp.
+std::unique_ptr<CrossCorrelation> make_xcorr(VulkanDevice& device, const reference::XCorrPlan& plan);
+std::unique_ptr<SiamFeatures> make_siam_features(VulkanDevice& device, const ImageDesc& frame, int cells, int max_crops);
 
 // The on-disk pipeline cache (vk_pipeline_cache.cpp): the file for this device, or "" when no cache
 // folder can be found; load returns empty data when there is no usable file. Never throw.

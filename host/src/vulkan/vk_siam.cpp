@@ -1,20 +1,72 @@
-// PLACEHOLDER while the vulkan siam kernels are written (replaced before this lands).
+// Device tensors of the Vulkan backend and the Device entry points of the Siamese-tracker ops. A tensor
+// is one device-local storage buffer of shape().elements() floats; uploads and downloads go through the
+// stream's staging arena like images (vk_device.cpp): upload_tensor copies the caller's floats at once
+// and records the copy, download_tensor records the copy and fills the caller's floats in Stream::wait().
+// The kernels are in vk_xcorr.cpp and vk_siam_features.cpp.
+#include <cstring>
+#include <string>
+
 #include "../core/backends.hpp"
 #include "vk_device.hpp"
-#include "aquavis/error.hpp"
 
 namespace aquavis::vk {
 
 namespace {
-[[noreturn]] void not_yet(const char* what) {
-  throw Error(ErrorKind::backend_unavailable, std::string(what) + " is not implemented on vulkan yet");
-}
+
+constexpr VkBufferUsageFlags tensor_usage =
+    VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+
+VkDeviceSize tensor_bytes(const reference::TensorShape& shape) { return 4 * VkDeviceSize(shape.elements()); }
+
 }  // namespace
 
-std::unique_ptr<DeviceTensor> VulkanDevice::create_tensor(const reference::TensorShape&) { not_yet("create_tensor"); }
-void VulkanDevice::upload_tensor(Stream&, const float*, DeviceTensor&) { not_yet("upload_tensor"); }
-void VulkanDevice::download_tensor(Stream&, const DeviceTensor&, float*) { not_yet("download_tensor"); }
-std::unique_ptr<CrossCorrelation> VulkanDevice::create_xcorr(const reference::XCorrPlan&) { not_yet("create_xcorr"); }
-std::unique_ptr<SiamFeatures> VulkanDevice::create_siam_features(const ImageDesc&, int, int) { not_yet("create_siam_features"); }
+VulkanTensor::VulkanTensor(VulkanDevice& device, const reference::TensorShape& shape)
+    : DeviceTensor(shape), owner(&device), buffer(device, tensor_bytes(shape), tensor_usage, MemoryUse::device) {}
+
+VulkanTensor::~VulkanTensor() { owner->wait_idle(); }
+
+VulkanTensor& VulkanDevice::tensor_of(const DeviceTensor& tensor, const char* what) {
+  auto* p = dynamic_cast<const VulkanTensor*>(&tensor);
+  if (!p) throw Error(ErrorKind::invalid_argument, std::string(what) + " belongs to another backend than Vulkan");
+  if (p->owner != this) throw Error(ErrorKind::invalid_argument, std::string(what) + " belongs to another Vulkan device");
+  return const_cast<VulkanTensor&>(*p);
+}
+
+std::unique_ptr<DeviceTensor> VulkanDevice::create_tensor(const reference::TensorShape& shape) {
+  if (shape.count < 1 || shape.channels < 1 || shape.height < 1 || shape.width < 1)
+    throw Error(ErrorKind::invalid_argument, "tensor shape " + to_string(shape) + " has an empty dimension");
+  // The kernels index floats with 32-bit uints and bind whole buffers.
+  const std::uint64_t limit = limits().maxStorageBufferRange;
+  if (shape.elements() >= (1ll << 30) || tensor_bytes(shape) > limit)
+    throw Error(ErrorKind::invalid_argument, "a " + to_string(shape) + " tensor needs " + std::to_string(tensor_bytes(shape)) +
+                                                 " bytes, more than this device's maxStorageBufferRange (" + std::to_string(limit) + ")");
+  return std::make_unique<VulkanTensor>(*this, shape);
+}
+
+void VulkanDevice::upload_tensor(Stream& stream, const float* src, DeviceTensor& dst) {
+  if (!src) throw Error(ErrorKind::invalid_argument, "upload_tensor: null source");
+  VulkanStream& s = stream_of(stream);
+  VulkanTensor& tensor = tensor_of(dst, "upload_tensor target");
+  const VkDeviceSize bytes = tensor_bytes(dst.shape());
+  const VulkanStream::StagingSlice slice = s.stage(bytes);
+  std::memcpy(slice.data, src, std::size_t(bytes));
+  s.copy("upload_tensor", slice.buffer, slice.offset, tensor.buffer.handle(), 0, bytes);
+}
+
+void VulkanDevice::download_tensor(Stream& stream, const DeviceTensor& src, float* dst) {
+  if (!dst) throw Error(ErrorKind::invalid_argument, "download_tensor: null target");
+  VulkanStream& s = stream_of(stream);
+  VulkanTensor& tensor = tensor_of(src, "download_tensor source");
+  const VkDeviceSize bytes = tensor_bytes(src.shape());
+  const VulkanStream::StagingSlice slice = s.stage(bytes);
+  s.copy("download_tensor", tensor.buffer.handle(), 0, slice.buffer, slice.offset, bytes);
+  s.on_complete([dst, data = slice.data, bytes] { std::memcpy(dst, data, std::size_t(bytes)); }, true);
+}
+
+std::unique_ptr<CrossCorrelation> VulkanDevice::create_xcorr(const reference::XCorrPlan& plan) { return make_xcorr(*this, plan); }
+
+std::unique_ptr<SiamFeatures> VulkanDevice::create_siam_features(const ImageDesc& frame, int cells, int max_crops) {
+  return make_siam_features(*this, frame, cells, max_crops);
+}
 
 }  // namespace aquavis::vk
