@@ -42,6 +42,15 @@ XCorrPlan plan(XCorrMode mode, int count, int channels, int out_channels, int t,
   return p;
 }
 
+// Non-square templates and maps: plan() with its sizes replaced.
+XCorrPlan sized(XCorrPlan p, int th, int tw, int sh, int sw) {
+  p.template_height = th;
+  p.template_width = tw;
+  p.search_height = sh;
+  p.search_width = sw;
+  return p;
+}
+
 const std::vector<XCorrCase>& xcorr_cases() {
   static const std::vector<XCorrCase> list = {
       {"depthwise_256ch_5x5_over_29x29", plan(XCorrMode::depthwise, 1, 256, 1, 5, 29), false},
@@ -56,6 +65,10 @@ const std::vector<XCorrCase>& xcorr_cases() {
       {"up_channel_batch4_exact", plan(XCorrMode::up_channel, 4, 12, 6, 16, 32), true},
       {"up_channel_batch2_shared", plan(XCorrMode::up_channel, 2, 3, 5, 7, 13, true), false},
       {"up_channel_odd_sizes", plan(XCorrMode::up_channel, 1, 33, 3, 32, 37), false},
+      // Outputs wider and taller than one workgroup's tile, non-square templates.
+      {"depthwise_many_tiles_non_square_exact", sized(plan(XCorrMode::depthwise, 2, 3, 1, 1, 1), 3, 5, 75, 90), true},
+      {"up_channel_many_tiles_non_square", sized(plan(XCorrMode::up_channel, 2, 5, 4, 1, 1, true), 7, 2, 50, 41), false},
+      {"up_channel_32x32_template_large_map", plan(XCorrMode::up_channel, 1, 2, 2, 32, 90), false},
   };
   return list;
 }
@@ -149,6 +162,9 @@ const std::vector<FeatureCase>& feature_cases() {
       {"grey_crop_outside_the_frame", 97, 61, 1, 4, {{-200, -200, 50, 50}}},
       {"colour_upsampled_small_target", 160, 120, 3, 16, {{80.4, 60.7, 20.3, 17.9}}},
       {"grey_downsampled_whole_frame", 1280, 720, 1, 8, {{640, 360, 1280, 720}, {100, 700, 64, 64}}},
+      // Cells per side that do not fill whole 4 x 4-cell tiles; the one-cell minimum.
+      {"colour_cells_not_a_multiple_of_four", 200, 150, 3, 6, {{100, 75, 90, 70}, {190, 5, 33, 41}}},
+      {"grey_one_cell", 90, 70, 1, 1, {{45, 35, 12, 9}, {0, 0, 3, 3}}},
   };
   return list;
 }
