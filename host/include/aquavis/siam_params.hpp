@@ -20,7 +20,9 @@ struct SiamParams {
   // over |template - background|^2: 1 where it looks like the target, 0 like its surroundings.
   double background_offset = 0.5;
   // The kernels see the target's box in the exemplar widened by this many cells (the rest is masked).
-  double mask_margin = 1.0;
+  // Measured on the five sequences of shared/data (mean success AUC): 0 cells 0.437, 1 0.405, 2 0.478,
+  // 4 0.433; without a mask 0.379 (the context out-voted small targets).
+  double mask_margin = 2.0;
   double penalty_k = 0.05;        // scale/aspect change penalty exp(-(change - 1) k), SiamRPN's form
   double window_influence = 0.4;  // cosine window's weight against the penalised class score
   double size_rate = 0.3;         // size smoothing: rate x penalty x score of the new size is taken
