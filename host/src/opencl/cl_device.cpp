@@ -25,6 +25,11 @@ std::shared_ptr<std::vector<std::uint8_t>> ClImage::upload_staging() {
   return staging_;
 }
 
+std::shared_ptr<std::vector<float>> ClTensor::upload_staging() {
+  if (!staging_ || staging_.use_count() > 1) staging_ = std::make_shared<std::vector<float>>(elements());
+  return staging_;
+}
+
 // ---------------------------------------------------------------------------------------------------------
 // Streams
 
@@ -275,6 +280,65 @@ void ClDevice::download(Stream& stream, const DeviceImage& src, ImageView dst) {
                                          dst.stride_bytes, 0, dst.data, 0, nullptr, &event));
   }
   s.record("download", event);
+}
+
+const ClTensor& ClDevice::tensor_of(const DeviceTensor& tensor, const char* what) const {
+  auto* t = dynamic_cast<const ClTensor*>(&tensor);
+  if (!t || t->owner() != this)
+    throw Error(ErrorKind::invalid_argument,
+                std::string(what) + " belongs to another device than OpenCL device '" + info_.name + "'");
+  return *t;
+}
+
+std::unique_ptr<DeviceTensor> ClDevice::create_tensor(const reference::TensorShape& shape) {
+  if (shape.count < 1 || shape.channels < 1 || shape.height < 1 || shape.width < 1)
+    throw Error(ErrorKind::invalid_argument, "tensor shape " + to_string(shape) + " has an empty dimension");
+  const long long elements = shape.elements();
+  const std::size_t floats = std::size_t(elements) + kTensorSlack;
+  if (elements > (1LL << 40) || floats * sizeof(float) > max_allocation())
+    throw Error(ErrorKind::invalid_argument, "tensor " + to_string(shape) + " needs " + std::to_string(floats * sizeof(float)) +
+                                                 " bytes, more than the largest allocation of '" + info_.name + "' (" +
+                                                 std::to_string(max_allocation()) + ")");
+  // Zeroed, slack included: the xcorr kernels' tail lanes then compute on zeros, never on stale bits.
+  std::vector<float> zeros(floats, 0.0f);
+  cl_int err = CL_SUCCESS;
+  MemHandle mem(
+      clCreateBuffer(context_.get(), CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR, floats * sizeof(float), zeros.data(), &err));
+  AQV_CL_CHECK_CODE("clCreateBuffer(tensor)", err);
+  return std::make_unique<ClTensor>(*this, shape, std::move(mem));
+}
+
+void ClDevice::upload_tensor(Stream& stream, const float* src, DeviceTensor& dst) {
+  ClStream& s = stream_of(stream);
+  auto& tensor = const_cast<ClTensor&>(tensor_of(dst, "tensor upload target"));
+  if (!src) throw Error(ErrorKind::invalid_argument, "tensor upload from a null pointer");
+  // Copy the caller's floats now into staging memory the stream keeps until completion.
+  auto staging = tensor.upload_staging();
+  std::copy(src, src + tensor.elements(), staging->begin());
+  cl_event event = nullptr;
+  AQV_CL_CHECK(clEnqueueWriteBuffer(s.queue(), tensor.mem(), CL_FALSE, 0, tensor.elements() * sizeof(float), staging->data(), 0,
+                                    nullptr, &event));
+  s.record("upload_tensor", event);
+  s.keep_alive(std::move(staging));
+}
+
+void ClDevice::download_tensor(Stream& stream, const DeviceTensor& src, float* dst) {
+  ClStream& s = stream_of(stream);
+  const ClTensor& tensor = tensor_of(src, "tensor download source");
+  if (!dst) throw Error(ErrorKind::invalid_argument, "tensor download into a null pointer");
+  // Straight into the caller's memory, which must stay alive until wait().
+  cl_event event = nullptr;
+  AQV_CL_CHECK(
+      clEnqueueReadBuffer(s.queue(), tensor.mem(), CL_FALSE, 0, tensor.elements() * sizeof(float), dst, 0, nullptr, &event));
+  s.record("download_tensor", event);
+}
+
+std::unique_ptr<CrossCorrelation> ClDevice::create_xcorr(const reference::XCorrPlan& plan) {
+  return opencl::create_xcorr(*this, plan);
+}
+
+std::unique_ptr<SiamFeatures> ClDevice::create_siam_features(const ImageDesc& frame, int cells, int max_crops) {
+  return opencl::create_siam_features(*this, frame, cells, max_crops);
 }
 
 std::unique_ptr<Msrcr> ClDevice::create_msrcr(const MsrcrParams& params, const ImageDesc& input) {

@@ -4,9 +4,11 @@
 // with profiling; submit() flushes, wait() polls the last event (woken early by an event callback) until
 // its deadline. Images: buffers of desc.bytes() rounded up to 4, rows tightly packed; uploads copy the
 // caller's rows into staging memory at once, downloads read straight into the caller's rows (a rect read
-// when they are padded). Environment: AQUAVIS_CACHE_DIR (program binaries, see cl_program_cache.hpp);
-// AQUAVIS_OPENCL_TUNING overrides the per-device work shapes for measurements and tests, e.g.
-// "vec=1,unroll=1,fused=0,parts=0" runs the GPU code path on a CPU device.
+// when they are padded). Tensors: buffers of shape.elements() floats and a zeroed tail of kTensorSlack
+// floats (the vectorised xcorr kernels read up to a block past a plane's end); uploads are staged like
+// images, downloads read straight into the caller's floats. Environment: AQUAVIS_CACHE_DIR (program
+// binaries, see cl_program_cache.hpp); AQUAVIS_OPENCL_TUNING overrides the per-device work shapes for
+// measurements and tests, e.g. "vec=1,unroll=1,fused=0,parts=0" runs the GPU code path on a CPU device.
 #pragma once
 #include <chrono>
 #include <condition_variable>
@@ -29,13 +31,14 @@ class ClDevice;
 
 // Work-group shapes and vector widths chosen per device (see ClDevice::ClDevice).
 struct Tuning {
-  int vec = 1;                       // lanes per work-item: adjacent columns (box passes) or pixels
-  int unroll = 1;                    // vectors per work-item in the box passes (independent running sums)
+  int vec = 1;                       // lanes per work-item: adjacent columns (box passes), pixels or outputs
+                                     // (xcorr); 1 also selects the GPU-shaped FCT, xcorr and siam kernels
+  int unroll = 1;                    // vectors per work-item in the box passes and xcorr (independent sums)
   bool fused_transpose = false;      // the last box pass writes transposed (no box_transpose dispatches)
   int hist_parts = 0;                // 0: global atomics; P: P partial histograms, one work-item each
   std::size_t box_local = 64;        // work-items per work-group in the box passes
   std::size_t pixel_local[2] = {64, 4};  // work-group of the per-pixel kernels (lane groups x rows)
-  int tile = 16;                     // transpose tile side
+  int tile = 16;                     // transpose tile side; xcorr output tile side (GPU path)
   int bounds_wg = 256;               // bounds kernel work-group size (power of two)
 };
 
@@ -51,6 +54,26 @@ class ClImage final : public DeviceImage {
   const ClDevice* owner_;
   MemHandle mem_;
   std::shared_ptr<std::vector<std::uint8_t>> staging_;
+};
+
+// Floats allocated (zeroed) after a tensor's elements: vector loads of the last output block may run past
+// the end of the last search plane by less than a block (AQV_VEC x AQV_XCORR_UNROLL <= 16 x 8 floats).
+constexpr std::size_t kTensorSlack = 128;
+
+class ClTensor final : public DeviceTensor {
+ public:
+  ClTensor(const ClDevice& owner, const reference::TensorShape& shape, MemHandle mem)
+      : DeviceTensor(shape), owner_(&owner), mem_(std::move(mem)) {}
+  const ClDevice* owner() const { return owner_; }
+  cl_mem mem() const { return mem_.get(); }
+  std::size_t elements() const { return std::size_t(shape().elements()); }
+  // A host staging buffer for an upload; reused when no stream still holds the previous one.
+  std::shared_ptr<std::vector<float>> upload_staging();
+
+ private:
+  const ClDevice* owner_;
+  MemHandle mem_;
+  std::shared_ptr<std::vector<float>> staging_;
 };
 
 class ClStream final : public Stream {
@@ -117,6 +140,7 @@ class ClDevice final : public Device {
 
   ClStream& stream_of(Stream& stream) const;  // throws Error(invalid_argument) for another device's stream
   const ClImage& image_of(const DeviceImage& image, const char* what) const;
+  const ClTensor& tensor_of(const DeviceTensor& tensor, const char* what) const;
   std::size_t max_allocation() const { return std::size_t(info_.max_allocation_bytes); }
 
  private:
@@ -137,5 +161,8 @@ std::unique_ptr<MaskRegions> create_mask_regions(ClDevice& device, const RegionP
 std::unique_ptr<Downscale> create_downscale(ClDevice& device, const ImageDesc& input, int factor);
 // cl_fct.cpp.
 std::unique_ptr<FctScorer> create_fct_scorer(ClDevice& device, const reference::fct::FrameSetup& setup, int channels);
+// cl_xcorr.cpp and cl_siam_features.cpp.
+std::unique_ptr<CrossCorrelation> create_xcorr(ClDevice& device, const reference::XCorrPlan& plan);
+std::unique_ptr<SiamFeatures> create_siam_features(ClDevice& device, const ImageDesc& frame, int cells, int max_crops);
 
 }  // namespace aquavis::opencl

@@ -1,0 +1,105 @@
+// The Siamese tracker's crop features on OpenCL: kernels/opencl/siam_features.cl, specialised per frame
+// channel count. Each enqueue records, with no host wait in between:
+//   siam_write_crops  the call's crop windows (int4 each) from staging the stream keeps alive
+//   siam_cells        CPU devices (tuning vec > 1): a work-item per cell of a crop (its 8 columns as
+//                     int8 lanes), work-groups of two rows of cells so that every core gets groups
+//   siam_cells_wg     GPUs (vec = 1): an 8 x 8 work-group per cell, a work-item per sample
+// The fill colour and the sizes are kernel arguments. The frame is read as the backend stores images:
+// tightly packed 8-bit rows.
+#include <algorithm>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "../core/backends.hpp"
+#include "cl_device.hpp"
+
+namespace aquavis::opencl {
+namespace {
+
+class ClSiamFeatures final : public SiamFeatures {
+ public:
+  ClSiamFeatures(ClDevice& device, const ImageDesc& frame, int cells, int max_crops);
+  void enqueue(Stream& stream, const DeviceImage& frame, const std::vector<reference::siam::CropWindow>& crops,
+               reference::siam::FillColour fill, DeviceTensor& out) override;
+  ImageDesc frame_desc() const override { return frame_; }
+  int cells() const override { return cells_; }
+  int max_crops() const override { return max_crops_; }
+
+ private:
+  ClDevice& device_;
+  ImageDesc frame_;
+  int cells_, max_crops_;
+  bool per_sample_ = false;
+  cl_kernel kernel_ = nullptr;
+  std::size_t local_[3] = {1, 1, 1};
+  MemHandle crops_;
+  std::shared_ptr<std::vector<cl_int>> staging_;
+};
+
+ClSiamFeatures::ClSiamFeatures(ClDevice& device, const ImageDesc& frame, int cells, int max_crops)
+    : device_(device), frame_(frame), cells_(cells), max_crops_(max_crops) {
+  validate_siam_features_plan(frame, cells, max_crops);
+  per_sample_ = device.tuning().vec == 1;
+  const std::string options = "-DAQV_SIAM_FRAME_CHANNELS=" + std::to_string(frame.channels);
+  kernel_ = device.kernel(device.program("siam_features", options), per_sample_ ? "siam_cells_wg" : "siam_cells");
+  std::size_t max_local = 0;
+  AQV_CL_CHECK(clGetKernelWorkGroupInfo(kernel_, device.device_id(), CL_KERNEL_WORK_GROUP_SIZE, sizeof max_local, &max_local,
+                                        nullptr));
+  max_local = std::max<std::size_t>(1, max_local);
+  if (per_sample_) {
+    local_[0] = std::min<std::size_t>(AQV_SIAM_CELL, max_local);
+    local_[1] = std::max<std::size_t>(1, std::min<std::size_t>(AQV_SIAM_CELL, max_local / local_[0]));
+  } else {
+    local_[0] = std::min<std::size_t>(std::size_t(cells), max_local);
+    local_[1] = std::max<std::size_t>(1, std::min<std::size_t>(2, max_local / local_[0]));
+  }
+  cl_int err = CL_SUCCESS;
+  crops_ = MemHandle(
+      clCreateBuffer(device.context(), CL_MEM_READ_ONLY, std::size_t(max_crops) * 4 * sizeof(cl_int), nullptr, &err));
+  AQV_CL_CHECK_CODE("clCreateBuffer(siam crops)", err);
+}
+
+void ClSiamFeatures::enqueue(Stream& stream, const DeviceImage& frame, const std::vector<reference::siam::CropWindow>& crops,
+                             reference::siam::FillColour fill, DeviceTensor& out) {
+  check_call(frame, crops.size(), out);
+  ClStream& s = device_.stream_of(stream);
+  const cl_mem frame_mem = device_.image_of(frame, "siam frame").mem();
+  const cl_mem out_mem = device_.tensor_of(out, "siam features output").mem();
+
+  if (!staging_ || staging_.use_count() > 1) staging_ = std::make_shared<std::vector<cl_int>>(std::size_t(max_crops_) * 4);
+  for (std::size_t i = 0; i < crops.size(); ++i) {
+    const reference::siam::CropWindow& c = crops[i];
+    cl_int* word = staging_->data() + 4 * i;
+    word[0] = c.x0;
+    word[1] = c.y0;
+    word[2] = c.step_x;
+    word[3] = c.step_y;
+  }
+  cl_event event = nullptr;
+  AQV_CL_CHECK(clEnqueueWriteBuffer(s.queue(), crops_.get(), CL_FALSE, 0, crops.size() * 4 * sizeof(cl_int), staging_->data(), 0,
+                                    nullptr, &event));
+  s.record("siam_write_crops", event);
+  s.keep_alive(staging_);
+
+  const cl_mem crops_mem = crops_.get();
+  const cl_int width = frame_.width, height = frame_.height;
+  const cl_uint count = static_cast<cl_uint>(crops.size()), cells = static_cast<cl_uint>(cells_);
+  const cl_int fill_b = fill[0], fill_g = frame_.channels == 3 ? fill[1] : 0, fill_r = frame_.channels == 3 ? fill[2] : 0;
+  const char* name = per_sample_ ? "siam_cells_wg" : "siam_cells";
+  set_args(kernel_, name, frame_mem, width, height, crops_mem, count, fill_b, fill_g, fill_r, cells, out_mem);
+  const std::size_t c = std::size_t(cells_);
+  const std::size_t global[3] = {per_sample_ ? c * local_[0] : round_up(c, local_[0]),
+                                 per_sample_ ? c * local_[1] : round_up(c, local_[1]), crops.size()};
+  const cl_int rc = clEnqueueNDRangeKernel(s.queue(), kernel_, 3, nullptr, global, local_, 0, nullptr, &event);
+  if (rc != CL_SUCCESS) throw_cl_error(("clEnqueueNDRangeKernel(" + std::string(name) + ")").c_str(), rc, __FILE__, __LINE__);
+  s.record(name, event);
+}
+
+}  // namespace
+
+std::unique_ptr<SiamFeatures> create_siam_features(ClDevice& device, const ImageDesc& frame, int cells, int max_crops) {
+  return std::make_unique<ClSiamFeatures>(device, frame, cells, max_crops);
+}
+
+}  // namespace aquavis::opencl
