@@ -56,3 +56,6 @@ set_tests_properties(regions_parity_opencl_gpu_path PROPERTIES LABELS parity
 add_test(NAME fct_parity_opencl_gpu_path COMMAND fct_parity_test --gtest_filter=*opencl*)
 set_tests_properties(fct_parity_opencl_gpu_path PROPERTIES LABELS parity
   ENVIRONMENT "${AQUAVIS_TEST_ENV};AQUAVIS_OPENCL_TUNING=vec=1,unroll=1,fused=0,parts=0")
+add_test(NAME siam_parity_opencl_gpu_path COMMAND siam_parity_test --gtest_filter=*opencl*)
+set_tests_properties(siam_parity_opencl_gpu_path PROPERTIES LABELS parity
+  ENVIRONMENT "${AQUAVIS_TEST_ENV};AQUAVIS_OPENCL_TUNING=vec=1,unroll=1,fused=0,parts=0")

@@ -149,6 +149,7 @@ const std::vector<FeatureCase>& feature_cases() {
       {"grey_crop_outside_the_frame", 97, 61, 1, 4, {{-200, -200, 50, 50}}},
       {"colour_upsampled_small_target", 160, 120, 3, 16, {{80.4, 60.7, 20.3, 17.9}}},
       {"grey_downsampled_whole_frame", 1280, 720, 1, 8, {{640, 360, 1280, 720}, {100, 700, 64, 64}}},
+      {"colour_odd_frame_crop_over_the_bottom_right", 201, 151, 3, 8, {{195.3, 147.8, 61.7, 44.2}, {100.5, 75.5, 201, 151}}},
   };
   return list;
 }
