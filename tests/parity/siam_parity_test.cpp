@@ -165,6 +165,7 @@ const std::vector<FeatureCase>& feature_cases() {
       // Cells per side that do not fill whole 4 x 4-cell tiles; the one-cell minimum.
       {"colour_cells_not_a_multiple_of_four", 200, 150, 3, 6, {{100, 75, 90, 70}, {190, 5, 33, 41}}},
       {"grey_one_cell", 90, 70, 1, 1, {{45, 35, 12, 9}, {0, 0, 3, 3}}},
+      {"colour_odd_frame_crop_over_the_bottom_right", 201, 151, 3, 8, {{195.3, 147.8, 61.7, 44.2}, {100.5, 75.5, 201, 151}}},
   };
   return list;
 }
