@@ -33,6 +33,9 @@ struct SiamParams {
   // Template refresh: on a confident frame (score >= refresh_score) whose best other proposal scores
   // below distractor_ratio x the best, template = (1 - rate) template + rate new. 0: never.
   double refresh_rate = 0.01;
+  // At most every refresh_interval frames, with the decay of that many per-frame refreshes: the 25
+  // exemplar crops of a refresh cost ~6x the search crop's features.
+  int refresh_interval = 5;
   double refresh_score = 0.5;
   double distractor_ratio = 0.9;
   // States: below min_score a frame is PREDICTED (the box coasts on the motion model, nothing is

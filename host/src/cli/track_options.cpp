@@ -32,6 +32,7 @@ void TrackOptions::add_to(CLI::App& cmd) {
   cmd.add_option("--size-rate", siam.size_rate, "siam: size smoothing rate")->capture_default_str();
   cmd.add_option("--refresh-rate", siam.refresh_rate, "siam: template update weight on confident frames (0: never)")
       ->capture_default_str();
+  cmd.add_option("--refresh-interval", siam.refresh_interval, "siam: frames between template refreshes (at most)")->capture_default_str();
   cmd.add_option("--min-score", siam.min_score, "siam: below this class score a frame is predicted")->capture_default_str();
   cmd.add_option("--backbone", siam.backbone_onnx, "siam: ONNX backbone (trained weights) run by OpenCV DNN instead of the hand-made features");
 }

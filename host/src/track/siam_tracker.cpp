@@ -32,6 +32,7 @@ void validate(const SiamParams& p) {
   require(p.max_shift > 0 && p.max_scale_step >= 0 && p.max_scale_step < 1, "max_shift must be > 0 and max_scale_step in [0, 1)");
   require(p.nms_iou > 0 && p.nms_iou <= 1 && p.nms_candidates >= 1, "nms_iou must be in (0, 1] and nms_candidates >= 1");
   require(p.refresh_rate >= 0 && p.refresh_rate <= 1, "refresh_rate must be in [0, 1]");
+  require(p.refresh_interval >= 1, "refresh_interval must be >= 1");
   require(p.max_predicted >= 0, "max_predicted must be >= 0");
   require(p.process_noise > 0 && p.measurement_noise > 0, "process_noise and measurement_noise must be > 0");
 }
@@ -139,7 +140,7 @@ class SiamTracker final : public Tracker {
     maps_->set_frame(*stream_, frame, reference::siam::mean_colour(frame));
     learn(1.0);
     kalman_.reset({box_.cx(), box_.cy()});
-    misses_ = 0;
+    misses_ = since_refresh_ = 0;
     last_ = {box_, 1.0, TrackState::tracking};
     return last_;
   }
@@ -171,8 +172,13 @@ class SiamTracker final : public Tracker {
       const double w = box_.w * (1 - rate) + s.best.box.w * rate, h = box_.h * (1 - rate) + s.best.box.h * rate;
       place(s.best.box.cx(), s.best.box.cy(), w, h);
       kalman_.correct({box_.cx(), box_.cy()});
-      if (params_.refresh_rate > 0 && s.best.score >= params_.refresh_score && s.distractor < params_.distractor_ratio * s.best.score)
-        learn(params_.refresh_rate);
+      ++since_refresh_;
+      if (params_.refresh_rate > 0 && since_refresh_ >= params_.refresh_interval && s.best.score >= params_.refresh_score &&
+          s.distractor < params_.distractor_ratio * s.best.score) {
+        // One refresh stands for the interval's frames: the same decay as refreshing each of them.
+        learn(1 - std::pow(1 - params_.refresh_rate, since_refresh_));
+        since_refresh_ = 0;
+      }
       last_.state = TrackState::tracking;
     } else if (++misses_ > params_.max_predicted) {
       if (last_.state != TrackState::lost) kalman_.reset({box_.cx(), box_.cy()});  // search where it was last seen
@@ -293,7 +299,7 @@ class SiamTracker final : public Tracker {
   std::vector<float> exemplar_values_, templates_, backgrounds_, cls_, reg_;
   siam::AnchorKernels kernels_;
   Box box_;
-  int misses_ = 0;
+  int misses_ = 0, since_refresh_ = 0;  // frames since the last template refresh
   TrackResult last_;
 };
 
