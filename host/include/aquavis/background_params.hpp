@@ -24,6 +24,8 @@ struct BackgroundParams {
   float min_sigma = 5.0f;
   float initial_weight = 0.05f;   // weight of a component that replaces the least probable one
   float foreground_rate_factor = 0.1f;  // GBM: foreground pixels learn at alpha * this (absorbs slow changes)
+
+  bool operator==(const BackgroundParams&) const = default;
 };
 
 // Throws Error(invalid_argument) naming the offending parameter.

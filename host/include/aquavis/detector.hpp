@@ -28,6 +28,8 @@ struct DetectorParams {
   // regions and the model starts learning again. 1 switches the guard off.
   double global_change_fraction = 0.5;
   bool download_mask = true;  // Detection::mask; off saves the download when only regions are wanted
+
+  bool operator==(const DetectorParams&) const = default;
 };
 
 // Throws Error(invalid_argument) naming the offending parameter.

@@ -42,6 +42,8 @@ struct FctParams {
   double min_confidence = 0.0;
   double confidence_memory = 0.1;
   int max_predicted = 10;
+
+  bool operator==(const FctParams&) const = default;
 };
 
 // Throws Error(invalid_argument) naming the offending parameter.

@@ -10,6 +10,8 @@ namespace aquavis {
 struct GuidanceParams {
   double size_setpoint = 0.25;  // wanted box size: sqrt(box area / frame area)
   double dead_band = 0.1;       // |offset| and |size ratio - 1| within this: no command on that axis
+
+  bool operator==(const GuidanceParams&) const = default;
 };
 
 enum class Command { hold, forward, back, left, right, up, down };

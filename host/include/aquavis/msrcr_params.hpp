@@ -21,6 +21,8 @@ struct MsrcrParams {
   // When > 0, each sigma is multiplied by width / sigma_reference_width (sigmas given for that width).
   int sigma_reference_width = 0;
   int box_passes = 3;     // extended-box passes per direction approximating each Gaussian
+
+  bool operator==(const MsrcrParams&) const = default;
 };
 
 // Throws Error(invalid_argument) naming the offending parameter.

@@ -13,6 +13,12 @@
 
 namespace aquavis {
 
+// The tracker of the track mode. Add a kind here, its name in config.cpp's table, and its factory in
+// make_tracker(); the command line's --tracker and the YAML key track.tracker take the names from there.
+enum class TrackerKind {
+  fct,  // fast compressive tracker with Kalman prediction (FctParams)
+};
+
 struct PipelineParams {
   bool enhance = true;
   MsrcrParams msrcr;
@@ -28,6 +34,9 @@ struct PipelineParams {
   // drifted by frame 15 and stayed confident), 15 frames 0.18, 5 frames 0.43, 3 frames 0.49.
   int verify_frames = 3;
   GuidanceParams guidance;
+  TrackerKind tracker = TrackerKind::fct;
+
+  bool operator==(const PipelineParams&) const = default;
 
   // The detector of the idle mode: half resolution (the earlier prototype detected at 160x120).
   static DetectorParams idle_detector() {
@@ -39,6 +48,9 @@ struct PipelineParams {
 
 // Throws Error(invalid_argument) naming the offending parameter.
 void validate(const PipelineParams& params);
+
+// The tracker of `kind` on `device` (which must outlive it).
+std::unique_ptr<Tracker> make_tracker(Device& device, TrackerKind kind, const FctParams& fct);
 
 enum class PipelineMode { detect, track };
 std::string_view to_string(PipelineMode mode);
@@ -61,6 +73,10 @@ class Pipeline {
   // Throws Error(invalid_argument) when a frame's size or channels differ from the first frame's.
   PipelineFrame process(ConstImageView frame, double t);
   PipelineMode mode() const { return mode_; }
+  // The detector's region of interest (255 inside, 0 outside, the frame's size); see Detector::set_roi.
+  void set_roi(ConstImageView roi);
+  // The last detection (its mask when params.detect.download_mask); from the last frame with detected = true.
+  const Detection& last_detection() const { return detection_; }
   // The last frame as the stages saw it (enhanced; empty when enhancement is off).
   const HostImage& last_enhanced() const { return enhanced_; }
 
@@ -71,6 +87,7 @@ class Pipeline {
   std::unique_ptr<Detector> detector_;
   std::unique_ptr<Tracker> tracker_;
   HostImage enhanced_;
+  Detection detection_;
   PipelineMode mode_ = PipelineMode::detect;
   int index_ = 0, streak_ = 0, detect_count_ = 0, unconfirmed_ = 0;
 };

@@ -11,6 +11,8 @@ struct RegionParams {
   // closing, "" none); at most AQV_MORPH_MAX_PASSES (16).
   std::string morphology = "ed";
   std::int64_t min_area = 20;  // regions (8-connected) smaller than this many pixels are dropped
+
+  bool operator==(const RegionParams&) const = default;
 };
 
 // Throws Error(invalid_argument) naming the offending parameter.

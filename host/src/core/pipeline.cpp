@@ -31,8 +31,17 @@ Pipeline::Pipeline(Device& device, PipelineParams params) : device_(device), par
   validate(params_);
   if (params_.enhance) enhancer_ = std::make_unique<FrameEnhancer>(device_, params_.msrcr);
   detector_ = std::make_unique<Detector>(device_, params_.detect);
-  tracker_ = make_fct_tracker(device_, params_.track);
+  tracker_ = make_tracker(device_, params_.tracker, params_.track);
 }
+
+std::unique_ptr<Tracker> make_tracker(Device& device, TrackerKind kind, const FctParams& fct) {
+  switch (kind) {
+    case TrackerKind::fct: return make_fct_tracker(device, fct);
+  }
+  throw Error(ErrorKind::invalid_argument, "pipeline: unknown tracker kind " + std::to_string(int(kind)));
+}
+
+void Pipeline::set_roi(ConstImageView roi) { detector_->set_roi(roi); }
 
 Pipeline::~Pipeline() = default;
 
@@ -52,7 +61,8 @@ PipelineFrame Pipeline::process(ConstImageView frame, double t) {
   if (mode_ == PipelineMode::detect) {
     if (detect_count_++ % params_.detect_every == 0) {
       const auto t0 = std::chrono::steady_clock::now();
-      const Detection d = detector_->detect(view);
+      detection_ = detector_->detect(view);
+      const Detection& d = detection_;
       out.detect_ms = ms_since(t0);
       out.detected = true;
       out.regions = d.regions;
@@ -73,7 +83,8 @@ PipelineFrame Pipeline::process(ConstImageView frame, double t) {
     bool confirmed = true;
     if (params_.verify_frames > 0) {
       const auto t1 = std::chrono::steady_clock::now();
-      const Detection d = detector_->detect(view);
+      detection_ = detector_->detect(view);
+      const Detection& d = detection_;
       out.detect_ms = ms_since(t1);
       out.detected = true;
       out.regions = d.regions;
