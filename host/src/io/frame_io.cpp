@@ -1,4 +1,7 @@
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -43,16 +46,22 @@ HostImage read_image(const fs::path& p) {
   return to_host(m);
 }
 
-void check_same_size(const HostImage& img, const std::optional<ImageDesc>& first, const fs::path& p) {
+void check_same_size(const HostImage& img, const std::optional<ImageDesc>& first, const std::string& what) {
   if (first && !(img.desc == *first))
-    throw Error(ErrorKind::invalid_argument, p.string() + ": image is " + to_string(img.desc) +
+    throw Error(ErrorKind::invalid_argument, what + ": image is " + to_string(img.desc) +
                                                  " but the first image of the input is " + to_string(*first) +
                                                  " (all frames of an input must have one size)");
 }
 
+std::string frame_name(int index) {
+  char name[32];
+  std::snprintf(name, sizeof name, "frame_%06d", index + 1);
+  return name;
+}
+
 class ListSource final : public FrameSource {
  public:
-  ListSource(std::vector<fs::path> files, MediaKind k) : files_(std::move(files)), kind_(k) {}
+  ListSource(std::vector<fs::path> files, MediaKind k, const SourceOptions& o) : files_(std::move(files)), kind_(k), options_(o) {}
   MediaKind kind() const override { return kind_; }
   std::optional<int> frame_count() const override { return int(files_.size()); }
   double fps() const override { return 0; }
@@ -60,8 +69,9 @@ class ListSource final : public FrameSource {
     if (pos_ >= files_.size()) return std::nullopt;
     const std::size_t index = pos_++;  // advance first: a caller may skip a corrupt frame and go on
     const fs::path& p = files_[index];
-    Frame f{read_image(p), p.filename().string(), int(index)};
-    check_same_size(f.image, first_, p);
+    const double t = options_.sequence_fps > 0 ? double(index) / options_.sequence_fps : double(index);
+    Frame f{read_image(p), p.filename().string(), int(index), t};
+    if (!options_.allow_size_change) check_same_size(f.image, first_, p.string());
     if (!first_) first_ = f.image.desc;
     return f;
   }
@@ -69,42 +79,154 @@ class ListSource final : public FrameSource {
  private:
   std::vector<fs::path> files_;
   MediaKind kind_;
+  SourceOptions options_;
   std::size_t pos_ = 0;
   std::optional<ImageDesc> first_;
 };
 
-class VideoSource final : public FrameSource {
+// Videos, cameras and streams: everything OpenCV's VideoCapture reads.
+class CaptureSource final : public FrameSource {
  public:
-  explicit VideoSource(const fs::path& p) : path_(p) {
-    if (!cap_.open(p.string())) throw io_error(p, "cannot open the video (unsupported or corrupt)");
-    const double n = cap_.get(cv::CAP_PROP_FRAME_COUNT);
-    if (n > 0) count_ = int(n);
-    fps_ = cap_.get(cv::CAP_PROP_FPS);
+  CaptureSource(std::string name, MediaKind kind, std::unique_ptr<cv::VideoCapture> cap, const SourceOptions& o)
+      : name_(std::move(name)), kind_(kind), cap_(std::move(cap)), options_(o) {
+    const double n = cap_->get(cv::CAP_PROP_FRAME_COUNT);
+    if (kind_ != MediaKind::camera && n > 0 && n < 1e9) count_ = int(n);
+    const double fps = cap_->get(cv::CAP_PROP_FPS);
+    fps_ = std::isfinite(fps) && fps > 0 && fps < 1e4 ? fps : 0;
+    time_base_ = kind_ == MediaKind::camera ? TimeBase::clock : TimeBase::stream;
   }
-  MediaKind kind() const override { return MediaKind::video; }
+  MediaKind kind() const override { return kind_; }
   std::optional<int> frame_count() const override { return count_; }
   double fps() const override { return fps_; }
+  TimeBase time_base() const override { return time_base_; }
   std::optional<Frame> next() override {
+    if (ended_) return std::nullopt;
     cv::Mat m;
-    if (!cap_.read(m) || m.empty()) {
-      if (index_ == 0) throw io_error(path_, "the video holds no decodable frame");
-      return std::nullopt;
+    bool ok = false;
+    try {
+      ok = cap_->read(m) && !m.empty();
+    } catch (const cv::Exception& e) {
+      ok = false;
+      failure_ = e.what();
     }
-    Frame f{to_host(m), "frame_" + std::to_string(index_ + 1), index_};
-    check_same_size(f.image, first_, path_);
+    if (!ok) return end_of_input();
+    const double now = std::chrono::duration<double>(std::chrono::steady_clock::now() - opened_).count();
+    Frame f{to_host(m), frame_name(index_), index_, timestamp(now)};
+    if (!options_.allow_size_change) check_same_size(f.image, first_, name_ + " frame " + std::to_string(index_ + 1));
     if (!first_) first_ = f.image.desc;
     ++index_;
     return f;
   }
 
  private:
-  fs::path path_;
-  cv::VideoCapture cap_;
+  std::optional<Frame> end_of_input() {
+    ended_ = true;
+    const std::string what = kind_ == MediaKind::camera ? "camera" : kind_ == MediaKind::stream ? "stream" : "video";
+    if (index_ == 0) throw io_error(name_, "the " + what + " gave no decodable frame" + reason());
+    if (kind_ == MediaKind::video && !(count_ && index_ + 1 < *count_)) return std::nullopt;  // the end of the file
+    if (kind_ == MediaKind::stream && count_ && index_ + 1 >= *count_) return std::nullopt;    // a finite stream ended
+    if (count_)
+      throw InputLost(name_ + ": the " + what + " ended after " + std::to_string(index_) + " of its " + std::to_string(*count_) +
+                      " frames (truncated or corrupt)" + reason());
+    throw InputLost(name_ + ": the " + what + " stopped delivering frames after " + std::to_string(index_) +
+                    " frames (disconnected, or no frame within the read timeout)" + reason());
+  }
+  std::string reason() const { return failure_.empty() ? "" : ": " + failure_; }
+
+  // Container timestamps while they are usable (finite and increasing), else index / fps for good.
+  double timestamp(double clock_seconds) {
+    if (time_base_ == TimeBase::clock) return clock_seconds;
+    if (time_base_ == TimeBase::stream) {
+      const double ms = cap_->get(cv::CAP_PROP_POS_MSEC);
+      if (std::isfinite(ms) && ms >= 0 && (index_ == 0 || ms > last_ms_)) {
+        if (index_ == 0) first_ms_ = ms;
+        last_ms_ = ms;
+        return (ms - first_ms_) / 1000.0;
+      }
+      time_base_ = TimeBase::frame_rate;
+    }
+    return fps_ > 0 ? index_ / fps_ : double(index_);
+  }
+
+  std::string name_;
+  MediaKind kind_;
+  std::unique_ptr<cv::VideoCapture> cap_;
+  SourceOptions options_;
   std::optional<int> count_;
   double fps_ = 0;
+  TimeBase time_base_ = TimeBase::stream;
+  double first_ms_ = 0, last_ms_ = 0;
   int index_ = 0;
+  bool ended_ = false;
+  std::string failure_;
   std::optional<ImageDesc> first_;
+  std::chrono::steady_clock::time_point opened_ = std::chrono::steady_clock::now();
 };
+
+bool is_url(const std::string& s) {
+  const auto colon = s.find("://");
+  if (colon == std::string::npos || colon == 0) return false;
+  return std::all_of(s.begin(), s.begin() + std::ptrdiff_t(colon), [](unsigned char c) { return std::isalnum(c) || c == '+' || c == '-' || c == '.'; }) &&
+         std::isalpha(static_cast<unsigned char>(s[0]));
+}
+
+bool is_camera_index(const std::string& s) {
+  return !s.empty() && s.size() <= 3 && std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c); });
+}
+
+void set_low_latency(cv::VideoCapture& cap) {
+  // One frame of driver buffering: a pipeline slower than the camera gets the newest frame, not an old one.
+  // (V4L2 honours it; FFmpeg ignores it and buffers by its own options.)
+  cap.set(cv::CAP_PROP_BUFFERSIZE, 1);
+}
+
+std::unique_ptr<FrameSource> open_camera(const std::string& input, const SourceOptions& o) {
+  auto cap = std::make_unique<cv::VideoCapture>();
+  bool opened = false;
+  try {
+    opened = is_camera_index(input) ? cap->open(std::stoi(input), cv::CAP_V4L2) : cap->open(input, cv::CAP_V4L2);
+  } catch (const cv::Exception& e) {
+    throw io_error(input, std::string("cannot open the camera: ") + e.what());
+  }
+  if (!opened || !cap->isOpened()) throw io_error(input, "cannot open the camera (busy, not a capture device, or no permission?)");
+  set_low_latency(*cap);
+  return std::make_unique<CaptureSource>(input, MediaKind::camera, std::move(cap), o);
+}
+
+std::unique_ptr<FrameSource> open_stream(const std::string& url, const SourceOptions& o) {
+  // OpenCV reads OPENCV_FFMPEG_CAPTURE_OPTIONS at each open; the user's own setting wins.
+  const char* env = "OPENCV_FFMPEG_CAPTURE_OPTIONS";
+  const bool set_here = std::getenv(env) == nullptr;
+  if (set_here) ::setenv(env, "rtsp_transport;tcp|fflags;nobuffer", 0);
+  auto cap = std::make_unique<cv::VideoCapture>();
+  bool opened = false;
+  std::string why;
+  try {
+    opened = cap->open(url, cv::CAP_FFMPEG,
+                       {cv::CAP_PROP_OPEN_TIMEOUT_MSEC, int(o.open_timeout.count()), cv::CAP_PROP_READ_TIMEOUT_MSEC,
+                        int(o.read_timeout.count())});
+  } catch (const cv::Exception& e) {
+    why = std::string(": ") + e.what();
+  }
+  if (set_here) ::unsetenv(env);
+  if (!opened || !cap->isOpened())
+    throw io_error(url, "cannot open the stream within " + std::to_string(o.open_timeout.count()) +
+                            " ms (unreachable, refused, or not a video stream)" + why);
+  set_low_latency(*cap);
+  return std::make_unique<CaptureSource>(url, MediaKind::stream, std::move(cap), o);
+}
+
+std::unique_ptr<FrameSource> open_video(const fs::path& p, const SourceOptions& o) {
+  auto cap = std::make_unique<cv::VideoCapture>();
+  bool opened = false;
+  try {
+    opened = cap->open(p.string());
+  } catch (const cv::Exception&) {
+    opened = false;
+  }
+  if (!opened || !cap->isOpened()) throw io_error(p, "cannot open the video (unsupported or corrupt)");
+  return std::make_unique<CaptureSource>(p.string(), MediaKind::video, std::move(cap), o);
+}
 
 cv::Mat as_mat(const HostImage& img) {
   return cv::Mat(img.desc.height, img.desc.width, CV_8UC(img.desc.channels), const_cast<std::uint8_t*>(img.bytes.data()));
@@ -222,23 +344,53 @@ bool is_video_file(const fs::path& p) {
   return exts.count(lower_extension(p)) > 0;
 }
 
-std::unique_ptr<FrameSource> open_source(const fs::path& input) {
+std::string_view to_string(MediaKind kind) {
+  switch (kind) {
+    case MediaKind::image: return "image";
+    case MediaKind::folder: return "image sequence";
+    case MediaKind::video: return "video file";
+    case MediaKind::camera: return "camera";
+    case MediaKind::stream: return "network stream";
+  }
+  return "?";
+}
+
+std::string_view to_string(TimeBase base) {
+  switch (base) {
+    case TimeBase::stream: return "the stream's timestamps";
+    case TimeBase::frame_rate: return "frame index / frame rate";
+    case TimeBase::clock: return "a monotonic clock since the camera opened";
+  }
+  return "?";
+}
+
+std::unique_ptr<FrameSource> open_source(const fs::path& input, const SourceOptions& options) {
   std::error_code ec;
+  const std::string text = input.string();
+  if (is_url(text)) return open_stream(text, options);
+  if (text.rfind("/dev/video", 0) == 0) {
+    if (!fs::exists(input, ec)) throw io_error(input, "no such camera device (is it connected? see ls /dev/video*)");
+    return open_camera(text, options);
+  }
+  if (is_camera_index(text) && !fs::exists(input, ec)) {
+    if (!fs::exists("/dev/video" + text, ec)) throw io_error(input, "no camera with index " + text + " (no /dev/video" + text + ")");
+    return open_camera(text, options);
+  }
   if (!fs::exists(input, ec)) throw io_error(input, "no such file or folder");
   if (fs::is_directory(input, ec)) {
     // A CDnet sequence keeps its frames in input/, an OTB or VOT sequence in img/.
     for (const char* sub : {"input", "img"})
-      if (fs::is_directory(input / sub, ec)) return open_source(input / sub);
+      if (fs::is_directory(input / sub, ec)) return open_source(input / sub, options);
     std::vector<fs::path> files;
     for (const auto& e : fs::directory_iterator(input, ec))
       if (e.is_regular_file() && is_image_file(e.path())) files.push_back(e.path());
     if (ec) throw io_error(input, "cannot list the folder: " + ec.message());
     if (files.empty()) throw io_error(input, "the folder holds no images (.png, .jpg, .bmp, .tif, ...)");
     std::sort(files.begin(), files.end());
-    return std::make_unique<ListSource>(std::move(files), MediaKind::folder);
+    return std::make_unique<ListSource>(std::move(files), MediaKind::folder, options);
   }
-  if (is_video_file(input)) return std::make_unique<VideoSource>(input);
-  return std::make_unique<ListSource>(std::vector<fs::path>{input}, MediaKind::image);
+  if (is_video_file(input)) return open_video(input, options);
+  return std::make_unique<ListSource>(std::vector<fs::path>{input}, MediaKind::image, options);
 }
 
 std::unique_ptr<FrameSink> open_sink(const fs::path& output, MediaKind kind, double fps) {
@@ -253,6 +405,8 @@ std::unique_ptr<FrameSink> open_sink(const fs::path& output, MediaKind kind, dou
       if (fs::exists(output, ec) && !fs::is_directory(output, ec)) throw io_error(output, "a folder input needs a folder output, and this is a file");
       return std::make_unique<FolderSink>(output);
     case MediaKind::video:
+    case MediaKind::camera:
+    case MediaKind::stream:
       if (!is_video_file(output)) throw io_error(output, "a video input needs a video output (.avi, .mp4, ...)");
       if (!fs::is_directory(parent, ec)) throw io_error(output, "the output folder " + parent.string() + " does not exist");
       return std::make_unique<VideoSink>(output, fps);
