@@ -49,7 +49,7 @@ struct DetectCommand {
       try {
         frame = source->next();
       } catch (const Error& e) {
-        if (e.kind() != ErrorKind::io || source->kind() == io::MediaKind::video) throw;
+        if (e.kind() != ErrorKind::io || source->kind() != io::MediaKind::folder) throw;
         spdlog::warn("skipping frame {}: {}", n, e.what());
         ++corrupt;
         continue;
@@ -92,7 +92,7 @@ void add_detect_command(CLI::App& app) {
   cmd->add_option("--masks", state->masks, "folder for one 8-bit PNG mask per frame (255 = foreground)");
   cmd->add_option("--boxes", state->boxes, "JSON lines: frame, regions (box, area, centroid), target, foreground share, global_change");
   cmd->add_flag("-q,--quiet", state->quiet, "no progress line");
-  state->detect.add_to(*cmd);
+  state->detect.add_to(*cmd, DetectOptions::standalone_defaults());
   state->device.add_to(*cmd);
   cmd->callback([state] { state->run(); });
 }

@@ -39,7 +39,8 @@ struct EvalDetectCommand {
     const auto seq = cdnet::open_sequence(root);
     const int flags = grey ? cv::IMREAD_GRAYSCALE : cv::IMREAD_COLOR;
     auto dev = device.open();
-    Detector detector(*dev, detect.resolved());
+    const DetectorParams params = detect.resolved();
+    Detector detector(*dev, params);
     detect.apply_roi(detector);
     cv::Ptr<cv::BackgroundSubtractor> mog, mog2;
     if (anchors) {
@@ -70,7 +71,9 @@ struct EvalDetectCommand {
     }
     progress.done();
     std::printf("%s: frames %d-%d scored (%s)\n", root.c_str(), seq.first_scored, seq.last_scored, grey ? "grey" : "colour");
-    print("aquavis " + detect.method + " + morphology '" + detect.params.regions.morphology + "'", ours);
+    print(std::string("aquavis ") + (params.background.method == BackgroundMethod::gbm ? "gbm" : "gmm") + " + morphology '" +
+              params.regions.morphology + "'",
+          ours);
     if (anchors) {
       print("opencv bgsegm MOG (K=4)", mog_counts);
       print("opencv MOG2", mog2_counts);
@@ -88,7 +91,7 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("CDNET_DIR", state->root, "a CDnet sequence: input/, groundtruth/, ROI.bmp, temporalROI.txt")->required();
   cmd->add_flag("--grey", state->grey, "detect on grey frames (default: colour)");
   cmd->add_flag("--anchors", state->anchors, "also run OpenCV bgsegm MOG and MOG2 on the same frames");
-  state->detect.add_to(*cmd);
+  state->detect.add_to(*cmd, DetectOptions::standalone_defaults());
   state->device.add_to(*cmd);
   cmd->callback([state] { state->run(); });
   add_eval_track_command(*eval);

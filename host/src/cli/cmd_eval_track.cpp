@@ -68,7 +68,7 @@ struct EvalTrackCommand {
         return r.state == TrackState::lost ? std::nullopt : std::optional<Box>(r.box);
       }));
     };
-    const KalmanModel model = parse_kalman(track.kalman);
+    const KalmanModel model = track.resolved().track.kalman;
     ours(track.label(model), model);
     if (model != KalmanModel::off) ours(track.label(KalmanModel::off) + " (no prediction)", KalmanModel::off);
     if (anchors) {

@@ -63,7 +63,7 @@ struct TrackCommand {
       try {
         frame = source->next();
       } catch (const Error& e) {
-        if (e.kind() != ErrorKind::io || source->kind() == io::MediaKind::video || n == 1) throw;
+        if (e.kind() != ErrorKind::io || source->kind() != io::MediaKind::folder || n == 1) throw;
         // A corrupt frame: the tracker cannot see it; its row repeats the last box, marked in the JSON.
         spdlog::warn("skipping frame {}: {}", n, e.what());
         continue;
