@@ -30,7 +30,7 @@ std::unique_ptr<Device> DeviceOptions::open() const {
 
 Progress::Progress(std::optional<int> total, bool enabled) : total_(total), enabled_(enabled) {}
 
-void Progress::tick() {
+void Progress::tick(std::string_view status) {
   ++count_;
   if (!enabled_) return;
   const auto now = std::chrono::steady_clock::now();
@@ -44,6 +44,7 @@ void Progress::tick() {
   line.precision(1);
   line << std::fixed << "  " << fps << " fps";
   if (total_ && fps > 0) line << "  ETA " << std::lround((*total_ - count_) / fps) << " s";
+  if (!status.empty()) line << "  " << status;
   std::cerr << line.str() << "   " << std::flush;
 }
 

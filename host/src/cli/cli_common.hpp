@@ -5,6 +5,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "aquavis/device.hpp"
 
@@ -18,7 +19,13 @@ enum ExitCode : int {
   exit_io = 3,             // a missing, unreadable or unwritable file, folder or video
   exit_no_backend = 4,     // the requested backend or device does not exist here
   exit_timeout = 5,        // a device did not finish in time
-  exit_interrupted = 130,  // Ctrl-C
+  exit_input_lost = 6,     // the input stopped mid-run: a camera or stream dropped, a video was truncated
+  exit_interrupted = 130,  // Ctrl-C (SIGINT); SIGTERM gives 143
+};
+
+// Thrown by a command that has finished its work and its report but must end with this exit code.
+struct ExitStatus {
+  int code = exit_ok;
 };
 
 struct DeviceOptions {
@@ -29,11 +36,12 @@ struct DeviceOptions {
   std::unique_ptr<Device> open() const;
 };
 
-// "frames 120/450  31.2 fps  ETA 10 s" on one self-overwriting stderr line.
+// "frames 120/450  31.2 fps  ETA 10 s" on one self-overwriting stderr line, with an optional status
+// ("mode track") at its end.
 class Progress {
  public:
   Progress(std::optional<int> total, bool enabled);
-  void tick();
+  void tick(std::string_view status = {});
   void done();
 
  private:
@@ -46,6 +54,7 @@ class Progress {
 void add_devices_command(CLI::App& app);
 void add_enhance_command(CLI::App& app);
 void add_run_command(CLI::App& app);
+void add_config_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
 void add_detect_command(CLI::App& app);
 void add_eval_command(CLI::App& app);

@@ -1,133 +1,205 @@
 // aquavis run [INPUT]: the main job -- enhance, detect in the idle mode, track, fall back (aquavis::Pipeline).
-// With no INPUT it runs on the built-in synthetic underwater scene and scores itself against the scene's
-// known fish box. JSON lines (--json) are flushed per frame; a summary ends the run.
+// INPUT is a video, an image sequence, a V4L2 camera or a network stream; with none it runs on the
+// built-in synthetic underwater scene and scores itself against the scene's known fish box. The
+// configuration is the defaults, then --config FILE.yaml, then the options. JSON lines are flushed per
+// frame; a summary ends every run, also one stopped by Ctrl-C, a lost input or an error.
 #include <spdlog/spdlog.h>
 
-#include <algorithm>
 #include <chrono>
 #include <iostream>
-#include <vector>
+#include <optional>
 
-#include <fstream>
-#include <nlohmann/json.hpp>
-
-#include "aquavis/pipeline.hpp"
+#include "aquavis/config.hpp"
 #include "aquavis/error.hpp"
 #include "aquavis/io.hpp"
+#include "aquavis/pipeline.hpp"
 #include "aquavis/synthetic_scene.hpp"
 #include "cli_common.hpp"
+#include "detect_options.hpp"
 #include "enhance_options.hpp"
+#include "key_options.hpp"
+#include "run_outputs.hpp"
+#include "run_summary.hpp"
+#include "stop_signals.hpp"
+#include "track_options.hpp"
 
 namespace aquavis::cli {
 namespace {
 
+// The synthetic scene as a frame source: t = index / the scene's frame rate.
+class SceneSource final : public io::FrameSource {
+ public:
+  explicit SceneSource(const SyntheticSceneParams& p) : scene_(p) {}
+  io::MediaKind kind() const override { return io::MediaKind::video; }
+  std::optional<int> frame_count() const override { return scene_.params().frames; }
+  double fps() const override { return scene_.params().fps; }
+  std::optional<io::Frame> next() override {
+    if (index_ >= scene_.params().frames) return std::nullopt;
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%06d.png", index_ + 1);
+    io::Frame f{scene_.frame(index_), name, index_, index_ / scene_.params().fps};
+    ++index_;
+    return f;
+  }
+  const SyntheticScene& scene() const { return scene_; }
+
+ private:
+  SyntheticScene scene_;
+  int index_ = 0;
+};
+
+// How often the fish was found, and how well it was tracked, against the scene's truth.
+struct SceneScore {
+  int detection_frames = 0, found = 0, tracked = 0;
+  double iou_sum = 0;
+  void add(const PipelineFrame& r, const Box& truth) {
+    if (r.detected) {
+      ++detection_frames;
+      for (const auto& reg : r.regions) found += iou(reg.box, truth) > 0.3 ? 1 : 0;
+    }
+    if (r.track && r.track->state != TrackState::lost) {
+      ++tracked;
+      iou_sum += iou(r.track->box, truth);
+    }
+  }
+};
+
 struct RunCommand {
-  std::string input;
-  std::string output = "aquavis-run";
-  std::string json;
+  std::string input, config;
+  RunOutputPaths outputs;
   int frames = 0;
+  double sequence_fps = 0, open_timeout_s = 10, read_timeout_s = 10;
   bool quiet = false;
-  EnhanceOptions msrcr;
+  std::vector<std::string> sets;
+  EnhanceOptions enhance;
+  DetectOptions detect;
+  TrackOptions track;
+  KeyOptions pipeline_keys;
   DeviceOptions device;
 
-  void run() const {
-    const MsrcrParams params = msrcr.params();
-    std::unique_ptr<io::FrameSource> source;
-    std::optional<SyntheticScene> scene;
+  // The defaults, then the file, then the options (in the order enhance, detect, track, pipeline, --set).
+  PipelineParams params() const {
+    PipelineParams p = config.empty() ? PipelineParams{} : load_config(config);
+    enhance.apply(p);
+    detect.apply(p);
+    track.apply(p);
+    pipeline_keys.apply(p);
+    apply_set_options(sets, p);
+    try {
+      validate(p);
+    } catch (const Error& e) {
+      throw Error(ErrorKind::invalid_argument, (config.empty() ? std::string("the options") : config + " with the options") + ": " + e.what());
+    }
+    p.detect.download_mask = !outputs.masks.empty();  // the mask's download is only for --masks
+    return p;
+  }
+
+  std::unique_ptr<io::FrameSource> open_input() const {
     if (input.empty()) {
       SyntheticSceneParams sp;
       if (frames > 0) sp.frames = frames;
-      scene.emplace(sp);
       spdlog::info("input: built-in synthetic underwater scene, {}x{}, {} frames", sp.width, sp.height, sp.frames);
-    } else {
-      source = io::open_source(input);
+      return std::make_unique<SceneSource>(sp);
     }
-    std::ofstream json_out;
-    if (!json.empty()) {
-      json_out.open(json);
-      if (!json_out) throw Error(ErrorKind::io, json + ": cannot write");
-    }
+    io::SourceOptions so;
+    so.sequence_fps = sequence_fps;
+    so.open_timeout = std::chrono::milliseconds(std::llround(open_timeout_s * 1000));
+    so.read_timeout = std::chrono::milliseconds(std::llround(read_timeout_s * 1000));
+    so.allow_size_change = true;  // handled here: the pipeline restarts at the new size
+    auto source = io::open_source(input, so);
+    spdlog::info("input: {} {}{}", io::to_string(source->kind()), input,
+                 source->frame_count() ? ", " + std::to_string(*source->frame_count()) + " frames" : std::string());
+    return source;
+  }
+
+  void run() const {
+    const PipelineParams pp = params();  // a bad configuration fails before anything is opened
+    auto source = open_input();
+    auto* scene = dynamic_cast<SceneSource*>(source.get());
+    const double out_fps = source->fps() > 0 ? source->fps() : sequence_fps;
+    RunOutputs out(outputs, out_fps);
     auto dev = device.open();
-    PipelineParams pp;
-    pp.msrcr = params;
-    Pipeline pipeline(*dev, pp);
-    auto sink = io::open_sink(output, io::MediaKind::folder, 0);
-    const std::optional<int> total = scene ? std::optional<int>(scene->params().frames) : source->frame_count();
-    Progress progress(frames > 0 && total ? std::min(*total, frames) : total, !quiet);
-    std::vector<double> enhance_ms, detect_ms, track_ms, total_ms;
-    int mode_changes = 0, detected_frames = 0, found = 0, tracked = 0;
-    double track_iou = 0;
-    PipelineMode last_mode = PipelineMode::detect;
-    const auto started = std::chrono::steady_clock::now();
-    for (int i = 0;; ++i) {
-      if (frames > 0 && i >= frames) break;
-      std::optional<io::Frame> frame;
-      if (scene) {
-        if (i >= scene->params().frames) break;
-        char name[32];
-        std::snprintf(name, sizeof name, "frame_%06d.png", i + 1);
-        frame = io::Frame{scene->frame(i), name, i};
-      } else {
-        frame = source->next();
-        if (!frame) break;
-      }
-      const double t = scene ? i / scene->params().fps : double(i);
-      const PipelineFrame r = pipeline.process(frame->image.view(), t);
-      if (pp.enhance) enhance_ms.push_back(r.enhance_ms);
-      if (r.detected) detect_ms.push_back(r.detect_ms);
-      if (r.track) track_ms.push_back(r.track_ms);
-      total_ms.push_back(r.total_ms);
-      mode_changes += pipeline.mode() != last_mode;
-      last_mode = pipeline.mode();
-      if (scene) {  // accuracy against the fish's known box
-        const Box truth = scene->target_box(i);
-        if (r.detected) {
-          ++detected_frames;
-          for (const auto& reg : r.regions) found += iou(reg.box, truth) > 0.3 ? 1 : 0;
-        }
-        if (r.track && r.track->state != TrackState::lost) {
-          ++tracked;
-          track_iou += iou(r.track->box, truth);
-        }
-      }
-      if (json_out.is_open()) {
-        nlohmann::json line{{"frame", i + 1}, {"t", t}, {"mode", std::string(to_string(r.mode))},
-                            {"regions", nlohmann::json::array()}, {"track", nullptr},
-                            {"ms", {{"enhance", r.enhance_ms}, {"detect", r.detect_ms}, {"track", r.track_ms}, {"total", r.total_ms}}}};
-        for (const auto& reg : r.regions)
-          line["regions"].push_back({{"box", {reg.box.x, reg.box.y, reg.box.w, reg.box.h}}, {"area", reg.area}});
-        if (r.track)
-          line["track"] = {{"box", {r.track->box.x, r.track->box.y, r.track->box.w, r.track->box.h}},
-                           {"state", std::string(to_string(r.track->state))}, {"score", r.track->score}};
-        line["guidance"] = nullptr;
-        if (r.guidance)
-          line["guidance"] = {{"offset", {r.guidance->offset_x, r.guidance->offset_y}},
-                              {"size_ratio", r.guidance->size_ratio},
-                              {"command", std::string(to_string(r.guidance->command))}};
-        json_out << line.dump() << "\n" << std::flush;
-      }
-      // The enhanced frame is what the stages saw; written for inspection.
-      if (pp.enhance) sink->write(io::Frame{pipeline.last_enhanced(), frame->name, i});
-      progress.tick();
-    }
-    progress.done();
-    sink->close();
-    if (total_ms.empty()) throw Error(ErrorKind::io, "the input gave no frames");
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    auto pct = [](std::vector<double> v, double q) {
-      if (v.empty()) return 0.0;
-      std::sort(v.begin(), v.end());
-      return v[std::min(v.size() - 1, std::size_t(q * double(v.size())))];
+    auto start_pipeline = [&] {
+      auto p = std::make_unique<Pipeline>(*dev, pp);
+      detect.apply_roi(*p);
+      return p;
     };
-    std::cout << "run: " << total_ms.size() << " frames on " << describe(dev->info()) << ", " << double(total_ms.size()) / seconds
-              << " fps end to end, " << mode_changes << " mode changes\n";
-    for (const auto& [name, v] : {std::pair{"enhance", &enhance_ms}, std::pair{"detect", &detect_ms}, std::pair{"track", &track_ms},
-                                  std::pair{"total", &total_ms}})
-      std::cout << "run: " << name << " ms p50 " << pct(*v, 0.5) << " p95 " << pct(*v, 0.95) << " p99 " << pct(*v, 0.99) << " ("
-                << v->size() << " frames)\n";
-    if (scene)
-      std::cout << "run: accuracy on the synthetic scene: the fish among the regions on " << found << " of " << detected_frames
-                << " detection frames; tracked on " << tracked << " frames, mean IoU " << (tracked ? track_iou / tracked : 0.0) << "\n";
+    std::unique_ptr<Pipeline> pipeline = start_pipeline();
+
+    const std::optional<int> total = frames > 0 && source->frame_count() ? std::min(*source->frame_count(), frames)
+                                     : frames > 0                         ? std::optional<int>(frames)
+                                                                          : source->frame_count();
+    Progress progress(total, !quiet);
+    RunStats stats;
+    SceneScore score;
+    RunEnd end{describe(dev->info()), "", "end of input", 0};
+    int exit_code = exit_ok;
+    std::optional<ImageDesc> size;
+    const StopSignals stop;
+    const auto started = std::chrono::steady_clock::now();
+    auto report = [&] {
+      progress.done();
+      out.close();
+      end.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      end.input = (scene ? std::string("the synthetic scene") : std::string(io::to_string(source->kind())) + " " + input) + ", t from " +
+                  std::string(io::to_string(source->time_base()));
+      stats.print(std::cout, end);
+      if (scene)
+        std::cout << "run: accuracy on the synthetic scene: the fish among the regions on " << score.found << " of "
+                  << score.detection_frames << " detection frames; tracked on " << score.tracked << " frames, mean IoU "
+                  << (score.tracked ? score.iou_sum / score.tracked : 0.0) << "\n";
+    };
+    try {
+      for (int position = 1;; ++position) {  // position: 1-based, corrupt files included
+        if (const int sig = stop.received()) {
+          end.reason = "interrupted by " + StopSignals::name(sig);
+          exit_code = 128 + sig;
+          spdlog::warn("{}: stopping after {} frames", StopSignals::name(sig), stats.frames());
+          break;
+        }
+        if (frames > 0 && stats.frames() >= frames) break;
+        std::optional<io::Frame> frame;
+        try {
+          frame = source->next();
+        } catch (const io::InputLost& e) {
+          spdlog::error("input lost: {}", e.what());
+          end.reason = "input lost";
+          exit_code = exit_input_lost;
+          break;
+        } catch (const Error& e) {
+          if (e.kind() != ErrorKind::io || source->kind() != io::MediaKind::folder) throw;
+          spdlog::warn("skipping frame {}: {}", position, e.what());
+          ++stats.corrupt_frames;
+          continue;
+        }
+        if (!frame) break;
+        if (size && !(frame->image.desc == *size)) {
+          if (!detect.roi_file.empty())
+            throw Error(ErrorKind::invalid_argument, "frame " + std::to_string(position) + " is " + to_string(frame->image.desc) +
+                                                         " but the input was " + to_string(*size) + " and --roi is for that size");
+          spdlog::warn("frame {} is {} but the input was {} until now: restarting the pipeline at the new size (detect mode)", position,
+                       to_string(frame->image.desc), to_string(*size));
+          ++stats.size_changes;
+          pipeline = start_pipeline();
+        }
+        size = frame->image.desc;
+        const PipelineFrame r = pipeline->process(frame->image.view(), frame->t);
+        stats.add(r, pipeline->mode(), pp.enhance);
+        if (scene) score.add(r, scene->scene().target_box(frame->index));
+        out.write(stats.frames(), *frame, r, *pipeline);
+        progress.tick(pipeline->mode() == PipelineMode::track ? "mode track" : "mode detect");
+      }
+    } catch (...) {
+      end.reason = "stopped by the error below";
+      report();
+      throw;
+    }
+    if (stats.frames() == 0 && exit_code == exit_ok) {
+      progress.done();
+      throw Error(ErrorKind::io, (input.empty() ? std::string("the synthetic scene") : input) + ": no decodable frames");
+    }
+    report();
+    if (exit_code != exit_ok) throw ExitStatus{exit_code};
   }
 };
 
@@ -136,12 +208,40 @@ struct RunCommand {
 void add_run_command(CLI::App& app) {
   auto state = std::make_shared<RunCommand>();
   auto* cmd = app.add_subcommand("run", "the main job: enhance, detect, track; with no INPUT, on the built-in synthetic underwater scene");
-  cmd->add_option("INPUT", state->input, "image, folder of images or video (default: the synthetic scene)");
-  cmd->add_option("-o,--output", state->output, "folder for the enhanced frames")->capture_default_str();
-  cmd->add_option("--json", state->json, "JSON lines, one per frame: frame, t, mode, regions, track, stage ms");
-  cmd->add_option("--frames", state->frames, "stop after this many frames")->check(CLI::NonNegativeNumber);
+  cmd->footer(
+      "Configuration: the defaults, then --config FILE.yaml (aquavis config --dump prints every key), then the options.\n"
+      "Exit codes: 0 done; 1 device or internal failure; 2 bad option, configuration or frame size; 3 input or output\n"
+      "missing, unreadable or unwritable (a camera or stream that cannot be opened); 4 no such backend or device;\n"
+      "5 device timeout; 6 input lost mid-run (camera or stream dropped, video truncated); 130 Ctrl-C (143 SIGTERM).\n"
+      "The JSON lines written before any stop are complete, and the summary is printed in every case.");
+  cmd->add_option("INPUT", state->input,
+                  "video file, image folder, CDnet (input/) or OTB/VOT (img/) sequence, camera (/dev/videoN or N), or stream URL "
+                  "(rtsp://, http://, udp://, ...); default: the synthetic scene");
+  cmd->add_option("--config", state->config, "YAML configuration (see `aquavis config --dump`)");
+  cmd->add_option("--json", state->outputs.json, "JSON lines, one per frame, flushed as written: frame, t, mode, regions, track, guidance, ms");
+  cmd->add_option("--video", state->outputs.video, "annotated output: a video file (.avi, .mp4, ...) or else a folder of PNG frames");
+  cmd->add_option("--masks", state->outputs.masks, "folder for the foreground mask of each detection frame (PNG, 255 = foreground)");
+  cmd->add_option("-o,--output", state->outputs.enhanced, "folder for the enhanced frames, as the stages saw them");
+  cmd->add_option("--frames", state->frames, "stop after this many frames (the synthetic scene: its length)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--fps", state->sequence_fps, "frame rate of an image sequence, for t (0: t = frame index)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--open-timeout", state->open_timeout_s, "network streams: seconds to wait for the connection")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--read-timeout", state->read_timeout_s, "network streams: seconds to wait for a frame before the stream counts as lost")
+      ->check(CLI::PositiveNumber)->capture_default_str();
   cmd->add_flag("-q,--quiet", state->quiet, "no progress line");
-  state->msrcr.add_to(*cmd);
+  const PipelineParams defaults;
+  auto& keys = state->pipeline_keys;
+  keys.add_switch(*cmd, "--no-enhance", "enhance.enabled", "false", "feed the raw frames to detection and tracking");
+  keys.add(*cmd, "--detect-every", "detect.every", "idle mode: detect on every n-th frame", defaults);
+  keys.add(*cmd, "--wake-frames", "wake.frames", "wake into track mode after the target is found on this many detection frames in a row",
+           defaults);
+  keys.add(*cmd, "--wake-area", "wake.area", "...with at least this area (full-frame pixels)", defaults);
+  keys.add(*cmd, "--verify-frames", "track.verify_frames", "back to detect mode after this many tracked frames without a moving region",
+           defaults);
+  cmd->add_option("--set", state->sets, "KEY=VALUE: any configuration key (repeatable), e.g. --set guidance.dead_band=0.2");
+  state->enhance.add_to(*cmd, defaults);
+  state->detect.add_to(*cmd, defaults, "--bg-learning-rate");
+  state->track.add_to(*cmd, defaults, "--fct-learning-rate");
   state->device.add_to(*cmd);
   cmd->callback([state] { state->run(); });
 }

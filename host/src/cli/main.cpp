@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   cli::add_track_command(app);
   cli::add_eval_command(app);
   cli::add_run_command(app);
+  cli::add_config_command(app);
   cli::add_bench_command(app);
   app.parse_complete_callback([&] { spdlog::set_level(verbose ? spdlog::level::debug : spdlog::level::info); });
   try {
@@ -51,6 +52,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     app.exit(e);
     return cli::exit_usage;
+  } catch (const cli::ExitStatus& e) {
+    return e.code;
   } catch (const Error& e) {
     spdlog::error("{}", e.what());
     return exit_code_for(e.kind());

@@ -1,0 +1,14 @@
+// One JSON line of `aquavis run` per frame (the schema of issue 6, documented in docs/pipeline.md).
+#pragma once
+#include <nlohmann/json.hpp>
+
+#include "aquavis/pipeline.hpp"
+
+namespace aquavis::cli {
+
+// {"frame" (1-based), "t" (s), "mode", "regions": [{"box": [x,y,w,h], "area"}], "track": {"box", "state",
+//  "score"} or null, "guidance": {"offset": [x,y], "size_ratio", "command"} or null,
+//  "ms": {"enhance", "detect", "track", "total"}}
+nlohmann::json frame_json(int frame_number, double t, const PipelineFrame& r);
+
+}  // namespace aquavis::cli

@@ -1,0 +1,41 @@
+// The files `aquavis run` writes as it goes: JSON lines (flushed per frame), the annotated video or
+// frames, the foreground masks, the enhanced frames. All are opened before the first frame, so a bad
+// path fails before any work, and closed on every exit path (the destructor closes too).
+#pragma once
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "aquavis/io.hpp"
+#include "aquavis/pipeline.hpp"
+
+namespace aquavis::cli {
+
+struct RunOutputPaths {
+  std::string json;      // JSON lines; empty: none
+  std::string video;     // annotated frames: a video file (.avi, .mp4, ...) or else a folder of PNGs
+  std::string masks;     // folder: one PNG mask per detection frame (255 = foreground)
+  std::string enhanced;  // folder: the enhanced frames as the stages saw them
+};
+
+class RunOutputs {
+ public:
+  // `fps`: frame rate of an annotated video (0: 15).
+  RunOutputs(const RunOutputPaths& paths, double fps);
+  ~RunOutputs();
+  RunOutputs(const RunOutputs&) = delete;
+  RunOutputs& operator=(const RunOutputs&) = delete;
+  // Throws Error(io) naming the file that cannot be written.
+  void write(int frame_number, const io::Frame& frame, const PipelineFrame& r, const Pipeline& pipeline);
+  void close();  // safe to call twice
+
+ private:
+  RunOutputPaths paths_;
+  std::ofstream json_;
+  std::unique_ptr<io::FrameSink> video_, masks_, enhanced_;
+  bool video_is_file_ = false;
+  std::optional<ImageDesc> video_size_;  // a video file keeps its first frame size
+};
+
+}  // namespace aquavis::cli

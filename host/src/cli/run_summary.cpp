@@ -1,0 +1,37 @@
+#include "run_summary.hpp"
+
+#include <algorithm>
+
+namespace aquavis::cli {
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, std::size_t(q * double(v.size())))];
+}
+
+void RunStats::add(const PipelineFrame& r, PipelineMode mode_after, bool enhanced) {
+  if (enhanced) enhance_ms_.push_back(r.enhance_ms);
+  if (r.detected) detect_ms_.push_back(r.detect_ms);
+  if (r.track) track_ms_.push_back(r.track_ms);
+  total_ms_.push_back(r.total_ms);
+  track_frames_ += r.mode == PipelineMode::track;
+  mode_changes_ += mode_after != last_mode_;
+  last_mode_ = mode_after;
+}
+
+void RunStats::print(std::ostream& out, const RunEnd& end) const {
+  const double fps = end.seconds > 0 ? double(frames()) / end.seconds : 0.0;
+  out << "run: " << frames() << " frames on " << end.device << ", " << fps << " fps end to end, " << mode_changes_ << " mode changes ("
+      << frames() - track_frames_ << " frames in detect mode, " << track_frames_ << " in track mode)\n";
+  for (const auto& [name, v] : {std::pair{"enhance", &enhance_ms_}, std::pair{"detect", &detect_ms_}, std::pair{"track", &track_ms_},
+                                std::pair{"total", &total_ms_}})
+    out << "run: " << name << " ms p50 " << percentile(*v, 0.5) << " p95 " << percentile(*v, 0.95) << " p99 " << percentile(*v, 0.99)
+        << " (" << v->size() << " frames)\n";
+  out << "run: input " << end.input << "; ended: " << end.reason << "\n";
+  if (corrupt_frames > 0) out << "run: " << corrupt_frames << " corrupt frame(s) skipped\n";
+  if (size_changes > 0) out << "run: " << size_changes << " frame size change(s): the pipeline restarted in detect mode\n";
+  out << std::flush;
+}
+
+}  // namespace aquavis::cli

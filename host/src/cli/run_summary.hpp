@@ -1,0 +1,38 @@
+// What `aquavis run` prints at its end: frames, fps, mode changes, p50/p95/p99 of each stage and end to
+// end, the device, the input and why the run ended.
+#pragma once
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "aquavis/pipeline.hpp"
+
+namespace aquavis::cli {
+
+struct RunEnd {
+  std::string device;  // describe(DeviceInfo)
+  std::string input;   // "video file in.avi, t from the stream's timestamps"
+  std::string reason;  // "end of input", "interrupted by SIGINT (Ctrl-C)", "input lost", "stopped by an error"
+  double seconds = 0;  // wall time of the frame loop
+};
+
+class RunStats {
+ public:
+  // One processed frame; `mode_after` is the pipeline's mode once the frame is done.
+  void add(const PipelineFrame& r, PipelineMode mode_after, bool enhanced);
+  int frames() const { return int(total_ms_.size()); }
+  void print(std::ostream& out, const RunEnd& end) const;
+
+  int corrupt_frames = 0;  // skipped files of an image sequence
+  int size_changes = 0;    // pipeline restarts at a new frame size
+
+ private:
+  std::vector<double> enhance_ms_, detect_ms_, track_ms_, total_ms_;
+  int mode_changes_ = 0, track_frames_ = 0;
+  PipelineMode last_mode_ = PipelineMode::detect;
+};
+
+// The q-quantile of `v` (nearest rank); 0 for none.
+double percentile(std::vector<double> v, double q);
+
+}  // namespace aquavis::cli
