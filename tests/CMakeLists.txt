@@ -41,6 +41,11 @@ aquavis_test(device_test device parity/device_test.cpp)
 aquavis_test(cli_test cli cli/cli_test.cpp)
 target_compile_definitions(cli_test PRIVATE AQUAVIS_EXE="$<TARGET_FILE:aquavis_cli>")
 add_dependencies(cli_test aquavis_cli)
+aquavis_test(run_test cli cli/run_test.cpp)
+target_compile_definitions(run_test PRIVATE AQUAVIS_EXE="$<TARGET_FILE:aquavis_cli>")
+target_link_libraries(run_test PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
+add_dependencies(run_test aquavis_cli)
+aquavis_test(config_test cli cli/config_test.cpp)
 aquavis_test(data_enhancement_test data data/enhancement_data_test.cpp)
 
 # The exported package: install into a scratch prefix, then build the examples against it on their own.

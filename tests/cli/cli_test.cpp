@@ -1,54 +1,31 @@
 // The aquavis command on good and bad inputs: one clear message, the documented exit code, no crash,
 // and nothing half-written.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "command.hpp"
 #include "support/test_images.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int code = -1;
-  std::string output;  // stdout and stderr together
-};
+using Result = aquavis::test::CommandResult;
+Result run(const std::string& args) { return aquavis::test::run_aquavis(args); }
 
-Result run(const std::string& args) {
-  const std::string cmd = std::string(AQUAVIS_EXE) + " " + args + " 2>&1";
-  Result r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), int(buf.size()), pipe)) r.output += buf.data();
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  return r;
-}
-
-class Cli : public testing::Test {
+class Cli : public aquavis::test::ScratchDir {
  protected:
-  void SetUp() override {
-    dir = fs::temp_directory_path() / ("aquavis_cli_" + std::to_string(::getpid()) + "_" +
-                                       testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  void TearDown() override { fs::remove_all(dir); }
   fs::path write_png(const std::string& name, int w, int h) {
     const auto img = aquavis::test::natural_image(w, h, 3, 5);
     const fs::path p = dir / name;
     cv::imwrite(p.string(), cv::Mat(h, w, CV_8UC3, const_cast<std::uint8_t*>(img.bytes.data())));
     return p;
   }
-  fs::path dir;
 };
 
 TEST_F(Cli, DevicesListsTheCpuBackend) {
