@@ -95,13 +95,15 @@ T parse_number(const std::string& text, const Range& range) {
     const auto [ptr, ec] = std::from_chars(s.data(), end, v);
     if (ec == std::errc::result_out_of_range) throw BadValue{range.violated_by(text)};
     if (s.empty() || ec != std::errc() || ptr != end) throw BadValue{"expected an integer, got '" + text + "'"};
-    if (!range.contains(double(v)) || v < (long long)std::numeric_limits<T>::min() ||
-        (v > 0 && (unsigned long long)v > (unsigned long long)std::numeric_limits<T>::max()))
-      throw BadValue{range.violated_by(text)};
+    if (!range.contains(double(v))) throw BadValue{range.violated_by(text)};
+    if (v < (long long)std::numeric_limits<T>::min() || (v > 0 && (unsigned long long)v > (unsigned long long)std::numeric_limits<T>::max()))
+      throw BadValue{text + " is out of range (must be at most " + std::to_string(std::numeric_limits<T>::max()) + ")"};
     return static_cast<T>(v);
   } else {
     T v{};  // parsed in the field's own type: the dump's shortest text reads back to the same bits
     const auto [ptr, ec] = std::from_chars(s.data(), end, v);
+    if (text.find("nan") != std::string::npos || text.find("inf") != std::string::npos)  // also YAML's .nan and .inf
+      throw BadValue{"'" + text + "' is not a finite number"};
     if (s.empty() || ec == std::errc::invalid_argument || ptr != end) throw BadValue{"expected a number, got '" + text + "'"};
     if (ec == std::errc::result_out_of_range || !std::isfinite(v)) throw BadValue{"'" + text + "' is not a finite number"};
     if (!range.contains(double(v))) throw BadValue{range.violated_by(text)};
