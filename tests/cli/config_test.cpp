@@ -82,8 +82,6 @@ TEST(Config, EveryKeyReachesItsOwnFieldAndRoundTrips) {
   std::set<std::string> paths;
   for (const auto& key : keys) {
     EXPECT_TRUE(paths.insert(key.path).second) << key.path << " is in the table twice";
-    const auto choices = config_choices(key.path);
-    if (choices.size() == 1) continue;  // a key of one name (track.tracker: fct) cannot change yet
     const auto p = changed(key);
     ASSERT_TRUE(p) << key.path << ": no candidate value changed the parameters";
     for (const auto& other : keys) {  // no two keys share a field
@@ -147,7 +145,7 @@ TEST(Config, BadValuesNameTheKeyAndWhatIsWrong) {
       {"enhance:\n  msrcr:\n    sigmas: [5, 0]\n", "enhance.msrcr.sigmas: 0 is out of range"},
       {"enhance:\n  msrcr:\n    sigmas: [1, 2, 3, 4, 5, 6, 7, 8, 9]\n", "enhance.msrcr.sigmas: takes 1 to 8 values, got 9"},
       {"enhance:\n  msrcr:\n    sigmas: [[1]]\n", "enhance.msrcr.sigmas: expected a list of plain values"},
-      {"track:\n  tracker: siam\n", "track.tracker: 'siam' is not one of fct"},
+      {"track:\n  tracker: kcf\n", "track.tracker: 'kcf' is not one of fct | siam"},
       {"track:\n  kalman:\n    model: fast\n", "track.kalman.model: 'fast' is not one of cv | ca | off"},
       {"wake:\n  frames: [1, 2]\n", "wake.frames: expected one value, got a list"},
       {"wake:\n  frames:\n", "wake.frames: has no value"},
@@ -206,7 +204,7 @@ TEST(Config, CommandLineValuesGoThroughTheSameTable) {
   const PipelineParams defaults;
   EXPECT_EQ(config_value(defaults, "track.kalman.model"), "cv");
   EXPECT_EQ(config_value(defaults, "enhance.msrcr.sigmas"), "[5, 24, 48]");
-  EXPECT_EQ(config_choices("track.tracker"), (std::vector<std::string>{"fct"}));
+  EXPECT_EQ(config_choices("track.tracker"), (std::vector<std::string>{"fct", "siam"}));
   EXPECT_EQ(config_choices("track.kalman.model").size(), 3u);
   EXPECT_TRUE(config_choices("wake.frames").empty());
 }

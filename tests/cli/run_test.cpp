@@ -159,11 +159,14 @@ TEST_F(Run, TheTrackerIsAChoiceThatRejectsUnknownNames) {
   auto r = run_aquavis("run -q --backend cpu --frames 20 --tracker fct --json " + (dir / "fct.jsonl").string());
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_GT(count_modes(json_lines(dir / "fct.jsonl"), "track"), 0);
-  r = run_aquavis("run -q --tracker siam");
+  r = run_aquavis("run -q --backend cpu --frames 20 --tracker siam --json " + (dir / "siam.jsonl").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_GT(count_modes(json_lines(dir / "siam.jsonl"), "track"), 0);
+  r = run_aquavis("run -q --tracker kcf");
   EXPECT_EQ(r.code, 2) << r.output;
-  EXPECT_TRUE(contains(r.output, "--tracker: track.tracker: 'siam' is not one of fct")) << r.output;
+  EXPECT_TRUE(contains(r.output, "--tracker: track.tracker: 'kcf' is not one of fct | siam")) << r.output;
   r = run_aquavis("run --help");
-  EXPECT_TRUE(contains(r.output, "--tracker fct")) << r.output;
+  EXPECT_TRUE(contains(r.output, "--tracker fct|siam")) << r.output;
   EXPECT_TRUE(contains(r.output, "Exit codes")) << r.output;
   EXPECT_TRUE(contains(r.output, "130 Ctrl-C")) << r.output;
 }

@@ -16,10 +16,15 @@ namespace aquavis {
 // The tracker of the track mode. Add a kind here, its name in config.cpp's table, and its factory in
 // make_tracker(); the command line's --tracker and the YAML key track.tracker take the names from there.
 enum class TrackerKind {
-  fct,  // fast compressive tracker with Kalman prediction (FctParams)
+  fct,   // fast compressive tracker with Kalman prediction (FctParams)
+  siam,  // SiamRPN-style tracker (SiamParams)
 };
 
 struct PipelineParams {
+  // Defined in pipeline.cpp: with the constructor inline, GCC 12 (-O3) reports a false
+  // -Wmaybe-uninitialized on `params = PipelineParams{}` and on PipelineParams temporaries.
+  PipelineParams();
+
   bool enhance = true;
   MsrcrParams msrcr;
   DetectorParams detect = idle_detector();
@@ -35,6 +40,9 @@ struct PipelineParams {
   int verify_frames = 3;
   GuidanceParams guidance;
   TrackerKind tracker = TrackerKind::fct;
+  // The siam tracker's own parameters. Its motion model and states are shared with FCT's: make_tracker
+  // takes kalman, process_noise, measurement_noise and max_predicted from `track`, not from here.
+  SiamParams siam;
 
   bool operator==(const PipelineParams&) const = default;
 
@@ -49,8 +57,11 @@ struct PipelineParams {
 // Throws Error(invalid_argument) naming the offending parameter.
 void validate(const PipelineParams& params);
 
-// The tracker of `kind` on `device` (which must outlive it).
-std::unique_ptr<Tracker> make_tracker(Device& device, TrackerKind kind, const FctParams& fct);
+// The tracker `params.tracker` on `device` (which must outlive it).
+std::unique_ptr<Tracker> make_tracker(Device& device, const PipelineParams& params);
+// The siam tracker's parameters as make_tracker uses them: params.siam with the motion model and
+// max_predicted of params.track.
+SiamParams effective_siam(const PipelineParams& params);
 
 enum class PipelineMode { detect, track };
 std::string_view to_string(PipelineMode mode);

@@ -48,6 +48,8 @@ struct SiamParams {
   // Trained weights, optional: an ONNX backbone run by OpenCV's DNN module in place of the hand-made
   // features (see docs/siam.md). Empty: hand-made features.
   std::string backbone_onnx;
+
+  bool operator==(const SiamParams&) const = default;
 };
 
 // Throws Error(invalid_argument) naming the offending parameter.

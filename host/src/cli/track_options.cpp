@@ -19,19 +19,29 @@ void TrackOptions::add_to(CLI::App& cmd, const PipelineParams& defaults, const s
   keys.add(cmd, "--process-noise", "track.kalman.process_noise", "Kalman q", defaults);
   keys.add(cmd, "--measurement-noise", "track.kalman.measurement_noise", "Kalman r (px^2)", defaults);
   keys.add(cmd, "--seed", "track.fct.seed", "FCT: seed of the measurement matrix and the sampling", defaults);
+  keys.add(cmd, "--window-influence", "track.siam.window_influence", "siam: weight of the cosine window", defaults);
+  keys.add(cmd, "--penalty-k", "track.siam.penalty_k", "siam: scale/aspect change penalty", defaults);
+  keys.add(cmd, "--context", "track.siam.context", "siam: exemplar context p = context (w + h)", defaults);
+  keys.add(cmd, "--mask-margin", "track.siam.mask_margin", "siam: cells of context the kernels see around the target", defaults);
+  keys.add(cmd, "--size-rate", "track.siam.size_rate", "siam: size smoothing rate", defaults);
+  keys.add(cmd, "--refresh-rate", "track.siam.refresh_rate", "siam: template update weight on confident frames (0: never)", defaults);
+  keys.add(cmd, "--min-score", "track.siam.min_score", "siam: below this class score a frame is predicted", defaults);
+  keys.add(cmd, "--backbone", "track.siam.backbone_onnx",
+           "siam: ONNX backbone (trained weights) run by OpenCV DNN instead of the hand-made features", defaults);
 }
 
 PipelineParams TrackOptions::resolved() const {
   PipelineParams p;
   keys.apply(p);
   validate(p.track);
+  if (p.tracker == TrackerKind::siam) validate(effective_siam(p));
   return p;
 }
 
 std::unique_ptr<Tracker> TrackOptions::make(Device& device, std::optional<KalmanModel> model) const {
   PipelineParams p = resolved();
   if (model) p.track.kalman = *model;
-  return make_tracker(device, p.tracker, p.track);
+  return make_tracker(device, p);
 }
 
 std::string TrackOptions::label(KalmanModel model) const {

@@ -20,6 +20,7 @@
 #include "fct_constants.h"
 #include "msrcr_constants.h"
 #include "region_constants.h"
+#include "siam_constants.h"
 
 namespace aquavis {
 namespace {
@@ -189,6 +190,8 @@ Key named(std::string path, Get get, std::vector<std::pair<std::string, E>> name
   return k;
 }
 
+void any_text(std::string_view) {}
+
 // A text checked by `check`, which throws Error naming what is wrong.
 template <class Get>
 Key text(std::string path, Get get, void (*check)(std::string_view), std::string range, std::string help) {
@@ -300,8 +303,9 @@ const std::vector<Key>& table() {
       number("wake.area", AQV_FIELD(wake_area), at_least(1), "...with at least this area (full-frame pixels)."),
 
       section("track", "Track mode: the tracker, started from the detected box at full resolution."),
-      named("track.tracker", AQV_FIELD(tracker), {{"fct", TrackerKind::fct}},
-            "fct: the fast compressive tracker with Kalman prediction."),
+      named("track.tracker", AQV_FIELD(tracker), {{"fct", TrackerKind::fct}, {"siam", TrackerKind::siam}},
+            "fct: the fast compressive tracker; siam: the SiamRPN-style tracker (hand-made features or an ONNX backbone). "
+            "Both use track.kalman and track.state.max_predicted."),
       number("track.verify_frames", AQV_FIELD(verify_frames), at_least(0),
              "Back to detect mode when the track overlaps no moving region for this many frames in a row; 0 = no check."),
       section("track.fct", "The fast compressive tracker (Zhang, Zhang & Yang 2014)."),
@@ -323,6 +327,37 @@ const std::vector<Key>& table() {
       number("track.fct.fine_radius", AQV_FIELD(track.fine_radius), closed(1, 200), "Fine search radius around the coarse best (px)..."),
       number("track.fct.fine_step", AQV_FIELD(track.fine_step), at_least(1), "...at this step (px)."),
       number("track.fct.min_sigma", AQV_FIELD(track.min_sigma), above(0), "Floor of a feature's standard deviation (feature units)."),
+      section("track.siam", "The SiamRPN-style tracker (Li et al. 2018): feature maps of an exemplar and a search crop, "
+                            "up-channel correlation, SiamRPN's proposal selection."),
+      number("track.siam.exemplar_cells", AQV_FIELD(siam.exemplar_cells), closed(4, AQV_XCORR_MAX_TEMPLATE),
+             "Template maps: this many cells a side (8 x 8 samples each)."),
+      number("track.siam.search_cells", AQV_FIELD(siam.search_cells), closed(5, 64),
+             "Search maps: this many cells a side (> exemplar_cells)."),
+      number("track.siam.context", AQV_FIELD(siam.context), closed(0, 4),
+             "Exemplar side sqrt((w + p)(h + p)) with p = context (w + h)."),
+      number_list("track.siam.anchor_ratios", AQV_FIELD(siam.anchor_ratios), above(0), 12,
+                  "Anchors: width / height ratios at the target's area."),
+      number("track.siam.background_offset", AQV_FIELD(siam.background_offset), open_closed(0, 2),
+             "Background kernels: crops displaced by this share of the exemplar side."),
+      number("track.siam.mask_margin", AQV_FIELD(siam.mask_margin), at_least(0),
+             "The kernels see the target's box widened by this many cells."),
+      number("track.siam.penalty_k", AQV_FIELD(siam.penalty_k), at_least(0), "Scale/aspect change penalty exp(-(change - 1) k)."),
+      number("track.siam.window_influence", AQV_FIELD(siam.window_influence), closed(0, 1),
+             "Weight of the cosine window against the penalised class score."),
+      number("track.siam.size_rate", AQV_FIELD(siam.size_rate), closed(0, 1), "Size smoothing: share of the new size taken."),
+      number("track.siam.max_shift", AQV_FIELD(siam.max_shift), above(0), "Regression: at most this many cells of sub-cell shift..."),
+      number("track.siam.max_scale_step", AQV_FIELD(siam.max_scale_step), half_open(0, 1), "...and this relative size change a frame."),
+      number("track.siam.nms_iou", AQV_FIELD(siam.nms_iou), open_closed(0, 1),
+             "Proposals overlapping a better one by more than this are suppressed."),
+      number("track.siam.nms_candidates", AQV_FIELD(siam.nms_candidates), at_least(1), "Best penalised proposals that NMS looks at."),
+      number("track.siam.refresh_rate", AQV_FIELD(siam.refresh_rate), closed(0, 1),
+             "Template refresh weight on a confident frame; 0: never."),
+      number("track.siam.refresh_score", AQV_FIELD(siam.refresh_score), any_number(), "A frame is confident from this class score..."),
+      number("track.siam.distractor_ratio", AQV_FIELD(siam.distractor_ratio), at_least(0),
+             "...when its best other proposal scores below this times the best."),
+      number("track.siam.min_score", AQV_FIELD(siam.min_score), any_number(), "Below this class score a frame is predicted."),
+      text("track.siam.backbone_onnx", AQV_FIELD(siam.backbone_onnx), &any_text, "a file path or \"\"",
+           "ONNX backbone (trained weights) run by OpenCV DNN in place of the hand-made features; \"\": hand-made features."),
       section("track.kalman", "Motion prediction of the target's centre (time in frames)."),
       named("track.kalman.model", AQV_FIELD(track.kalman),
             {{"cv", KalmanModel::constant_velocity}, {"ca", KalmanModel::constant_acceleration}, {"off", KalmanModel::off}},

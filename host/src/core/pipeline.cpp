@@ -14,10 +14,13 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
+PipelineParams::PipelineParams() = default;
+
 void validate(const PipelineParams& p) {
   if (p.enhance) validate(p.msrcr);
   validate(p.detect);
   validate(p.track);
+  if (p.tracker == TrackerKind::siam) validate(effective_siam(p));
   if (p.detect_every < 1) throw Error(ErrorKind::invalid_argument, "pipeline: detect_every must be >= 1");
   if (p.wake_frames < 1) throw Error(ErrorKind::invalid_argument, "pipeline: wake_frames must be >= 1");
   if (p.wake_area < 1) throw Error(ErrorKind::invalid_argument, "pipeline: wake_area must be >= 1");
@@ -31,14 +34,24 @@ Pipeline::Pipeline(Device& device, PipelineParams params) : device_(device), par
   validate(params_);
   if (params_.enhance) enhancer_ = std::make_unique<FrameEnhancer>(device_, params_.msrcr);
   detector_ = std::make_unique<Detector>(device_, params_.detect);
-  tracker_ = make_tracker(device_, params_.tracker, params_.track);
+  tracker_ = make_tracker(device_, params_);
 }
 
-std::unique_ptr<Tracker> make_tracker(Device& device, TrackerKind kind, const FctParams& fct) {
-  switch (kind) {
-    case TrackerKind::fct: return make_fct_tracker(device, fct);
+SiamParams effective_siam(const PipelineParams& params) {
+  SiamParams s = params.siam;
+  s.kalman = params.track.kalman;
+  s.process_noise = params.track.process_noise;
+  s.measurement_noise = params.track.measurement_noise;
+  s.max_predicted = params.track.max_predicted;
+  return s;
+}
+
+std::unique_ptr<Tracker> make_tracker(Device& device, const PipelineParams& params) {
+  switch (params.tracker) {
+    case TrackerKind::fct: return make_fct_tracker(device, params.track);
+    case TrackerKind::siam: return make_siam_tracker(device, effective_siam(params));
   }
-  throw Error(ErrorKind::invalid_argument, "pipeline: unknown tracker kind " + std::to_string(int(kind)));
+  throw Error(ErrorKind::invalid_argument, "pipeline: unknown tracker kind " + std::to_string(int(params.tracker)));
 }
 
 void Pipeline::set_roi(ConstImageView roi) { detector_->set_roi(roi); }
