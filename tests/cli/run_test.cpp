@@ -276,6 +276,18 @@ TEST_F(Run, ATruncatedVideoIsALostInputWithItsFramesKept) {
   EXPECT_EQ(lines.back()["frame"], int(lines.size()));
 }
 
+TEST_F(Run, OtherCommandsStopOnATruncatedVideoWithTheFramesWritten) {
+  write_video(dir / "full.avi", 40);
+  truncate_copy(dir / "full.avi", dir / "cut.avi", 0.5);
+  auto r = run_aquavis("enhance " + (dir / "cut.avi").string() + " -o " + (dir / "out.avi").string() + " --backend cpu -q");
+  EXPECT_EQ(r.code, 6) << r.output;
+  EXPECT_TRUE(contains(r.output, "complete frame(s)")) << r.output;
+  r = run_aquavis("detect " + (dir / "cut.avi").string() + " --backend cpu -q --boxes " + (dir / "boxes.jsonl").string());
+  EXPECT_EQ(r.code, 6) << r.output;
+  EXPECT_TRUE(contains(r.output, "of its 40 frames")) << r.output;
+  EXPECT_GT(json_lines(dir / "boxes.jsonl").size(), 10u);
+}
+
 TEST_F(Run, CamerasAndStreamsThatCannotBeOpenedAreInputErrors) {
   auto r = run_aquavis("run /dev/video99 -q --backend cpu");
   EXPECT_EQ(r.code, 3) << r.output;

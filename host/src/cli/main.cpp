@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "aquavis/error.hpp"
+#include "aquavis/io.hpp"
 #include "cli_common.hpp"
 
 using namespace aquavis;
@@ -54,6 +55,9 @@ int main(int argc, char** argv) {
     return cli::exit_usage;
   } catch (const cli::ExitStatus& e) {
     return e.code;
+  } catch (const io::InputLost& e) {  // a camera or stream that dropped, a truncated video
+    spdlog::error("{}", e.what());
+    return cli::exit_input_lost;
   } catch (const Error& e) {
     spdlog::error("{}", e.what());
     return exit_code_for(e.kind());
