@@ -25,6 +25,7 @@ void TrackOptions::add_to(CLI::App& cmd, const PipelineParams& defaults, const s
   keys.add(cmd, "--mask-margin", "track.siam.mask_margin", "siam: cells of context the kernels see around the target", defaults);
   keys.add(cmd, "--size-rate", "track.siam.size_rate", "siam: size smoothing rate", defaults);
   keys.add(cmd, "--refresh-rate", "track.siam.refresh_rate", "siam: template update weight on confident frames (0: never)", defaults);
+  keys.add(cmd, "--refresh-interval", "track.siam.refresh_interval", "siam: frames between template refreshes (at most)", defaults);
   keys.add(cmd, "--min-score", "track.siam.min_score", "siam: below this class score a frame is predicted", defaults);
   keys.add(cmd, "--backbone", "track.siam.backbone_onnx",
            "siam: ONNX backbone (trained weights) run by OpenCV DNN instead of the hand-made features", defaults);

@@ -352,6 +352,8 @@ const std::vector<Key>& table() {
       number("track.siam.nms_candidates", AQV_FIELD(siam.nms_candidates), at_least(1), "Best penalised proposals that NMS looks at."),
       number("track.siam.refresh_rate", AQV_FIELD(siam.refresh_rate), closed(0, 1),
              "Template refresh weight on a confident frame; 0: never."),
+      number("track.siam.refresh_interval", AQV_FIELD(siam.refresh_interval), at_least(1),
+             "At most one refresh every this many frames, with the decay of that many per-frame refreshes."),
       number("track.siam.refresh_score", AQV_FIELD(siam.refresh_score), any_number(), "A frame is confident from this class score..."),
       number("track.siam.distractor_ratio", AQV_FIELD(siam.distractor_ratio), at_least(0),
              "...when its best other proposal scores below this times the best."),
