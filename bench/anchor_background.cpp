@@ -11,27 +11,8 @@
 #include <opencv2/video/background_segm.hpp>
 
 #include "aquavis/error.hpp"
-#include "aquavis/synthetic_scene.hpp"
-#include "measure.hpp"
 
 namespace aquavis::bench {
-
-std::vector<cv::Mat> background_frames(int width, int height, int channels) {
-  SyntheticSceneParams sp;
-  sp.width = width;
-  sp.height = height;
-  const SyntheticScene scene(sp);
-  std::vector<cv::Mat> frames;
-  for (int i = 0; i < 32; ++i) {
-    const HostImage img = scene.frame(i);
-    const cv::Mat bgr(height, width, CV_8UC3, const_cast<std::uint8_t*>(img.bytes.data()));
-    cv::Mat f;
-    if (channels == 1) cv::cvtColor(bgr, f, cv::COLOR_BGR2GRAY);
-    else f = bgr.clone();
-    frames.push_back(f);
-  }
-  return frames;
-}
 
 void point_opencv_at_cpu_opencl(const StageContext& ctx) {
   if (std::getenv("OPENCV_OPENCL_DEVICE")) return;
@@ -57,76 +38,97 @@ const char* anchor_impl(BackgroundAnchor anchor) {
   return "opencv";
 }
 
-BenchRow bench_background_anchor(const StageContext& ctx, const char* stage, const std::vector<cv::Mat>& frames,
-                                 BackgroundAnchor anchor, bool post_process) {
-  const bool opencl = anchor == BackgroundAnchor::mog2_opencl;
-  std::string device = fmt::format("OpenCV {} CPU, {} threads", CV_VERSION, cv::getNumThreads());
-  if (opencl) {
-    cv::ocl::setUseOpenCL(true);
-    if (!cv::ocl::useOpenCL())
-      throw Error(ErrorKind::backend_unavailable, "OpenCV has no OpenCL device for the MOG2 anchor");
+namespace {
+
+// Switches OpenCV's OpenCL path on for the job's life (the other anchors stay on the CPU).
+bool use_opencv_opencl() {
+  cv::ocl::setUseOpenCL(true);
+  if (!cv::ocl::useOpenCL()) {
+    cv::ocl::setUseOpenCL(false);
+    return false;
+  }
+  return true;
+}
+
+class BackgroundAnchorJob final : public FrameJob {
+ public:
+  BackgroundAnchorJob(const std::vector<cv::Mat>& frames, BackgroundAnchor anchor, bool post_process)
+      : frames_(frames), opencl_(anchor == BackgroundAnchor::mog2_opencl), post_process_(post_process) {
+    if (opencl_) {
+      if (!use_opencv_opencl())
+        throw Error(ErrorKind::backend_unavailable, "OpenCV has no OpenCL device for the MOG2 anchor");
+      for (const auto& f : frames) uframes_.push_back(f.getUMat(cv::ACCESS_READ).clone());
+    }
+    kernel_ = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
+    if (anchor == BackgroundAnchor::mog) model_ = cv::bgsegm::createBackgroundSubtractorMOG(200, 4);
+    else model_ = cv::createBackgroundSubtractorMOG2(500, 16, false);
+  }
+  ~BackgroundAnchorJob() override {
+    if (opencl_) cv::ocl::setUseOpenCL(false);
+  }
+  void frame() override {
+    const std::size_t i = t_++ % frames_.size();
+    if (opencl_) {
+      model_->apply(uframes_[i], umask_);
+      if (post_process_) cv::morphologyEx(umask_, umask_, cv::MORPH_OPEN, kernel_);
+      umask_.copyTo(mask_);  // the mask (or its regions) must reach the host
+    } else {
+      model_->apply(frames_[i], mask_);
+      if (post_process_) cv::morphologyEx(mask_, mask_, cv::MORPH_OPEN, kernel_);
+    }
+    if (post_process_) cv::connectedComponentsWithStats(mask_, labels_, stats_, centroids_, 8);
+  }
+
+ private:
+  const std::vector<cv::Mat>& frames_;
+  bool opencl_, post_process_;
+  std::vector<cv::UMat> uframes_;
+  cv::Mat kernel_, mask_, labels_, stats_, centroids_;
+  cv::UMat umask_;
+  cv::Ptr<cv::BackgroundSubtractor> model_;
+  std::size_t t_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<FrameJob> background_anchor_job(const std::vector<cv::Mat>& frames, BackgroundAnchor anchor,
+                                                bool post_process) {
+  return std::make_unique<BackgroundAnchorJob>(frames, anchor, post_process);
+}
+
+BenchRow background_anchor_row(const char* stage, BackgroundAnchor anchor, int width, int height, int channels) {
+  std::string device = opencv_cpu_device();
+  bool software = false;
+  if (anchor == BackgroundAnchor::mog2_opencl && use_opencv_opencl()) {
     const cv::ocl::Device& d = cv::ocl::Device::getDefault();
     device = fmt::format("OpenCV {} OpenCL: {}", CV_VERSION, d.name());
+    software = d.type() == cv::ocl::Device::TYPE_CPU;
+    cv::ocl::setUseOpenCL(false);
   }
-  const int w = frames[0].cols, h = frames[0].rows;
-  BenchRow row = make_row(stage, anchor_impl(anchor), device, opencl ? cv::ocl::Device::getDefault().type() == cv::ocl::Device::TYPE_CPU : false, w, h);
-  row.variant = variant_name(frames[0].channels());
-  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
-  cv::Ptr<cv::BackgroundSubtractor> model;
-  std::vector<cv::UMat> uframes;
-  if (opencl)
-    for (const auto& f : frames) uframes.push_back(f.getUMat(cv::ACCESS_READ).clone());
-  cv::Mat mask, labels, stats, centroids;
-  cv::UMat umask;
-  std::size_t t = 0;
-  auto one_frame = [&] {
-    const std::size_t i = t++ % frames.size();
-    if (opencl) {
-      model->apply(uframes[i], umask);
-      if (post_process) cv::morphologyEx(umask, umask, cv::MORPH_OPEN, kernel);
-      umask.copyTo(mask);  // the mask (or its regions) must reach the host
-    } else {
-      model->apply(frames[i], mask);
-      if (post_process) cv::morphologyEx(mask, mask, cv::MORPH_OPEN, kernel);
-    }
-    if (post_process) cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8);
-  };
-  const double setup = time_ms([&] {
-    if (anchor == BackgroundAnchor::mog) model = cv::bgsegm::createBackgroundSubtractorMOG(200, 4);
-    else model = cv::createBackgroundSubtractorMOG2(500, 16, false);
-    one_frame();
-  });
-  fill_row(row, time_frames(LoopSettings::from(ctx.options), one_frame), setup);
-  if (opencl) cv::ocl::setUseOpenCL(false);
-  return row;
+  return make_row(stage, anchor_impl(anchor), device, software, width, height, variant_name(channels));
 }
 
 std::vector<BenchRow> run_background_stage(const StageContext& ctx, const char* stage, bool post_process,
-                                           BackgroundDeviceRow device_row) {
+                                           BackgroundJobMaker device_job) {
   std::vector<BenchRow> rows;
   for (const auto& [width, height] : ctx.options.sizes)
     for (int channels : {1, 3}) {
-      const auto frames = background_frames(width, height, channels);
-      const std::string what = fmt::format("{} {}x{} {}", stage, width, height, variant_name(channels));
-      if (ctx.options.include_anchor) {
-        ctx.say(what + ": OpenCV bgsegm MOG and MOG2 (CPU, OpenCL)" +
-                (post_process ? " + morphologyEx + connectedComponentsWithStats" : ""));
-        for (auto anchor : {BackgroundAnchor::mog, BackgroundAnchor::mog2, BackgroundAnchor::mog2_opencl}) try {
-            rows.push_back(bench_background_anchor(ctx, stage, frames, anchor, post_process));
-          } catch (const Error& e) {
-            ctx.say(what + ": skipped " + anchor_impl(anchor) + ": " + e.what());
-          }
-      }
-      for (const auto& target : ctx.devices) {
-        ctx.say(what + ": " + describe(target.info));
-        try {
-          rows.push_back(device_row(ctx, target, frames));
-        } catch (const Error& e) {
-          ctx.say(what + ": skipped " + target.info.name + ": " + e.what());
-        }
-      }
+      const auto& frames = ctx.frames.get(width, height, channels);
+      if (ctx.options.include_anchor)
+        for (auto anchor : {BackgroundAnchor::mog, BackgroundAnchor::mog2, BackgroundAnchor::mog2_opencl})
+          add_row(ctx, rows, background_anchor_row(stage, anchor, width, height, channels),
+                  [&] { return background_anchor_job(frames, anchor, post_process); });
+      // The maker keeps its own reference; the cache keeps the frames for the run anyway.
+      auto shared = std::shared_ptr<const std::vector<cv::Mat>>(&frames, [](const std::vector<cv::Mat>*) {});
+      add_device_rows(ctx, rows, stage, width, height, variant_name(channels), device_job(shared));
     }
   return rows;
+}
+
+SetupJob background_setup_job(int width, int height, BackgroundJobMaker device_job) {
+  SceneFrames scene;
+  auto frames = std::make_shared<const std::vector<cv::Mat>>(scene.get(width, height, 3));
+  return {variant_name(3), device_job(frames)};
 }
 
 }  // namespace aquavis::bench

@@ -1,5 +1,6 @@
-// Orchestration of `aquavis bench`: check the options, open the devices once, run each stage from the
-// stage table, then fill every row's ratio to its stage's anchor at the same size.
+// Orchestration of `aquavis bench`: check the options, run the setup probes (child processes, before this
+// process touches a driver), open the devices once, run each stage from the stage table, then fill every
+// row's ratio to its stage's anchor at the same input.
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
@@ -7,6 +8,7 @@
 #include "aquavis/bench/bench.hpp"
 #include "aquavis/error.hpp"
 #include "anchor_background.hpp"
+#include "setup_probe.hpp"
 #include "stages.hpp"
 
 namespace aquavis::bench {
@@ -20,17 +22,19 @@ std::string known_list() {
 
 void check_options(const BenchOptions& o) {
   auto bad = [](const std::string& m) { throw Error(ErrorKind::invalid_argument, "bench: " + m); };
-  if (o.stages.empty()) bad("no stage requested (known stages: " + known_list() + ")");
+  if (o.stages.empty()) bad("no stage requested (known stages: " + known_list() + ", or all)");
   for (const auto& name : o.stages)
-    if (!find_stage(name)) bad("unknown stage '" + name + "' (known stages: " + known_list() + ")");
+    if (name != "all" && !find_stage(name)) bad("unknown stage '" + name + "' (known stages: " + known_list() + ", or all)");
   if (o.sizes.empty()) bad("no image size requested");
   for (const auto& [w, h] : o.sizes)
     if (w < 1 || h < 1 || w > 16384 || h > 16384)
       bad("image size " + std::to_string(w) + "x" + std::to_string(h) + " is outside 1x1..16384x16384");
-  if (!std::isfinite(o.min_seconds) || o.min_seconds < 0) bad("min seconds must be finite and >= 0");
+  if (!std::isfinite(o.min_seconds) || o.min_seconds < 0 || o.min_seconds > 3600)
+    bad("min seconds must be in 0..3600");
   if (o.min_frames < 1) bad("min frames must be >= 1");
   if (o.warmup_frames < 0) bad("warm-up frames must be >= 0");
   if (o.max_frames < 1) bad("max frames must be >= 1");
+  if (o.min_frames > o.max_frames) bad("min frames must be <= max frames");
   validate(o.msrcr);
 }
 
@@ -87,21 +91,28 @@ std::vector<std::string> known_stages() {
   return names;
 }
 
-std::vector<BenchRow> run(const BenchOptions& options, const std::function<void(const std::string&)>& progress) {
-  check_options(options);
+BenchResults run(const BenchOptions& requested, const std::function<void(const std::string&)>& progress) {
+  check_options(requested);
+  BenchOptions options = requested;
+  if (std::find(options.stages.begin(), options.stages.end(), "all") != options.stages.end())
+    options.stages = known_stages();
+  BenchResults results;
+  // The probes fork first: a child must not inherit a driver this process has started.
+  if (options.setup_probes) results.setups = probe_setups(options, requested_backends(options), progress);
   std::vector<BenchDevice> devices;
-  const StageContext ctx{options, devices, progress};
+  SceneFrames frames;
+  const StageContext ctx{options, devices, progress, frames};
   devices = open_devices(options, ctx);
   point_opencv_at_cpu_opencl(ctx);
-  std::vector<BenchRow> rows;
   for (const auto& name : options.stages) {
     const StageEntry& stage = *find_stage(name);
-    const std::size_t first = rows.size();
+    const std::size_t first = results.rows.size();
     auto stage_rows = stage.run(ctx);
-    rows.insert(rows.end(), std::make_move_iterator(stage_rows.begin()), std::make_move_iterator(stage_rows.end()));
-    fill_ratios(rows, first, stage.anchor_impl);
+    results.rows.insert(results.rows.end(), std::make_move_iterator(stage_rows.begin()),
+                        std::make_move_iterator(stage_rows.end()));
+    fill_ratios(results.rows, first, stage.anchor_impl);
   }
-  return rows;
+  return results;
 }
 
 }  // namespace aquavis::bench

@@ -1,5 +1,6 @@
-// What machine the numbers come from: /proc/cpuinfo, /proc/meminfo, /etc/os-release, the compiler,
-// OpenCV, the aquavis commit (AQUAVIS_GIT_COMMIT, set by bench/CMakeLists.txt at configure time), devices.
+// What machine the numbers come from: /proc/cpuinfo, /proc/meminfo, /etc/os-release, the kernel, the
+// compiler, OpenCV, the aquavis commit (aquavis_commit.hpp, written at build time by
+// cmake/AquavisCommit.cmake: the HEAD commit, "-dirty" when tracked files differ), and the devices.
 #include <sys/utsname.h>
 
 #include <fstream>
@@ -9,10 +10,7 @@
 #include <thread>
 
 #include "aquavis/bench/bench.hpp"
-
-#ifndef AQUAVIS_GIT_COMMIT
-#define AQUAVIS_GIT_COMMIT "unknown"
-#endif
+#include "aquavis_commit.hpp"
 
 namespace aquavis::bench {
 namespace {
@@ -58,7 +56,13 @@ std::string os_name() {
       if (!v.empty()) return v;
     }
   utsname u{};
-  if (uname(&u) == 0) return std::string(u.sysname) + " " + u.release;
+  if (uname(&u) == 0) return u.sysname;
+  return "unknown";
+}
+
+std::string kernel_release() {
+  utsname u{};
+  if (uname(&u) == 0) return std::string(u.release) + " " + u.machine;
   return "unknown";
 }
 
@@ -81,6 +85,7 @@ MachineInfo describe_machine() {
   m.cores = int(std::thread::hardware_concurrency());
   m.memory_bytes = mem_total_bytes();
   m.os = os_name();
+  m.kernel = kernel_release();
   m.compiler = compiler_name();
   m.opencv_version = CV_VERSION;
   m.aquavis_commit = AQUAVIS_GIT_COMMIT;

@@ -1,7 +1,10 @@
-// Timing one row: the setup frame, warm-up frames, then timed frames until both the frame and the time
-// minimums are met (or the cap is hit); and turning the samples into a BenchRow.
+// Timing one row: the setup (creation + first frame), warm-up frames, then timed frames until both the
+// frame and the time minimums are met (or the cap is hit); and turning the samples into a BenchRow.
+// Every implementation -- a device or an OpenCV anchor -- is a FrameJob made by a factory, so that the
+// same job serves the row and the cold/warm setup probe.
 #pragma once
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -11,34 +14,60 @@
 
 namespace aquavis::bench {
 
+struct StageContext;
+struct BenchDevice;
+
+// One implementation's work at one input size, made (plan, pipelines or programs, buffers) by its factory.
+class FrameJob {
+ public:
+  virtual ~FrameJob() = default;
+  virtual void frame() = 0;  // one steady-state frame, finished (the wait included)
+  // Untimed work before each timed frame (the pipeline's track variant wakes the tracker again here).
+  virtual void prepare() {}
+  // The stream whose timings() describe the last frame, or nullptr (CPU, anchors, library classes that
+  // keep their stream to themselves).
+  virtual const Stream* stream() const { return nullptr; }
+  // Named wall times of the last frame's parts (pipeline stages), empty when the job has none.
+  virtual std::vector<StepTime> parts() const { return {}; }
+};
+
+using JobFactory = std::function<std::unique_ptr<FrameJob>()>;
+// A job on a device chosen later: the stage's device rows and its setup probe share it.
+using DeviceJobMaker = std::function<std::unique_ptr<FrameJob>(Device&)>;
+
+// A job whose frame is a callable (the anchors, simple device loops).
+std::unique_ptr<FrameJob> lambda_job(std::function<void()> frame, const Stream* stream = nullptr);
+
 struct LoopSettings {
   double min_seconds = 1.0;
-  int min_frames = 15;
+  int min_frames = 10;
   int warmup_frames = 3;
   int max_frames = 2000;
   static LoopSettings from(const BenchOptions& options);
 };
 
-struct FrameSamples {
-  std::vector<double> wall_ms;    // per timed frame
-  std::vector<double> device_ms;  // per timed frame that reported device timings
-};
-
 // Wall time of one call, in ms.
 double time_ms(const std::function<void()>& work);
 
-// Runs `frame` warmup_frames times untimed, then timed. `device_ms`, when given, is called after each
-// timed frame, outside its wall time, and returns that frame's device time (nullopt when none).
-FrameSamples time_frames(const LoopSettings& settings, const std::function<void()>& frame,
-                         const std::function<std::optional<double>()>& device_ms = {});
+// The whole row: setup_ms = make() + the first frame; warm-up; timed frames (prepare() untimed before
+// each); device, upload, download and per-step medians from the job's stream, or its parts.
+BenchRow measure(const LoopSettings& settings, BenchRow identity, const JobFactory& make);
 
 // A row with its identity filled in and no measurements yet.
-BenchRow make_row(std::string stage, std::string impl, std::string device, bool software, int width, int height);
+BenchRow make_row(std::string stage, std::string impl, std::string device, bool software, int width, int height,
+                  std::string variant = {});
+// The identity of a device's row: impl = the backend's name + impl_suffix.
+BenchRow device_row(const std::string& stage, const BenchDevice& target, int width, int height, std::string variant = {},
+                    const std::string& impl_suffix = {});
 
-// The device time of the stream's last submission (sum of its timings), or nullopt on the CPU backend.
-std::optional<double> last_device_ms(const Stream& stream);
+// "OpenCV <version> CPU, <threads> threads": the device of the CPU anchors.
+std::string opencv_cpu_device();
 
-// Fills frames, median_ms, p95_ms, fps, device_ms and setup_ms of `row` from the samples.
-void fill_row(BenchRow& row, const FrameSamples& samples, double setup_ms);
+// Measures `identity` with `make` and appends it; an Error (or OpenCV exception) skips the row with a line.
+void add_row(const StageContext& ctx, std::vector<BenchRow>& rows, BenchRow identity, const JobFactory& make);
+// add_row for every device of the run, its job made by `make` on that device.
+void add_device_rows(const StageContext& ctx, std::vector<BenchRow>& rows, const std::string& stage, int width,
+                     int height, const std::string& variant, const DeviceJobMaker& make,
+                     const std::string& impl_suffix = {});
 
 }  // namespace aquavis::bench

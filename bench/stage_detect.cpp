@@ -2,12 +2,9 @@
 // regions on the device, only the regions downloaded (aquavis::Detector, mask download off) -- grey and
 // colour, every device, beside OpenCV doing the same job: bgsegm MOG (K = 4, the anchor) or MOG2 (CPU,
 // and OpenCL with the opening on the UMat), morphologyEx opening and connectedComponentsWithStats.
-#include <fmt/format.h>
-
+// The detector keeps its stream to itself: this stage reports wall time only.
 #include "aquavis/detector.hpp"
-#include "aquavis/error.hpp"
 #include "anchor_background.hpp"
-#include "measure.hpp"
 #include "stages.hpp"
 
 namespace aquavis::bench {
@@ -15,34 +12,26 @@ namespace {
 
 constexpr const char* kStage = "detect";
 
-BenchRow bench_device(const StageContext& ctx, const BenchDevice& target, const std::vector<cv::Mat>& frames) {
-  const int w = frames[0].cols, h = frames[0].rows, c = frames[0].channels();
-  BenchRow row = make_row(kStage, std::string(to_string(target.info.backend)), target.info.name, target.info.software, w, h);
-  row.variant = variant_name(c);
-  const ImageDesc desc{w, h, c, PixelFormat::u8};
-  DetectorParams params;
-  params.background.components = 4;
-  params.download_mask = false;
-  std::unique_ptr<Detector> detector;
-  std::size_t t = 0, regions = 0;
-  auto one_frame = [&] {
-    const cv::Mat& f = frames[t++ % frames.size()];
-    regions += detector->detect(ConstImageView{f.ptr<std::uint8_t>(0), desc, std::size_t(f.step)}).regions.size();
+DeviceJobMaker detect_job(std::shared_ptr<const std::vector<cv::Mat>> frames) {
+  return [frames](Device& device) -> std::unique_ptr<FrameJob> {
+    DetectorParams params;
+    params.background.components = 4;
+    params.download_mask = false;
+    auto detector = std::make_shared<Detector>(device, params);
+    const cv::Mat& f0 = frames->front();
+    const ImageDesc desc{f0.cols, f0.rows, f0.channels(), PixelFormat::u8};
+    return lambda_job([detector, frames, desc, t = std::size_t(0)]() mutable {
+      const cv::Mat& f = (*frames)[t++ % frames->size()];
+      detector->detect(ConstImageView{f.ptr<std::uint8_t>(0), desc, std::size_t(f.step)});
+    });
   };
-  const double setup = time_ms([&] {
-    detector = std::make_unique<Detector>(*target.device, params);
-    one_frame();
-  });
-  // The detector's stream is its own: device time is not reported for this stage (wall time only).
-  fill_row(row, time_frames(LoopSettings::from(ctx.options), one_frame), setup);
-  if (regions == 0) ctx.say(fmt::format("{} {}x{}: note: no regions found on {}", kStage, w, h, target.info.name));
-  return row;
 }
+
+std::vector<BenchRow> run(const StageContext& ctx) { return run_background_stage(ctx, kStage, true, &detect_job); }
+SetupJob setup(const BenchOptions&, int width, int height) { return background_setup_job(width, height, &detect_job); }
 
 }  // namespace
 
-std::vector<BenchRow> run_detect(const StageContext& ctx) {
-  return run_background_stage(ctx, kStage, true, bench_device);
-}
+StageEntry detect_stage() { return {kStage, "opencv_bgsegm_mog", &run, &setup}; }
 
 }  // namespace aquavis::bench

@@ -5,9 +5,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "aquavis/error.hpp"
 #include "anchor_msrcr.hpp"
-#include "measure.hpp"
 #include "stages.hpp"
 #include "synthetic_frame.hpp"
 
@@ -16,74 +14,61 @@ namespace {
 
 constexpr const char* kStage = "enhance";
 
-BenchRow bench_anchor(const StageContext& ctx, const HostImage& frame) {
-  const int w = frame.desc.width, h = frame.desc.height;
-  const cv::Mat input(h, w, CV_8UC3, const_cast<std::uint8_t*>(frame.bytes.data()), frame.desc.row_bytes());
-  BenchRow row = make_row(kStage, kAnchorMsrcrName, anchor_device_name(), false, w, h);
-  std::unique_ptr<AnchorMsrcr> anchor;
-  cv::Mat output;
-  const double setup = time_ms([&] {
-    anchor = std::make_unique<AnchorMsrcr>(ctx.options.msrcr, w, h);
-    anchor->run(input, output);
-  });
-  fill_row(row, time_frames(LoopSettings::from(ctx.options), [&] { anchor->run(input, output); }), setup);
-  return row;
+class EnhanceJob final : public FrameJob {
+ public:
+  EnhanceJob(Device& device, const MsrcrParams& params, std::shared_ptr<const HostImage> frame)
+      : device_(device), frame_(std::move(frame)) {
+    src_ = device.create_image(frame_->desc);
+    msrcr_ = device.create_msrcr(params, frame_->desc);
+    dst_ = device.create_image(msrcr_->output_desc());
+    output_ = HostImage(msrcr_->output_desc());
+    stream_ = device.create_stream();
+  }
+  void frame() override {
+    device_.upload(*stream_, frame_->view(), *src_);
+    msrcr_->enqueue(*stream_, *src_, *dst_);
+    device_.download(*stream_, *dst_, output_.view());
+    stream_->finish();
+  }
+  const Stream* stream() const override { return stream_.get(); }
+
+ private:
+  Device& device_;
+  std::shared_ptr<const HostImage> frame_;
+  std::unique_ptr<DeviceImage> src_, dst_;
+  std::unique_ptr<Msrcr> msrcr_;
+  HostImage output_;
+  std::unique_ptr<Stream> stream_;  // last: it goes first, before the images it refers to
+};
+
+DeviceJobMaker enhance_job(const MsrcrParams& params, int width, int height) {
+  auto frame = std::make_shared<const HostImage>(make_synthetic_frame(width, height));
+  return [params, frame](Device& device) { return std::make_unique<EnhanceJob>(device, params, frame); };
 }
 
-BenchRow bench_device(const StageContext& ctx, const BenchDevice& target, const HostImage& frame) {
-  Device& device = *target.device;
-  const int w = frame.desc.width, h = frame.desc.height;
-  BenchRow row = make_row(kStage, std::string(to_string(target.info.backend)), target.info.name, target.info.software, w, h);
-  // Declared before the stream so that the stream goes first should a frame throw mid-flight.
-  auto src = device.create_image(frame.desc);
-  std::unique_ptr<Msrcr> msrcr;
-  std::unique_ptr<DeviceImage> dst;
-  HostImage output;
-  auto stream = device.create_stream();
-  auto one_frame = [&] {
-    device.upload(*stream, frame.view(), *src);
-    msrcr->enqueue(*stream, *src, *dst);
-    device.download(*stream, *dst, output.view());
-    stream->finish();
-  };
-  const double setup = time_ms([&] {
-    msrcr = device.create_msrcr(ctx.options.msrcr, frame.desc);
-    dst = device.create_image(msrcr->output_desc());
-    output = HostImage(msrcr->output_desc());
-    one_frame();
-  });
-  fill_row(row, time_frames(LoopSettings::from(ctx.options), one_frame, [&] { return last_device_ms(*stream); }), setup);
-  return row;
-}
-
-std::string done_line(const BenchRow& r) {
-  return fmt::format("{} {}x{} {}: median {:.3f} ms over {} frames (setup {:.1f} ms)", r.stage, r.width, r.height,
-                     r.impl, r.median_ms, r.frames, r.setup_ms);
-}
-
-}  // namespace
-
-std::vector<BenchRow> run_enhance(const StageContext& ctx) {
+std::vector<BenchRow> run(const StageContext& ctx) {
   std::vector<BenchRow> rows;
   for (const auto& [width, height] : ctx.options.sizes) {
     const HostImage frame = make_synthetic_frame(width, height);
     if (ctx.options.include_anchor) {
-      ctx.say(fmt::format("{} {}x{}: {} ({})", kStage, width, height, kAnchorMsrcrName, anchor_device_name()));
-      rows.push_back(bench_anchor(ctx, frame));
-      ctx.say(done_line(rows.back()));
+      const cv::Mat input(height, width, CV_8UC3, const_cast<std::uint8_t*>(frame.bytes.data()), frame.desc.row_bytes());
+      auto output = std::make_shared<cv::Mat>();
+      add_row(ctx, rows, make_row(kStage, kAnchorMsrcrName, anchor_device_name(), false, width, height), [&] {
+        auto anchor = std::make_shared<AnchorMsrcr>(ctx.options.msrcr, width, height);
+        return lambda_job([anchor, input, output] { anchor->run(input, *output); });
+      });
     }
-    for (const auto& target : ctx.devices) {
-      ctx.say(fmt::format("{} {}x{}: {}", kStage, width, height, describe(target.info)));
-      try {
-        rows.push_back(bench_device(ctx, target, frame));
-        ctx.say(done_line(rows.back()));
-      } catch (const Error& e) {
-        ctx.say(fmt::format("{} {}x{}: skipped {}:{} ({}): {}: {}", kStage, width, height, to_string(target.info.backend),
-                            target.info.index, target.info.name, to_string(e.kind()), e.what()));
-      }
-    }
+    add_device_rows(ctx, rows, kStage, width, height, "", enhance_job(ctx.options.msrcr, width, height));
   }
   return rows;
 }
+
+SetupJob setup(const BenchOptions& options, int width, int height) {
+  return {"", enhance_job(options.msrcr, width, height)};
+}
+
+}  // namespace
+
+StageEntry enhance_stage() { return {kStage, kAnchorMsrcrName, &run, &setup}; }
 
 }  // namespace aquavis::bench

@@ -1,11 +1,7 @@
 // Stage "gmm": the per-pixel Gaussian-mixture update and classification alone (K = 4), grey and colour,
 // every device, beside OpenCV's bgsegm MOG (K = 4, the anchor) and MOG2 (CPU and OpenCL) on the same
 // frames. A device frame is upload + update + mask download + wait.
-#include <fmt/format.h>
-
-#include "aquavis/error.hpp"
 #include "anchor_background.hpp"
-#include "measure.hpp"
 #include "stages.hpp"
 
 namespace aquavis::bench {
@@ -13,39 +9,49 @@ namespace {
 
 constexpr const char* kStage = "gmm";
 
-BenchRow bench_device(const StageContext& ctx, const BenchDevice& target, const std::vector<cv::Mat>& frames) {
-  Device& device = *target.device;
-  const int w = frames[0].cols, h = frames[0].rows, c = frames[0].channels();
-  BenchRow row = make_row(kStage, std::string(to_string(target.info.backend)), target.info.name, target.info.software, w, h);
-  row.variant = variant_name(c);
-  const ImageDesc desc{w, h, c, PixelFormat::u8}, mask_desc{w, h, 1, PixelFormat::u8};
-  BackgroundParams params;
-  params.components = 4;
-  auto frame = device.create_image(desc);
-  auto mask = device.create_image(mask_desc);
-  HostImage out(mask_desc);
-  std::unique_ptr<BackgroundModel> model;
-  auto stream = device.create_stream();
-  std::size_t t = 0;
-  auto one_frame = [&] {
-    const cv::Mat& f = frames[t++ % frames.size()];
-    device.upload(*stream, ConstImageView{f.ptr<std::uint8_t>(0), desc, std::size_t(f.step)}, *frame);
-    model->enqueue(*stream, *frame, *mask);
-    device.download(*stream, *mask, out.view());
-    stream->finish();
-  };
-  const double setup = time_ms([&] {
-    model = device.create_background_model(params, desc);
-    one_frame();
-  });
-  fill_row(row, time_frames(LoopSettings::from(ctx.options), one_frame, [&] { return last_device_ms(*stream); }), setup);
-  return row;
+class GmmJob final : public FrameJob {
+ public:
+  GmmJob(Device& device, std::shared_ptr<const std::vector<cv::Mat>> frames) : device_(device), frames_(std::move(frames)) {
+    const cv::Mat& f0 = frames_->front();
+    desc_ = ImageDesc{f0.cols, f0.rows, f0.channels(), PixelFormat::u8};
+    const ImageDesc mask_desc{f0.cols, f0.rows, 1, PixelFormat::u8};
+    BackgroundParams params;
+    params.components = 4;
+    frame_ = device.create_image(desc_);
+    mask_ = device.create_image(mask_desc);
+    out_ = HostImage(mask_desc);
+    model_ = device.create_background_model(params, desc_);
+    stream_ = device.create_stream();
+  }
+  void frame() override {
+    const cv::Mat& f = (*frames_)[t_++ % frames_->size()];
+    device_.upload(*stream_, ConstImageView{f.ptr<std::uint8_t>(0), desc_, std::size_t(f.step)}, *frame_);
+    model_->enqueue(*stream_, *frame_, *mask_);
+    device_.download(*stream_, *mask_, out_.view());
+    stream_->finish();
+  }
+  const Stream* stream() const override { return stream_.get(); }
+
+ private:
+  Device& device_;
+  std::shared_ptr<const std::vector<cv::Mat>> frames_;
+  ImageDesc desc_{};
+  std::unique_ptr<DeviceImage> frame_, mask_;
+  HostImage out_;
+  std::unique_ptr<BackgroundModel> model_;
+  std::unique_ptr<Stream> stream_;
+  std::size_t t_ = 0;
+};
+
+DeviceJobMaker gmm_job(std::shared_ptr<const std::vector<cv::Mat>> frames) {
+  return [frames](Device& device) { return std::make_unique<GmmJob>(device, frames); };
 }
+
+std::vector<BenchRow> run(const StageContext& ctx) { return run_background_stage(ctx, kStage, false, &gmm_job); }
+SetupJob setup(const BenchOptions&, int width, int height) { return background_setup_job(width, height, &gmm_job); }
 
 }  // namespace
 
-std::vector<BenchRow> run_gmm(const StageContext& ctx) {
-  return run_background_stage(ctx, kStage, false, bench_device);
-}
+StageEntry gmm_stage() { return {kStage, "opencv_bgsegm_mog", &run, &setup}; }
 
 }  // namespace aquavis::bench

@@ -1,18 +1,15 @@
 // Stage "track": one frame of the FCT tracker -- upload, integral image, coarse-to-fine search, training
 // features on the device, the classifier update on the host -- every device, beside OpenCV's TrackerMIL
-// (FCT's closest relative, the anchor) and TrackerCSRT updating on the same frames in the same run. The
-// frames are the synthetic underwater scene (grey), the target its fish, started from the true box.
+// (FCT's closest relative, the anchor), TrackerKCF and TrackerCSRT updating on the same frames in the
+// same run. The frames are the synthetic underwater scene (grey), the target its fish, started from the
+// true box. The tracker keeps its stream to itself: this stage reports wall time only.
 #include <fmt/format.h>
 
 #include <opencv2/imgproc.hpp>
 #include <opencv2/tracking.hpp>
 #include <opencv2/video/tracking.hpp>
 
-#include "aquavis/error.hpp"
-#include "aquavis/synthetic_scene.hpp"
 #include "aquavis/tracker.hpp"
-#include "anchor_background.hpp"
-#include "measure.hpp"
 #include "stages.hpp"
 
 namespace aquavis::bench {
@@ -20,71 +17,76 @@ namespace {
 
 constexpr const char* kStage = "track";
 
-Box start_box(int width, int height) {
-  SyntheticSceneParams sp;
-  sp.width = width;
-  sp.height = height;
-  return SyntheticScene(sp).target_box(0);
-}
+// OpenCV 4.6's TrackerMIL never returns from init() on frames this small (measured: 64x48 hung in its
+// sampler; 72x54 and larger run), so its row is skipped below this size.
+constexpr int kMilMinWidth = 72, kMilMinHeight = 54;
 
-BenchRow bench_opencv(const StageContext& ctx, const std::vector<cv::Mat>& frames, const Box& box, const std::string& impl,
-                      const std::function<cv::Ptr<cv::Tracker>()>& make) {
-  const int w = frames[0].cols, h = frames[0].rows;
-  BenchRow row = make_row(kStage, impl, fmt::format("OpenCV {} CPU, {} threads", CV_VERSION, cv::getNumThreads()), false, w, h);
-  row.variant = "grey";
-  cv::Ptr<cv::Tracker> tracker;
-  cv::Rect r;
-  std::size_t t = 1;
-  const double setup = time_ms([&] {
-    tracker = make();
-    tracker->init(frames[0], cv::Rect(int(box.x), int(box.y), int(box.w), int(box.h)));
-  });
-  fill_row(row, time_frames(LoopSettings::from(ctx.options), [&] { tracker->update(frames[t++ % frames.size()], r); }), setup);
-  return row;
-}
+struct OpenCvTracker {
+  const char* impl;
+  cv::Ptr<cv::Tracker> (*make)();
+  // KCF's default features (colour names) throw on one-channel frames in OpenCV 4.6 (so do its GRAY-only
+  // settings): it gets the same grey pixels as three channels, converted once before timing.
+  bool three_channels = false;
+};
+const OpenCvTracker kAnchors[] = {
+    {"opencv_mil", [] { return cv::Ptr<cv::Tracker>(cv::TrackerMIL::create()); }},
+    {"opencv_kcf", [] { return cv::Ptr<cv::Tracker>(cv::TrackerKCF::create()); }, true},
+    {"opencv_csrt", [] { return cv::Ptr<cv::Tracker>(cv::TrackerCSRT::create()); }},
+};
 
-BenchRow bench_device(const StageContext& ctx, const BenchDevice& target, const std::vector<cv::Mat>& frames, const Box& box) {
-  const int w = frames[0].cols, h = frames[0].rows;
-  BenchRow row = make_row(kStage, std::string(to_string(target.info.backend)) + "_fct", target.info.name, target.info.software, w, h);
-  row.variant = "grey";
-  const ImageDesc desc{w, h, 1, PixelFormat::u8};
-  auto view = [&](std::size_t i) {
-    const cv::Mat& f = frames[i % frames.size()];
-    return ConstImageView{f.ptr<std::uint8_t>(0), desc, std::size_t(f.step)};
-  };
-  std::unique_ptr<Tracker> tracker;
-  std::size_t t = 1;
-  const double setup = time_ms([&] {
-    tracker = make_fct_tracker(*target.device, FctParams{});
+cv::Rect to_rect(const Box& b) { return {int(b.x), int(b.y), int(b.w), int(b.h)}; }
+
+DeviceJobMaker fct_job(std::shared_ptr<const std::vector<cv::Mat>> frames, Box box) {
+  return [frames, box](Device& device) -> std::unique_ptr<FrameJob> {
+    const cv::Mat& f0 = frames->front();
+    const ImageDesc desc{f0.cols, f0.rows, 1, PixelFormat::u8};
+    auto view = [frames, desc](std::size_t i) {
+      const cv::Mat& f = (*frames)[SceneFrames::ping_pong(i, frames->size())];
+      return ConstImageView{f.ptr<std::uint8_t>(0), desc, std::size_t(f.step)};
+    };
+    std::shared_ptr<Tracker> tracker = make_fct_tracker(device, FctParams{});
     tracker->init(view(0), box);
-  });
-  fill_row(row, time_frames(LoopSettings::from(ctx.options), [&] { tracker->update(view(t++)); }), setup);
-  return row;
+    return lambda_job([tracker, view, t = std::size_t(1)]() mutable { tracker->update(view(t++)); });
+  };
+}
+
+std::vector<BenchRow> run(const StageContext& ctx) {
+  std::vector<BenchRow> rows;
+  for (const auto& [width, height] : ctx.options.sizes) {
+    const auto& frames = ctx.frames.get(width, height, 1);
+    const Box box = SceneFrames::target_box(width, height, 0);
+    if (ctx.options.include_anchor)
+      for (const auto& anchor : kAnchors) {
+        if (std::string_view(anchor.impl) == "opencv_mil" && (width < kMilMinWidth || height < kMilMinHeight)) {
+          ctx.say(fmt::format("{} {}x{}: skipped opencv_mil: OpenCV's TrackerMIL hangs on frames below {}x{}", kStage,
+                              width, height, kMilMinWidth, kMilMinHeight));
+          continue;
+        }
+        add_row(ctx, rows, make_row(kStage, anchor.impl, opencv_cpu_device(), false, width, height, "grey"), [&] {
+          auto input = std::make_shared<std::vector<cv::Mat>>(frames);
+          if (anchor.three_channels)
+            for (auto& f : *input) cv::cvtColor(f, f, cv::COLOR_GRAY2BGR);
+          auto tracker = anchor.make();
+          tracker->init((*input)[0], to_rect(box));
+          return lambda_job([tracker, input, t = std::size_t(1), r = cv::Rect()]() mutable {
+            tracker->update((*input)[SceneFrames::ping_pong(t++, input->size())], r);
+          });
+        });
+      }
+    auto shared = std::shared_ptr<const std::vector<cv::Mat>>(&frames, [](const std::vector<cv::Mat>*) {});
+    add_device_rows(ctx, rows, kStage, width, height, "grey", fct_job(shared, box), "_fct");
+  }
+  return rows;
+}
+
+SetupJob setup(const BenchOptions&, int width, int height) {
+  SceneFrames scene;
+  auto frames = std::make_shared<const std::vector<cv::Mat>>(scene.get(width, height, 1));
+  return {"grey", fct_job(frames, SceneFrames::target_box(width, height, 0))};
 }
 
 }  // namespace
 
-std::vector<BenchRow> run_track(const StageContext& ctx) {
-  std::vector<BenchRow> rows;
-  for (const auto& [width, height] : ctx.options.sizes) {
-    const auto frames = background_frames(width, height, 1);
-    const Box box = start_box(width, height);
-    const std::string what = fmt::format("{} {}x{} grey", kStage, width, height);
-    if (ctx.options.include_anchor) {
-      ctx.say(what + ": OpenCV TrackerMIL and TrackerCSRT");
-      rows.push_back(bench_opencv(ctx, frames, box, "opencv_mil", [] { return cv::TrackerMIL::create(); }));
-      rows.push_back(bench_opencv(ctx, frames, box, "opencv_csrt", [] { return cv::TrackerCSRT::create(); }));
-    }
-    for (const auto& target : ctx.devices) {
-      ctx.say(what + ": " + describe(target.info));
-      try {
-        rows.push_back(bench_device(ctx, target, frames, box));
-      } catch (const Error& e) {
-        ctx.say(what + ": skipped " + target.info.name + ": " + e.what());
-      }
-    }
-  }
-  return rows;
-}
+StageEntry track_stage() { return {kStage, "opencv_mil", &run, &setup}; }
 
 }  // namespace aquavis::bench

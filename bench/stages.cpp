@@ -1,24 +1,25 @@
-// The stage table (see stages.hpp).
+// The stage table (see stages.hpp): one line per stage, in the order `--stages all` runs them.
 #include "stages.hpp"
 
-#include <array>
-
-#include "anchor_msrcr.hpp"
+#include <vector>
 
 namespace aquavis::bench {
-namespace {
-const std::array<StageEntry, 4> kStages{{
-    {"enhance", kAnchorMsrcrName, &run_enhance},  // MSRCR colour enhancement
-    {"gmm", "opencv_bgsegm_mog", &run_gmm},       // Gaussian-mixture update alone, K = 4, grey and colour
-    {"detect", "opencv_bgsegm_mog", &run_detect}, // + opening + connected regions, grey and colour
-    {"track", "opencv_mil", &run_track},          // one FCT frame (search + training), grey
-}};
-}  // namespace
 
-std::span<const StageEntry> stage_table() { return kStages; }
+// Each defined in its stage_<name>.cpp.
+StageEntry enhance_stage();   // MSRCR colour enhancement
+StageEntry gmm_stage();       // Gaussian-mixture update alone, K = 4, grey and colour
+StageEntry detect_stage();    // + opening + connected regions, grey and colour
+StageEntry track_stage();     // one FCT frame (search + training), grey
+StageEntry pipeline_stage();  // aquavis::Pipeline end to end: enhance + detect, enhance + track
+
+std::span<const StageEntry> stage_table() {
+  static const std::vector<StageEntry> stages{enhance_stage(), gmm_stage(), detect_stage(), track_stage(),
+                                              pipeline_stage()};
+  return stages;
+}
 
 const StageEntry* find_stage(std::string_view name) {
-  for (const auto& s : kStages)
+  for (const auto& s : stage_table())
     if (s.name == name) return &s;
   return nullptr;
 }

@@ -36,7 +36,7 @@ double percentile(std::span<const double> values, int percent) {
 
 Summary summarize(std::span<const double> values) {
   const auto v = sorted_copy(values);
-  return {median_of_sorted(v), percentile_of_sorted(v, 95)};
+  return {median_of_sorted(v), percentile_of_sorted(v, 95), percentile_of_sorted(v, 99)};
 }
 
 }  // namespace aquavis::bench

@@ -8,9 +8,10 @@ namespace aquavis::bench {
 struct Summary {
   double median = 0;  // middle value; mean of the two middle values when the count is even
   double p95 = 0;     // nearest rank: the value at index ceil(0.95 n) - 1 of the sorted values
+  double p99 = 0;     // nearest rank, as p95 (the maximum below 100 values)
 };
 
-// Both are 0 for an empty list.
+// All are 0 for an empty list.
 Summary summarize(std::span<const double> values);
 double median(std::span<const double> values);
 // Nearest-rank percentile, percent in (0, 100]: sorted[ceil(percent/100 * n) - 1] (computed in integers

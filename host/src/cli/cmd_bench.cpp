@@ -1,6 +1,7 @@
 // aquavis bench: every stage on every backend beside its OpenCV anchor, measured in one run.
 #include <spdlog/spdlog.h>
 
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -13,9 +14,11 @@ namespace aquavis::cli {
 namespace {
 
 struct BenchCommand {
-  std::string stages = "enhance", backends, sizes = "320x240,640x480", json, markdown;
-  double min_seconds = 1.0;
-  int min_frames = 15;
+  std::string stages = "all", backends, sizes = "320x240,640x480,1280x720,1920x1080", json, markdown, plot;
+  bench::BenchOptions defaults;
+  double min_seconds = defaults.min_seconds;
+  int min_frames = defaults.min_frames, max_frames = defaults.max_frames, warmup = defaults.warmup_frames;
+  bool no_anchors = false, no_setup_probes = false;
 
   static std::vector<std::string> split(const std::string& s) {
     std::vector<std::string> out;
@@ -25,9 +28,11 @@ struct BenchCommand {
     return out;
   }
 
-  void run() const {
+  bench::BenchOptions options() const {
     bench::BenchOptions o;
     o.stages = split(stages);
+    for (const auto& name : o.stages)
+      if (name == "all") o.stages = bench::known_stages();
     for (const auto& b : split(backends)) {
       auto parsed = parse_backend(b);
       if (!parsed) throw Error(ErrorKind::invalid_argument, "--backends: unknown backend '" + b + "' (cpu, vulkan, opencl)");
@@ -44,16 +49,44 @@ struct BenchCommand {
     }
     o.min_seconds = min_seconds;
     o.min_frames = min_frames;
+    o.max_frames = max_frames;
+    o.warmup_frames = warmup;
+    o.include_anchor = !no_anchors;
+    o.setup_probes = !no_setup_probes;
+    return o;
+  }
+
+  // A full run takes minutes: find an output that cannot be written before, not after it.
+  static void check_writable(const std::string& path, const char* option) {
+    if (path.empty()) return;
+    const std::filesystem::path parent = std::filesystem::absolute(path).parent_path();
+    std::error_code ec;
+    if (!std::filesystem::is_directory(parent, ec))
+      throw Error(ErrorKind::io, std::string(option) + " " + path + ": cannot write: no folder " + parent.string());
+  }
+
+  void run() const {
+    const bench::BenchOptions o = options();
+    check_writable(json, "--json");
+    check_writable(markdown, "--markdown");
+    check_writable(plot, "--plot");
+    if (!plot.empty() && std::filesystem::path(plot).extension() != ".png")
+      throw Error(ErrorKind::invalid_argument, "--plot " + plot + ": the plot is a PNG; name it FILE.png");
+    // Before describe_machine(): the setup probes fork before this process starts any driver.
+    const auto results = bench::run(o, [](const std::string& line) { spdlog::info("bench: {}", line); });
     const auto machine = bench::describe_machine();
-    const auto rows = bench::run(o, [](const std::string& line) { spdlog::info("bench: {}", line); });
-    bench::print_table(std::cout, machine, rows);
+    bench::print_table(std::cout, machine, results, o);
     auto write = [](const std::string& path, const std::string& text) {
       std::ofstream f(path);
       if (!(f << text)) throw Error(ErrorKind::io, path + ": cannot write");
       spdlog::info("wrote {}", path);
     };
-    if (!json.empty()) write(json, bench::to_json(machine, rows).dump(2) + "\n");
-    if (!markdown.empty()) write(markdown, bench::to_markdown(machine, rows));
+    if (!json.empty()) write(json, bench::to_json(machine, results, o).dump(2) + "\n");
+    if (!markdown.empty()) write(markdown, bench::to_markdown(machine, results, o));
+    if (!plot.empty()) {
+      bench::write_plot(plot, machine, results.rows);
+      spdlog::info("wrote {}", plot);
+    }
   }
 };
 
@@ -62,13 +95,23 @@ struct BenchCommand {
 void add_bench_command(CLI::App& app) {
   auto state = std::make_shared<BenchCommand>();
   auto* cmd = app.add_subcommand("bench", "benchmark stages on every backend beside OpenCV, in one run");
-  cmd->add_option("--stages", state->stages, "comma-separated stages")->capture_default_str();
+  std::string known;
+  for (const auto& s : bench::known_stages()) known += (known.empty() ? "" : ",") + s;
+  cmd->add_option("--stages", state->stages, "comma-separated stages (" + known + ") or all")->capture_default_str();
   cmd->add_option("--backends", state->backends, "comma-separated backends (default: all available)");
   cmd->add_option("--sizes", state->sizes, "comma-separated WIDTHxHEIGHT")->capture_default_str();
   cmd->add_option("--json", state->json, "write the results as JSON");
-  cmd->add_option("--markdown", state->markdown, "write the results as a markdown table");
-  cmd->add_option("--min-seconds", state->min_seconds, "measure each row for at least this long")->capture_default_str();
-  cmd->add_option("--min-frames", state->min_frames, "and at least this many frames")->capture_default_str();
+  cmd->add_option("--markdown", state->markdown, "write the results as markdown tables");
+  cmd->add_option("--plot", state->plot, "draw frames/s by stage and backend into a PNG");
+  cmd->add_option("--min-seconds", state->min_seconds, "time budget of a row: timed frames last at least this long")
+      ->capture_default_str();
+  cmd->add_option("--min-frames", state->min_frames, "and number at least this many")->capture_default_str();
+  cmd->add_option("--max-frames", state->max_frames, "but at most this many")->capture_default_str();
+  cmd->add_option("--warmup", state->warmup, "untimed frames after the setup frame (at most; fewer on slow rows)")
+      ->capture_default_str();
+  cmd->add_flag("--no-anchors", state->no_anchors, "leave out the OpenCV anchors");
+  cmd->add_flag("--no-setup-probes", state->no_setup_probes,
+                "leave out the cold/warm creation probes (child processes with empty caches)");
   cmd->callback([state] { state->run(); });
 }
 
