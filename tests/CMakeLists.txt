@@ -31,6 +31,10 @@ aquavis_test(device_test device parity/device_test.cpp)
 aquavis_test(cli_test cli cli/cli_test.cpp)
 target_compile_definitions(cli_test PRIVATE AQUAVIS_EXE="$<TARGET_FILE:aquavis_cli>")
 add_dependencies(cli_test aquavis_cli)
+aquavis_test(bench_test cli cli/bench_test.cpp)
+target_compile_definitions(bench_test PRIVATE AQUAVIS_EXE="$<TARGET_FILE:aquavis_cli>")
+target_link_libraries(bench_test PRIVATE nlohmann_json::nlohmann_json)
+add_dependencies(bench_test aquavis_cli)
 aquavis_test(data_enhancement_test data data/enhancement_data_test.cpp)
 
 # The exported package: install into a scratch prefix, then build the examples against it on their own.

@@ -1,0 +1,201 @@
+// `aquavis bench` end to end at a small size: every stage on every backend of this machine beside its
+// OpenCV anchors, the JSON's fields and machine record, the markdown and the plot, the setup probe's
+// cold and warm times, and bad options. Small and short (2 timed frames a row) so that it runs in seconds.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <set>
+
+#include "aquavis/device.hpp"
+#include "support/backends.hpp"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+struct Result {
+  int code = -1;
+  std::string output;  // stdout and stderr together
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(AQUAVIS_EXE) + " bench " + args + " 2>&1";
+  Result r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buf{};
+  while (fgets(buf.data(), int(buf.size()), pipe)) r.output += buf.data();
+  const int status = pclose(pipe);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return r;
+}
+
+json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  return json::parse(in);
+}
+
+// The backends this machine must show rows for: those with devices, and those CI requires.
+std::vector<std::string> expected_backends() {
+  std::vector<std::string> out;
+  for (aquavis::Backend b : {aquavis::Backend::cpu, aquavis::Backend::vulkan, aquavis::Backend::opencl}) {
+    bool has = false;
+    try {
+      has = !aquavis::enumerate_devices(b).empty();
+    } catch (const std::exception&) {
+    }
+    if (has || aquavis::test::backend_required(b)) out.emplace_back(aquavis::to_string(b));
+  }
+  return out;
+}
+
+class Bench : public testing::Test {
+ protected:
+  void SetUp() override {
+    dir = fs::temp_directory_path() / ("aquavis_bench_" + std::to_string(::getpid()) + "_" +
+                                       testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  void TearDown() override { fs::remove_all(dir); }
+  fs::path dir;
+};
+
+// 160x120: the smallest size at which the pipeline's idle detector finds the scene's fish (at 80x60 the
+// opening at half resolution erases it) and OpenCV's TrackerMIL runs.
+constexpr const char* kQuick = "--sizes 160x120 --min-seconds 0 --min-frames 2 --warmup 0";
+
+TEST_F(Bench, EveryStageOnEveryBackendBesideItsAnchorsWithTheMachineRecord) {
+  const auto r = run(std::string(kQuick) + " --no-setup-probes --json " + (dir / "b.json").string() + " --markdown " +
+                     (dir / "b.md").string() + " --plot " + (dir / "b.png").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(r.output.find("vulkan validation:"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("skipped"), std::string::npos) << "no row may be skipped here:\n" << r.output;
+  const json j = read_json(dir / "b.json");
+
+  const json& m = j.at("machine");
+  EXPECT_FALSE(m.at("cpu_model").get<std::string>().empty());
+  EXPECT_GT(m.at("cores").get<int>(), 0);
+  EXPECT_GT(m.at("memory_bytes").get<std::uint64_t>(), 0u);
+  for (const char* key : {"os", "kernel", "compiler", "opencv_version", "aquavis_commit"})
+    EXPECT_FALSE(m.at(key).get<std::string>().empty()) << key;
+  std::set<std::string> machine_backends;
+  for (const auto& d : m.at("devices")) {
+    machine_backends.insert(d.at("backend").get<std::string>());
+    EXPECT_FALSE(d.at("name").get<std::string>().empty());
+    EXPECT_FALSE(d.at("driver").get<std::string>().empty());
+    EXPECT_TRUE(d.at("software").is_boolean());
+  }
+  const auto backends = expected_backends();
+  for (const auto& b : backends) EXPECT_TRUE(machine_backends.count(b)) << "machine record lacks " << b;
+
+  // stage -> variants; stage -> anchors; the impl of a backend's rows.
+  const std::vector<std::pair<std::string, std::vector<std::string>>> stages{
+      {"enhance", {""}}, {"gmm", {"grey", "colour"}}, {"detect", {"grey", "colour"}}, {"track", {"grey"}},
+      {"pipeline", {"enhance+detect", "enhance+track"}}};
+  const std::map<std::string, std::vector<std::string>> anchors{
+      {"enhance", {"opencv_gaussianblur_msrcr"}},
+      {"gmm", {"opencv_bgsegm_mog", "opencv_mog2"}},
+      {"detect", {"opencv_bgsegm_mog", "opencv_mog2"}},
+      {"track", {"opencv_mil", "opencv_kcf", "opencv_csrt"}},
+      {"pipeline", {"opencv_pipeline"}}};
+  auto find = [&](const std::string& stage, const std::string& variant, const std::string& impl) -> const json* {
+    for (const auto& row : j.at("results"))
+      if (row.at("stage") == stage && row.at("variant") == variant && row.at("impl") == impl) return &row;
+    return nullptr;
+  };
+  for (const auto& [stage, variants] : stages)
+    for (const auto& variant : variants) {
+      std::vector<std::string> impls = anchors.at(stage);
+      for (const auto& b : backends) impls.push_back(stage == "track" ? b + "_fct" : b);
+      if (std::count(backends.begin(), backends.end(), "opencl") && (stage == "gmm" || stage == "detect"))
+        impls.emplace_back("opencv_mog2_ocl");
+      for (const auto& impl : impls) {
+        const json* row = find(stage, variant, impl);
+        ASSERT_TRUE(row) << "no row " << stage << " " << variant << " " << impl;
+        EXPECT_EQ(row->at("width"), 160);
+        EXPECT_EQ(row->at("height"), 120);
+        EXPECT_GE(row->at("frames").get<int>(), 2);
+        const double median = row->at("median_ms"), p95 = row->at("p95_ms"), p99 = row->at("p99_ms");
+        EXPECT_GT(median, 0) << stage << " " << impl;
+        EXPECT_GE(p95, median) << stage << " " << impl;
+        EXPECT_GE(p99, p95) << stage << " " << impl;
+        EXPECT_NEAR(row->at("fps").get<double>(), 1000.0 / median, 1e-6 * 1000.0 / median);
+        EXPECT_GT(row->at("ratio_to_anchor").get<double>(), 0) << stage << " " << impl;
+        EXPECT_GT(row->at("setup_ms").get<double>(), 0);
+        const bool gpu_api = impl == "vulkan" || impl == "opencl";
+        // The stages that own their stream report device, upload and download times on the GPU APIs.
+        for (const char* key : {"device_ms", "upload_ms", "download_ms"}) {
+          if (gpu_api && (stage == "enhance" || stage == "gmm")) {
+            EXPECT_TRUE(row->at(key).is_number()) << stage << " " << impl << " " << key;
+          } else if (!gpu_api) {
+            EXPECT_TRUE(row->at(key).is_null()) << stage << " " << impl << " " << key;
+          }
+        }
+        if (stage == "pipeline" && !impl.starts_with("opencv")) {
+          EXPECT_FALSE(row->at("steps").empty()) << impl;
+        }
+      }
+    }
+  EXPECT_EQ(j.at("targets").size(), 7u);
+  for (const auto& t : j.at("targets")) EXPECT_TRUE(t.at("met").is_null()) << "no target is at 160x120";
+  EXPECT_TRUE(j.at("setup").empty());
+
+  std::ifstream md(dir / "b.md");
+  const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("| stage | impl | device |"), std::string::npos);
+  EXPECT_NE(text.find("| pipeline | cpu |"), std::string::npos);
+  const cv::Mat plot = cv::imread((dir / "b.png").string());
+  ASSERT_FALSE(plot.empty());
+  EXPECT_GE(plot.cols, 1200);
+  EXPECT_GE(plot.rows, 1200);  // 8 panels of stages and variants
+}
+
+TEST_F(Bench, SetupProbeReportsColdAndWarmCreationApart) {
+  const auto backends = expected_backends();
+  const bool vulkan = std::count(backends.begin(), backends.end(), "vulkan") > 0;
+  const std::string backend = vulkan ? "vulkan" : "opencl";
+  if (!std::count(backends.begin(), backends.end(), backend)) GTEST_SKIP() << "no Vulkan or OpenCL device";
+  // lavapipe builds its pipelines in about a second; PoCL compiles for ~15 s when cold.
+  const auto r = run(std::string(kQuick) + " --stages track --no-anchors --backends " + backend + " --json " +
+                     (dir / "p.json").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const json j = read_json(dir / "p.json");
+  ASSERT_FALSE(j.at("setup").empty()) << r.output;
+  for (const auto& s : j.at("setup")) {
+    EXPECT_EQ(s.at("stage"), "track");
+    EXPECT_EQ(s.at("impl"), backend);
+    EXPECT_EQ(s.at("error"), "") << s.dump();
+    EXPECT_GT(s.at("cold").at("setup_ms").get<double>(), 0);
+    EXPECT_GT(s.at("warm").at("setup_ms").get<double>(), 0);
+    EXPECT_GT(s.at("cold").at("open_ms").get<double>(), 0);
+  }
+  EXPECT_NE(r.output.find("cold setup ms"), std::string::npos) << r.output;
+}
+
+TEST_F(Bench, BadOptionsAreUsageErrorsThatNameWhatIsWrong) {
+  auto r = run("--stages enhance,nonsense");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("unknown stage 'nonsense'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("pipeline"), std::string::npos) << "the known stages are listed: " << r.output;
+  r = run("--sizes 320by240");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("320by240"), std::string::npos) << r.output;
+  r = run("--backends metal");
+  EXPECT_EQ(r.code, 2) << r.output;
+  r = run("--min-frames 5 --max-frames 2");
+  EXPECT_EQ(r.code, 2) << r.output;
+  r = run("--stages enhance --backends cpu --sizes 32x24 --min-seconds 0 --min-frames 1 --no-setup-probes --plot " +
+          (dir / "missing" / "p.png").string());
+  EXPECT_NE(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("cannot write"), std::string::npos) << r.output;
+}
+
+}  // namespace
