@@ -97,6 +97,7 @@ BenchResults run(const BenchOptions& requested, const std::function<void(const s
   if (std::find(options.stages.begin(), options.stages.end(), "all") != options.stages.end())
     options.stages = known_stages();
   BenchResults results;
+  results.load_at_start = load_average();
   // The probes fork first: a child must not inherit a driver this process has started.
   if (options.setup_probes) results.setups = probe_setups(options, requested_backends(options), progress);
   std::vector<BenchDevice> devices;
@@ -112,6 +113,7 @@ BenchResults run(const BenchOptions& requested, const std::function<void(const s
                         std::make_move_iterator(stage_rows.end()));
     fill_ratios(results.rows, first, stage.anchor_impl);
   }
+  results.load_at_end = load_average();
   return results;
 }
 

@@ -3,6 +3,9 @@
 // cmake/AquavisCommit.cmake: the HEAD commit, "-dirty" when tracked files differ), and the devices.
 #include <sys/utsname.h>
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <fstream>
 #include <opencv2/core/version.hpp>
 #include <sstream>
@@ -76,7 +79,34 @@ std::string compiler_name() {
 #endif
 }
 
+// The variables that steer the runtimes and drivers whose speed is measured.
+std::vector<std::pair<std::string, std::string>> relevant_environment() {
+  static const char* const prefixes[] = {"OMP_",  "GOMP_", "KMP_",  "OPENCV_", "POCL_",    "VK_",
+                                         "LP_",   "MESA_", "GALLIUM_", "AQUAVIS_", "CUDA_", "__GL_"};
+  std::vector<std::pair<std::string, std::string>> out;
+  for (char** e = environ; e && *e; ++e) {
+    const std::string entry(*e);
+    const auto eq = entry.find('=');
+    if (eq == std::string::npos) continue;
+    const std::string name = entry.substr(0, eq);
+    for (const char* p : prefixes)
+      if (name.rfind(p, 0) == 0) {
+        out.emplace_back(name, entry.substr(eq + 1));
+        break;
+      }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
 }  // namespace
+
+double load_average() {
+  std::ifstream in("/proc/loadavg");
+  double one = -1;
+  if (!(in >> one)) return -1;
+  return one;
+}
 
 MachineInfo describe_machine() {
   MachineInfo m;
@@ -89,6 +119,7 @@ MachineInfo describe_machine() {
   m.compiler = compiler_name();
   m.opencv_version = CV_VERSION;
   m.aquavis_commit = AQUAVIS_GIT_COMMIT;
+  m.environment = relevant_environment();
   try {
     m.devices = enumerate_devices(nullptr);
   } catch (const std::exception&) {

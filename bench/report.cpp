@@ -33,7 +33,19 @@ std::vector<std::string> machine_lines(const MachineInfo& m) {
   };
   for (const auto& d : m.devices) lines.push_back("device: " + describe(d));
   if (m.devices.empty()) lines.emplace_back("device: none found");
+  std::string env;
+  for (const auto& [name, value] : m.environment) env += (env.empty() ? "" : " ") + name + "=" + value;
+  lines.push_back("environment: " + (env.empty() ? std::string("(none of OMP_*, OPENCV_*, POCL_*, VK_*, ... set)") : env));
   return lines;
+}
+
+std::string load_line(const MachineInfo& m, const BenchResults& r) {
+  auto load = [](double v) { return v < 0 ? std::string("unknown") : fmt::format("{:.2f}", v); };
+  std::string line = fmt::format("load (1-min average): {} at the start, {} at the end, on {} cores", load(r.load_at_start),
+                                 load(r.load_at_end), m.cores);
+  if (std::max(r.load_at_start, r.load_at_end) > 0.5 * m.cores)
+    line += " -- other work was running: expect noisy rows, the CPU-heavy ones most";
+  return line;
 }
 
 std::string settings_line(const BenchOptions& o) {
@@ -152,7 +164,7 @@ nlohmann::json optional_json(const std::optional<double>& v) { return v ? nlohma
 
 void print_table(std::ostream& out, const MachineInfo& machine, const BenchResults& results, const BenchOptions& options) {
   for (const auto& line : machine_lines(machine)) out << line << '\n';
-  out << settings_line(options) << "\n\n";
+  out << load_line(machine, results) << '\n' << settings_line(options) << "\n\n";
   if (results.rows.empty()) out << "(no results)\n";
   else rows_table(results.rows, false).print(out);
   if (!results.setups.empty()) {
@@ -208,6 +220,8 @@ nlohmann::json to_json(const MachineInfo& m, const BenchResults& results, const 
                        {"target", c.target},
                        {"measured", c.measured},
                        {"met", c.met ? nlohmann::json(*c.met) : nlohmann::json(nullptr)}});
+  nlohmann::json environment = nlohmann::json::object();
+  for (const auto& [name, value] : m.environment) environment[name] = value;
   nlohmann::json sizes = nlohmann::json::array();
   for (const auto& [w, h] : o.sizes) sizes.push_back(fmt::format("{}x{}", w, h));
   return {{"machine",
@@ -219,6 +233,7 @@ nlohmann::json to_json(const MachineInfo& m, const BenchResults& results, const 
             {"compiler", m.compiler},
             {"opencv_version", m.opencv_version},
             {"aquavis_commit", m.aquavis_commit},
+            {"environment", environment},
             {"devices", devices}}},
           {"settings",
            {{"stages", o.stages},
@@ -228,7 +243,9 @@ nlohmann::json to_json(const MachineInfo& m, const BenchResults& results, const 
             {"max_frames", o.max_frames},
             {"warmup_frames", o.warmup_frames},
             {"anchors", o.include_anchor},
-            {"setup_probes", o.setup_probes}}},
+            {"setup_probes", o.setup_probes},
+            {"load_at_start", results.load_at_start},
+            {"load_at_end", results.load_at_end}}},
           {"results", rows},
           {"setup", setups},
           {"targets", targets}};
@@ -237,6 +254,7 @@ nlohmann::json to_json(const MachineInfo& m, const BenchResults& results, const 
 std::string to_markdown(const MachineInfo& machine, const BenchResults& results, const BenchOptions& options) {
   std::string md;
   for (const auto& line : machine_lines(machine)) md += "- " + line + "\n";
+  md += "- " + load_line(machine, results) + "\n";
   md += "- " + settings_line(options) + "\n\n";
   md += rows_table(results.rows, true).markdown();
   if (!results.setups.empty()) md += std::string("\n") + kSetupNote + ".\n\n" + setup_table(results.setups).markdown();

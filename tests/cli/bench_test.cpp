@@ -86,6 +86,9 @@ TEST_F(Bench, EveryStageOnEveryBackendBesideItsAnchorsWithTheMachineRecord) {
   EXPECT_GT(m.at("memory_bytes").get<std::uint64_t>(), 0u);
   for (const char* key : {"os", "kernel", "compiler", "opencv_version", "aquavis_commit"})
     EXPECT_FALSE(m.at(key).get<std::string>().empty()) << key;
+  // ctest sets AQUAVIS_VULKAN_VALIDATION for every test: the record names what steers the drivers.
+  EXPECT_EQ(m.at("environment").value("AQUAVIS_VULKAN_VALIDATION", ""), "1") << m.at("environment").dump();
+  EXPECT_GE(j.at("settings").at("load_at_start").get<double>(), 0);
   std::set<std::string> machine_backends;
   for (const auto& d : m.at("devices")) {
     machine_backends.insert(d.at("backend").get<std::string>());

@@ -92,6 +92,9 @@ struct TargetCheck {
 struct BenchResults {
   std::vector<BenchRow> rows;
   std::vector<SetupRow> setups;
+  // The machine's 1-minute load average (/proc/loadavg) when the run started and ended; -1 when unknown.
+  // Above the core count, other work was competing for the CPU and the rows are noisy.
+  double load_at_start = -1, load_at_end = -1;
 };
 
 struct MachineInfo {
@@ -100,7 +103,13 @@ struct MachineInfo {
   std::uint64_t memory_bytes = 0;
   std::string os, kernel, compiler, opencv_version, aquavis_commit;  // commit "-dirty" when the tree was
   std::vector<DeviceInfo> devices;
+  // The environment variables that change what is measured (OMP_*, GOMP_*, OPENCV_*, POCL_*, VK_*, LP_*,
+  // MESA_*, AQUAVIS_*, CUDA_*), name and value, sorted.
+  std::vector<std::pair<std::string, std::string>> environment;
 };
+
+// The 1-minute load average from /proc/loadavg, or -1.
+double load_average();
 
 // Names of the stages run() accepts, in table order.
 std::vector<std::string> known_stages();
