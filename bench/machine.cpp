@@ -1,7 +1,11 @@
-// What machine the numbers come from: /proc/cpuinfo, /proc/meminfo, /etc/os-release, the compiler,
-// OpenCV, the aquavis commit (AQUAVIS_GIT_COMMIT, set by bench/CMakeLists.txt at configure time), devices.
+// What machine the numbers come from: /proc/cpuinfo, /proc/meminfo, /etc/os-release, the kernel, the
+// compiler, OpenCV, the aquavis commit (aquavis_commit.hpp, written at build time by
+// cmake/AquavisCommit.cmake: the HEAD commit, "-dirty" when tracked files differ), and the devices.
 #include <sys/utsname.h>
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <fstream>
 #include <opencv2/core/version.hpp>
 #include <sstream>
@@ -9,10 +13,7 @@
 #include <thread>
 
 #include "aquavis/bench/bench.hpp"
-
-#ifndef AQUAVIS_GIT_COMMIT
-#define AQUAVIS_GIT_COMMIT "unknown"
-#endif
+#include "aquavis_commit.hpp"
 
 namespace aquavis::bench {
 namespace {
@@ -58,7 +59,13 @@ std::string os_name() {
       if (!v.empty()) return v;
     }
   utsname u{};
-  if (uname(&u) == 0) return std::string(u.sysname) + " " + u.release;
+  if (uname(&u) == 0) return u.sysname;
+  return "unknown";
+}
+
+std::string kernel_release() {
+  utsname u{};
+  if (uname(&u) == 0) return std::string(u.release) + " " + u.machine;
   return "unknown";
 }
 
@@ -72,7 +79,34 @@ std::string compiler_name() {
 #endif
 }
 
+// The variables that steer the runtimes and drivers whose speed is measured.
+std::vector<std::pair<std::string, std::string>> relevant_environment() {
+  static const char* const prefixes[] = {"OMP_",  "GOMP_", "KMP_",  "OPENCV_", "POCL_",    "VK_",
+                                         "LP_",   "MESA_", "GALLIUM_", "AQUAVIS_", "CUDA_", "__GL_"};
+  std::vector<std::pair<std::string, std::string>> out;
+  for (char** e = environ; e && *e; ++e) {
+    const std::string entry(*e);
+    const auto eq = entry.find('=');
+    if (eq == std::string::npos) continue;
+    const std::string name = entry.substr(0, eq);
+    for (const char* p : prefixes)
+      if (name.rfind(p, 0) == 0) {
+        out.emplace_back(name, entry.substr(eq + 1));
+        break;
+      }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
 }  // namespace
+
+double load_average() {
+  std::ifstream in("/proc/loadavg");
+  double one = -1;
+  if (!(in >> one)) return -1;
+  return one;
+}
 
 MachineInfo describe_machine() {
   MachineInfo m;
@@ -81,9 +115,11 @@ MachineInfo describe_machine() {
   m.cores = int(std::thread::hardware_concurrency());
   m.memory_bytes = mem_total_bytes();
   m.os = os_name();
+  m.kernel = kernel_release();
   m.compiler = compiler_name();
   m.opencv_version = CV_VERSION;
   m.aquavis_commit = AQUAVIS_GIT_COMMIT;
+  m.environment = relevant_environment();
   try {
     m.devices = enumerate_devices(nullptr);
   } catch (const std::exception&) {

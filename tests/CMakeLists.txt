@@ -46,6 +46,10 @@ target_compile_definitions(run_test PRIVATE AQUAVIS_EXE="$<TARGET_FILE:aquavis_c
 target_link_libraries(run_test PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
 add_dependencies(run_test aquavis_cli)
 aquavis_test(config_test cli cli/config_test.cpp)
+aquavis_test(bench_test cli cli/bench_test.cpp)
+target_compile_definitions(bench_test PRIVATE AQUAVIS_EXE="$<TARGET_FILE:aquavis_cli>")
+target_link_libraries(bench_test PRIVATE nlohmann_json::nlohmann_json)
+add_dependencies(bench_test aquavis_cli)
 aquavis_test(data_enhancement_test data data/enhancement_data_test.cpp)
 
 # The exported package: install into a scratch prefix, then build the examples against it on their own.
