@@ -2,10 +2,7 @@
 // OpenCV anchors, the JSON's fields and machine record, the markdown and the plot, the setup probe's
 // cold and warm times, and bad options. Small and short (2 timed frames a row) so that it runs in seconds.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -13,6 +10,7 @@
 #include <set>
 
 #include "aquavis/device.hpp"
+#include "cli/command.hpp"
 #include "support/backends.hpp"
 
 namespace fs = std::filesystem;
@@ -20,22 +18,8 @@ using nlohmann::json;
 
 namespace {
 
-struct Result {
-  int code = -1;
-  std::string output;  // stdout and stderr together
-};
-
-Result run(const std::string& args) {
-  const std::string cmd = std::string(AQUAVIS_EXE) + " bench " + args + " 2>&1";
-  Result r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), int(buf.size()), pipe)) r.output += buf.data();
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  return r;
-}
+// `aquavis bench ARGS`, its exit code and output.
+aquavis::test::CommandResult run(const std::string& args) { return aquavis::test::run_aquavis("bench " + args); }
 
 json read_json(const fs::path& p) {
   std::ifstream in(p);
