@@ -53,11 +53,22 @@ struct EvalTrackCommand {
   std::vector<std::string> roots;
   bool anchors = false;
   std::string plots;
+  int frame_step = 1;
   TrackOptions track;
   DeviceOptions device;
 
-  std::vector<Run> evaluate(const otb::Sequence& seq, Device& dev) const {
-    const std::vector<HostImage> frames = read_frames(seq);
+  std::vector<Run> evaluate(const otb::Sequence& full, Device& dev) const {
+    // --frame-step N: every N-th frame and its truth, as a robot running at 1/N of the frame rate sees it.
+    otb::Sequence seq = full;
+    std::vector<HostImage> frames;
+    {
+      std::vector<HostImage> all = read_frames(full);
+      seq.truth.clear();
+      for (std::size_t i = 0; i < all.size() && i < full.truth.size(); i += std::size_t(frame_step)) {
+        frames.push_back(std::move(all[i]));
+        seq.truth.push_back(full.truth[i]);
+      }
+    }
     const std::size_t n = std::min(frames.size(), seq.truth.size());
     if (!seq.truth[0]) throw Error(ErrorKind::io, seq.root.string() + ": the first frame has no ground-truth box to start from");
     std::vector<Run> runs;
@@ -159,6 +170,8 @@ void add_eval_track_command(CLI::App& eval) {
   cmd->add_option("SEQ_DIR", state->roots, "sequence folders: img/ + groundtruth_rect.txt (OTB) or groundtruth.txt (VOT)")->required();
   cmd->add_flag("--anchors", state->anchors, "also run OpenCV's MIL, KCF and CSRT on the same frames");
   cmd->add_option("--plots", state->plots, "folder for success and precision plots (PNG), per sequence and overall");
+  cmd->add_option("--frame-step", state->frame_step, "track every N-th frame only (a robot at 1/N of the frame rate)")
+      ->check(CLI::Range(1, 30))->capture_default_str();
   state->track.add_to(*cmd);
   state->device.add_to(*cmd);
   cmd->callback([state] { state->run(); });
