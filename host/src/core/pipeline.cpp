@@ -71,14 +71,18 @@ PipelineFrame Pipeline::process(ConstImageView frame, double t) {
     view = enhanced_.view();
     out.enhance_ms = ms_since(t0);
   }
+  // Both modes run the detector (tracking: to verify the track); its time and regions go into `out`.
+  auto detect = [&]() -> const Detection& {
+    const auto t0 = std::chrono::steady_clock::now();
+    detection_ = detector_->detect(view);
+    out.detect_ms = ms_since(t0);
+    out.detected = true;
+    out.regions = detection_.regions;
+    return detection_;
+  };
   if (mode_ == PipelineMode::detect) {
     if (detect_count_++ % params_.detect_every == 0) {
-      const auto t0 = std::chrono::steady_clock::now();
-      detection_ = detector_->detect(view);
-      const Detection& d = detection_;
-      out.detect_ms = ms_since(t0);
-      out.detected = true;
-      out.regions = d.regions;
+      const Detection& d = detect();
       streak_ = d.target && d.target->area >= params_.wake_area ? streak_ + 1 : 0;
       if (streak_ >= params_.wake_frames) {  // wake up: track from the detected box on this frame
         const auto t1 = std::chrono::steady_clock::now();
@@ -95,12 +99,7 @@ PipelineFrame Pipeline::process(ConstImageView frame, double t) {
     out.track_ms = ms_since(t0);
     bool confirmed = true;
     if (params_.verify_frames > 0) {
-      const auto t1 = std::chrono::steady_clock::now();
-      detection_ = detector_->detect(view);
-      const Detection& d = detection_;
-      out.detect_ms = ms_since(t1);
-      out.detected = true;
-      out.regions = d.regions;
+      const Detection& d = detect();
       confirmed = false;
       for (const auto& r : d.regions) confirmed = confirmed || iou(r.box, out.track->box) > 0.1;
       unconfirmed_ = confirmed ? 0 : unconfirmed_ + 1;
