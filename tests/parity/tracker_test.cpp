@@ -106,4 +106,27 @@ TEST(Kalman, ConstantVelocityAndAccelerationFollowTheirMotion) {
   EXPECT_EQ(off.predict().x, 7);
 }
 
+// The interacting model follows steady motion as CV does, and when the target stops it comes back to
+// the last position within a few frames, where CV keeps extrapolating its old velocity for many.
+TEST(Kalman, InteractingModelsStopWhenTheTargetStops) {
+  KalmanPredictor cv(KalmanModel::constant_velocity, 0.01, 4.0), imm(KalmanModel::interacting, 0.01, 4.0);
+  cv.reset({0, 0});
+  imm.reset({0, 0});
+  auto step = [&](Point2 z) {
+    const Point2 a = cv.predict(), b = imm.predict();
+    cv.correct(z);
+    imm.correct(z);
+    return std::pair{std::hypot(a.x - z.x, a.y - z.y), std::hypot(b.x - z.x, b.y - z.y)};
+  };
+  std::pair<double, double> error;
+  for (int t = 1; t <= 40; ++t) error = step({5.0 * t, 0});
+  EXPECT_LT(error.first, 1.0);
+  EXPECT_LT(error.second, 1.0);
+  EXPECT_GT(imm.velocity().x, 4.0);
+  for (int t = 0; t < 6; ++t) error = step({200, 0});  // stopped at x = 200
+  EXPECT_GT(error.first, 5.0);  // CV: still expects it to move on
+  EXPECT_LT(error.second, 1.0);
+  EXPECT_LT(std::abs(imm.velocity().x), 1.0);
+}
+
 }  // namespace

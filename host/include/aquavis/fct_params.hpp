@@ -8,6 +8,8 @@ enum class KalmanModel {
   off,                    // search around the last position (plain FCT)
   constant_velocity,      // 4 states (x, y, vx, vy): the earlier prototype
   constant_acceleration,  // 6 states (x, y, vx, vy, ax, ay): equation 10 of the amphibious-robot paper
+  interacting,            // constant velocity mixed with holding still (interacting multiple models, IMM);
+                          // the still model's random step has the measurement's variance r
 };
 
 struct FctParams {
@@ -26,11 +28,15 @@ struct FctParams {
   int fine_step = 1;
   double min_sigma = 1.0;      // guard: a feature's standard deviation is at least this (feature units)
 
-  // Motion prediction. Measured on the five OTB/VOT sequences of shared/data (mean success AUC, see
-  // docs/benchmarks.md): CV q = 0.01, r = 25 gave 0.482-0.490 across nearby q and r, CA 0.37-0.45 (its
-  // extrapolation overshoots on erratic targets), no prediction 0.505.
-  KalmanModel kalman = KalmanModel::constant_velocity;
-  double process_noise = 0.01;     // q: spectral density of the white acceleration (jerk for CA), px^2/frame^k
+  // Motion prediction. Mean success AUC, FCT seeds 1-5 (eval track; docs/benchmarks.md "Motion prediction"):
+  //   5 OTB/VOT sequences of shared/data: off 0.451, cv q=0.01 0.413, imm q=3 0.452 -- no predictor beats
+  //   the last position there: even with the true positions, extrapolating the velocity misses by as
+  //   much as not moving does (their motion is jitter at 30 fps);
+  //   12 synthetic-scene sequences (`aquavis scene`, smooth motion), every frame / every 2nd / every 4th:
+  //   off 0.425 / 0.303 / 0.125, cv q=10 0.442 / 0.539 / 0.348, imm q=3 0.373 / 0.426 / 0.339.
+  // imm follows steady motion and falls back to the last position when the motion is erratic.
+  KalmanModel kalman = KalmanModel::interacting;
+  double process_noise = 3.0;      // q: spectral density of the white acceleration (jerk for CA), px^2/frame^k
   double measurement_noise = 25.0; // r: variance of a measured position, px^2 (FCT's jitter is a few px)
   // Tracker state. The confidence of a frame is its best naive-Bayes score divided by the typical score of
   // the tracked frames so far (an exponential mean, weight confidence_memory for the newest): about 1

@@ -8,7 +8,7 @@ void TrackOptions::add_to(CLI::App& cmd) { add_to(cmd, PipelineParams(), "--lear
 
 void TrackOptions::add_to(CLI::App& cmd, const PipelineParams& defaults, const std::string& learning_rate_flag) {
   keys.add(cmd, "--tracker", "track.tracker", "the tracker", defaults);
-  keys.add(cmd, "--kalman", "track.kalman.model", "motion prediction: ca (constant acceleration), cv (constant velocity) or off",
+  keys.add(cmd, "--kalman", "track.kalman.model", "motion prediction: imm (constant velocity or holding still, whichever fits), cv (constant velocity), ca (constant acceleration) or off",
            defaults);
   keys.add(cmd, "--features", "track.fct.features", "FCT: random Haar-like features", defaults);
   keys.add(cmd, learning_rate_flag, "track.fct.learning_rate", "FCT: lambda, weight of the old classifier", defaults);

@@ -23,7 +23,7 @@ struct TrackOptions {
   void check() const { (void)resolved(); }
   // The chosen tracker, with `model` in place of --kalman when given.
   std::unique_ptr<Tracker> make(Device& device, std::optional<KalmanModel> model = std::nullopt) const;
-  std::string label(KalmanModel model) const;  // "aquavis fct+kalman(cv)", "aquavis fct", ...
+  std::string label(KalmanModel model) const;  // "aquavis fct+kalman(imm)", "aquavis fct", ...
 };
 
 }  // namespace aquavis::cli

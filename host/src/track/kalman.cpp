@@ -1,16 +1,14 @@
+// One code path for every model: a bank of Kalman filters over the same state, mixed as in the
+// interacting multiple model estimator (Blom & Bar-Shalom 1988). CV and CA are a bank of one (the mixing
+// is then the identity and this is the plain Kalman filter); imm is CV beside a "holding still" model.
 #include "aquavis/kalman.hpp"
 
 #include <Eigen/Dense>
+#include <cmath>
+#include <numbers>
+#include <vector>
 
 namespace aquavis {
-
-struct KalmanPredictor::State {
-  KalmanModel model;
-  int n = 0;  // states: 0 (off), 4 or 6
-  Eigen::MatrixXd F, Q, H, R, P;
-  Eigen::VectorXd x;
-  Point2 last;
-};
 
 namespace {
 
@@ -23,25 +21,74 @@ Eigen::MatrixXd axis_noise(int order, double q) {
   return a * q;
 }
 
+struct Filter {
+  Eigen::MatrixXd F, Q;
+  Eigen::VectorXd x;
+  Eigen::MatrixXd P;
+};
+
+// State order as in the paper: x, y, vx, vy[, ax, ay]; `order` derivatives per axis (2 or 3).
+Filter moving_model(int order, double q) {
+  const int n = 2 * order;
+  Filter f;
+  f.F = Eigen::MatrixXd::Identity(n, n);
+  for (int i = 0; i + 2 < n; ++i) f.F(i, i + 2) = 1.0;  // position += velocity, velocity += acceleration
+  if (order == 3) f.F(0, 4) = f.F(1, 5) = 0.5;          // position += acceleration / 2
+  const Eigen::MatrixXd a = axis_noise(order, q);
+  f.Q = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < order; ++i)
+    for (int j = 0; j < order; ++j) f.Q(2 * i, 2 * j) = f.Q(2 * i + 1, 2 * j + 1) = a(i, j);
+  return f;
+}
+
+// The target holds still, up to a random step of variance `step_variance` (px^2) per frame: the
+// velocity is forgotten every frame. In the CV state layout, so that the two models mix.
+Filter still_model(double step_variance) {
+  Filter f;
+  f.F = Eigen::MatrixXd::Zero(4, 4);
+  f.F(0, 0) = f.F(1, 1) = 1.0;
+  f.Q = Eigen::MatrixXd::Zero(4, 4);
+  f.Q(0, 0) = f.Q(1, 1) = step_variance;
+  f.Q(2, 2) = f.Q(3, 3) = step_variance;  // what the velocity may be when the target starts moving again
+  return f;
+}
+
 }  // namespace
+
+struct KalmanPredictor::State {
+  KalmanModel model;
+  int n = 0;  // states: 0 (off), 4 or 6
+  std::vector<Filter> filters;
+  Eigen::MatrixXd H, R;
+  Eigen::MatrixXd transition;  // transition(i, j): probability of going from model i to model j
+  Eigen::VectorXd weight;      // probability of each model
+  Point2 last;
+
+  Eigen::VectorXd blended() const {  // the estimate: the models' states weighted by their probabilities
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+    for (std::size_t j = 0; j < filters.size(); ++j) x += weight(Eigen::Index(j)) * filters[j].x;
+    return x;
+  }
+};
 
 KalmanPredictor::KalmanPredictor(KalmanModel model, double q, double r) : s_(std::make_unique<State>()) {
   s_->model = model;
   if (model == KalmanModel::off) return;
-  const int order = model == KalmanModel::constant_velocity ? 2 : 3;  // derivatives per axis
-  const int n = 2 * order;
-  s_->n = n;
-  // State order as in the paper: x, y, vx, vy[, ax, ay].
-  s_->F = Eigen::MatrixXd::Identity(n, n);
-  for (int i = 0; i + 2 < n; ++i) s_->F(i, i + 2) = 1.0;            // position += velocity, velocity += acceleration
-  if (order == 3) s_->F(0, 4) = s_->F(1, 5) = 0.5;                  // position += acceleration / 2
-  const Eigen::MatrixXd a = axis_noise(order, q);
-  s_->Q = Eigen::MatrixXd::Zero(n, n);
-  for (int i = 0; i < order; ++i)
-    for (int j = 0; j < order; ++j) s_->Q(2 * i, 2 * j) = s_->Q(2 * i + 1, 2 * j + 1) = a(i, j);
-  s_->H = Eigen::MatrixXd::Zero(2, n);
+  if (model == KalmanModel::constant_acceleration) {
+    s_->filters = {moving_model(3, q)};
+  } else {
+    s_->filters = {moving_model(2, q)};
+    if (model == KalmanModel::interacting) s_->filters.push_back(still_model(r));
+  }
+  const std::size_t models = s_->filters.size();
+  s_->n = int(s_->filters[0].F.rows());
+  s_->H = Eigen::MatrixXd::Zero(2, s_->n);
   s_->H(0, 0) = s_->H(1, 1) = 1.0;  // (the paper's H repeats its second row: a typo)
   s_->R = Eigen::MatrixXd::Identity(2, 2) * r;
+  // A target keeps its kind of motion for about ten frames (1 / (1 - 0.9)) before it switches.
+  constexpr double stay = 0.9;
+  s_->transition = Eigen::MatrixXd::Constant(Eigen::Index(models), Eigen::Index(models), models > 1 ? (1 - stay) / double(models - 1) : 0.0);
+  s_->transition.diagonal().setConstant(models > 1 ? stay : 1.0);
   reset({0, 0});
 }
 
@@ -52,42 +99,79 @@ KalmanPredictor& KalmanPredictor::operator=(KalmanPredictor&&) noexcept = defaul
 void KalmanPredictor::reset(Point2 p) {
   s_->last = p;
   if (s_->n == 0) return;
-  s_->x = Eigen::VectorXd::Zero(s_->n);
-  s_->x(0) = p.x;
-  s_->x(1) = p.y;
-  // Position as measured; velocity up to ~10 px/frame and acceleration up to ~3 px/frame^2 a priori.
-  s_->P = Eigen::MatrixXd::Zero(s_->n, s_->n);
-  s_->P(0, 0) = s_->P(1, 1) = s_->R(0, 0);
-  s_->P(2, 2) = s_->P(3, 3) = 100.0;
-  if (s_->n == 6) s_->P(4, 4) = s_->P(5, 5) = 9.0;
+  for (Filter& f : s_->filters) {
+    f.x = Eigen::VectorXd::Zero(s_->n);
+    f.x(0) = p.x;
+    f.x(1) = p.y;
+    // Position as measured; velocity up to ~10 px/frame and acceleration up to ~3 px/frame^2 a priori.
+    f.P = Eigen::MatrixXd::Zero(s_->n, s_->n);
+    f.P(0, 0) = f.P(1, 1) = s_->R(0, 0);
+    f.P(2, 2) = f.P(3, 3) = 100.0;
+    if (s_->n == 6) f.P(4, 4) = f.P(5, 5) = 9.0;
+  }
+  s_->weight = Eigen::VectorXd::Constant(Eigen::Index(s_->filters.size()), 1.0 / double(s_->filters.size()));
 }
 
 Point2 KalmanPredictor::predict() {
   if (s_->n == 0) return s_->last;
-  s_->x = s_->F * s_->x;
-  s_->P = s_->F * s_->P * s_->F.transpose() + s_->Q;
+  auto& filters = s_->filters;
+  const Eigen::Index models = Eigen::Index(filters.size());
+  // Mixing: each model starts from the blend of all models' estimates, weighted by the probability
+  // that the target was in that model given that it is now in this one.
+  const Eigen::VectorXd predicted_weight = s_->transition.transpose() * s_->weight;
+  std::vector<Filter> mixed = filters;
+  for (Eigen::Index j = 0; j < models && models > 1; ++j) {
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(s_->n);
+    for (Eigen::Index i = 0; i < models; ++i)
+      x += s_->transition(i, j) * s_->weight(i) / predicted_weight(j) * filters[std::size_t(i)].x;
+    Eigen::MatrixXd P = Eigen::MatrixXd::Zero(s_->n, s_->n);
+    for (Eigen::Index i = 0; i < models; ++i) {
+      const Eigen::VectorXd d = filters[std::size_t(i)].x - x;
+      P += s_->transition(i, j) * s_->weight(i) / predicted_weight(j) * (filters[std::size_t(i)].P + d * d.transpose());
+    }
+    mixed[std::size_t(j)].x = x;
+    mixed[std::size_t(j)].P = P;
+  }
+  for (Eigen::Index j = 0; j < models; ++j) {
+    Filter& f = filters[std::size_t(j)];
+    f.x = f.F * mixed[std::size_t(j)].x;
+    f.P = f.F * mixed[std::size_t(j)].P * f.F.transpose() + f.Q;
+  }
+  s_->weight = predicted_weight;
   return position();
 }
 
 void KalmanPredictor::correct(Point2 z) {
   s_->last = z;
   if (s_->n == 0) return;
-  const Eigen::Vector2d innovation = Eigen::Vector2d(z.x, z.y) - s_->H * s_->x;
-  const Eigen::Matrix2d S = s_->H * s_->P * s_->H.transpose() + s_->R;
-  const Eigen::MatrixXd K = s_->P * s_->H.transpose() * S.inverse();
-  s_->x += K * innovation;
   const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(s_->n, s_->n);
-  s_->P = (I - K * s_->H) * s_->P;
+  Eigen::VectorXd likelihood(Eigen::Index(s_->filters.size()));
+  for (std::size_t j = 0; j < s_->filters.size(); ++j) {
+    Filter& f = s_->filters[j];
+    const Eigen::Vector2d innovation = Eigen::Vector2d(z.x, z.y) - s_->H * f.x;
+    const Eigen::Matrix2d S = s_->H * f.P * s_->H.transpose() + s_->R;
+    const Eigen::Matrix2d S_inv = S.inverse();
+    const Eigen::MatrixXd K = f.P * s_->H.transpose() * S_inv;
+    f.x += K * innovation;
+    f.P = (I - K * s_->H) * f.P;
+    const double d2 = innovation.dot(S_inv * innovation);
+    likelihood(Eigen::Index(j)) = std::exp(-0.5 * d2) / (2 * std::numbers::pi * std::sqrt(S.determinant()));
+  }
+  const Eigen::VectorXd w = s_->weight.cwiseProduct(likelihood);
+  // A measurement that no model explains (likelihoods underflow) keeps the model probabilities.
+  if (w.sum() > 1e-300) s_->weight = w / w.sum();
 }
 
 Point2 KalmanPredictor::position() const {
   if (s_->n == 0) return s_->last;
-  return {s_->x(0), s_->x(1)};
+  const Eigen::VectorXd x = s_->blended();
+  return {x(0), x(1)};
 }
 
 Point2 KalmanPredictor::velocity() const {
   if (s_->n == 0) return {0, 0};
-  return {s_->x(2), s_->x(3)};
+  const Eigen::VectorXd x = s_->blended();
+  return {x(2), x(3)};
 }
 
 }  // namespace aquavis
