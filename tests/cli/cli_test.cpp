@@ -8,6 +8,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "aquavis/otb.hpp"
+#include "aquavis/synthetic_scene.hpp"
 #include "command.hpp"
 #include "support/test_images.hpp"
 
@@ -295,12 +297,33 @@ TEST_F(Cli, EvalTrackScoresOtbSequencesAndWritesPlots) {
   write_tracking_sequence(dir / "seq", 20);
   const auto r = run("eval track " + (dir / "seq").string() + " --backend cpu --plots " + (dir / "plots").string());
   ASSERT_EQ(r.code, 0) << r.output;
-  EXPECT_NE(r.output.find("aquavis fct+kalman(cv)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("aquavis fct+kalman(imm)"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("aquavis fct (no prediction)"), std::string::npos) << r.output;
   EXPECT_TRUE(fs::exists(dir / "plots/overall.png"));
   EXPECT_TRUE(fs::exists(dir / "plots/seq.png"));
   const auto missing = run("eval track " + (dir / "nothing").string() + " --backend cpu");
   EXPECT_EQ(missing.code, 3) << missing.output;
+}
+
+TEST_F(Cli, SceneWritesAnOtbSequenceThatEvalTrackScores) {
+  auto r = run("scene " + (dir / "fish").string() + " --frames 12 --width 160 --height 120 --speed 2");
+  ASSERT_EQ(r.code, 0) << r.output;
+  int frames = 0;
+  for (const auto& e : fs::directory_iterator(dir / "fish/img")) frames += e.path().extension() == ".png";
+  EXPECT_EQ(frames, 12);
+  const auto truth = aquavis::otb::read_groundtruth(dir / "fish/groundtruth_rect.txt");
+  ASSERT_EQ(truth.size(), 12u);
+  const aquavis::SyntheticScene scene(aquavis::SyntheticSceneParams{160, 120, 12, 15.0, 2.0, 1});
+  for (int i : {0, 11}) {  // 1-based in the file, 0-based once read, to the written precision
+    ASSERT_TRUE(truth[std::size_t(i)]);
+    EXPECT_NEAR(truth[std::size_t(i)]->x, scene.target_box(i).x, 0.006);
+    EXPECT_NEAR(truth[std::size_t(i)]->w, scene.target_box(i).w, 0.006);
+  }
+  EXPECT_FALSE(fs::exists(dir / "fish/groundtruth_rect.txt.partial"));
+  r = run("eval track " + (dir / "fish").string() + " --backend cpu");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("fish "), std::string::npos) << r.output;
+  EXPECT_EQ(run("scene " + (dir / "bad").string() + " --speed 0").code, 2);
 }
 
 TEST_F(Cli, RunWithoutInputDetectsAndTracksTheFishOfTheSyntheticScene) {

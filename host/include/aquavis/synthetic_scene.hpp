@@ -15,6 +15,7 @@ struct SyntheticSceneParams {
   int height = 240;
   int frames = 150;
   double fps = 15.0;  // the spherical robot's capture rate
+  double speed = 1.0; // the fish's speed along its path (1: one figure-of-eight in 9 s, up to ~80 px/s at 320x240)
   std::uint32_t seed = 1;
 };
 

@@ -37,10 +37,12 @@ double value_noise(double x, double y, double cell, std::uint32_t seed) {
 SyntheticScene::SyntheticScene(const SyntheticSceneParams& p) : params_(p) {
   if (p.width < 16 || p.height < 16 || p.frames < 1 || !(p.fps > 0))
     throw Error(ErrorKind::invalid_argument, "synthetic scene needs at least 16x16 pixels, one frame and fps > 0");
+  if (!(p.speed > 0) || !std::isfinite(p.speed))
+    throw Error(ErrorKind::invalid_argument, "synthetic scene: the fish's speed must be a finite number > 0");
 }
 
 SyntheticScene::Fish SyntheticScene::fish(int index) const {
-  const double W = params_.width, H = params_.height, t = index / params_.fps;
+  const double W = params_.width, H = params_.height, t = index * params_.speed / params_.fps;
   // A slow figure-of-eight across the upper and middle water, a little faster than the robot can turn.
   const double cx = W * (0.5 + 0.36 * std::sin(2 * kPi * t / 9.0 + 0.3));
   const double cy = H * (0.42 + 0.18 * std::sin(4 * kPi * t / 9.0));
