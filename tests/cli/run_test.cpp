@@ -303,11 +303,11 @@ TEST_F(Run, CamerasAndStreamsThatCannotBeOpenedAreInputErrors) {
   EXPECT_LT(seconds, 10.0) << "the open timeout bounds the wait";
 }
 
-// A one-shot HTTP server on 127.0.0.1 that sends `body` to each request and then hangs up: a network
-// stream that drops when the bytes run out.
+// An HTTP server on 127.0.0.1 that sends `body` to each request and then hangs up: a network stream that
+// drops when the bytes run out. After `connections` requests it stops listening (connections refused).
 class DroppingHttpServer {
  public:
-  explicit DroppingHttpServer(std::string body) : body_(std::move(body)) {
+  explicit DroppingHttpServer(std::string body, int connections = 1000) : body_(std::move(body)), connections_(connections) {
     fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
     sockaddr_in addr{};
     addr.sin_family = AF_INET;
@@ -322,15 +322,15 @@ class DroppingHttpServer {
   }
   ~DroppingHttpServer() {
     stop_ = true;
-    ::shutdown(fd_, SHUT_RDWR);
-    ::close(fd_);
+    stop_listening();  // (unless the thread did after its last connection); wakes a pending accept()
     thread_.join();
   }
   int port() const { return port_; }
 
  private:
   void serve() {
-    while (!stop_) {
+    for (int served = 0; !stop_; ++served) {
+      if (served == connections_) return stop_listening();
       const int client = ::accept(fd_, nullptr, nullptr);
       if (client < 0) return;
       char request[4096];
@@ -341,8 +341,16 @@ class DroppingHttpServer {
       ::close(client);
     }
   }
+  void stop_listening() {
+    const int fd = fd_.exchange(-1);
+    if (fd < 0) return;
+    ::shutdown(fd, SHUT_RDWR);
+    ::close(fd);
+  }
   std::string body_;
-  int fd_ = -1, port_ = 0;
+  int connections_;
+  std::atomic<int> fd_{-1};
+  int port_ = 0;
   std::atomic<bool> stop_{false};
   std::thread thread_;
 };
@@ -360,6 +368,30 @@ TEST_F(Run, ANetworkStreamThatDropsMidwayIsALostInput) {
   const auto lines = json_lines(dir / "run.jsonl");
   EXPECT_GT(lines.size(), 5u) << r.output;
   EXPECT_LT(lines.size(), 40u) << r.output;
+}
+
+TEST_F(Run, ADroppedStreamIsReconnectedAsOftenAsAskedThenLost) {
+  write_video(dir / "full.avi", 40);
+  std::ifstream in(dir / "full.avi", std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  // Every connection drops halfway; the third is the last the server takes.
+  const DroppingHttpServer server(bytes.substr(0, bytes.size() / 2), 3);
+  const auto r = run_aquavis("run http://127.0.0.1:" + std::to_string(server.port()) + "/live.avi --backend cpu -q --open-timeout 5 " +
+                             "--read-timeout 5 --reconnect 2 --reconnect-delay 0.1 --json " + (dir / "run.jsonl").string());
+  EXPECT_EQ(r.code, 6) << r.output;
+  EXPECT_TRUE(contains(r.output, "reconnecting (1 of 2)")) << r.output;
+  EXPECT_TRUE(contains(r.output, "reconnected 2 times")) << r.output;
+  // Three connections of the same half video, numbered on from one connection to the next, with t
+  // increasing across the gaps.
+  const auto lines = json_lines(dir / "run.jsonl");
+  EXPECT_GT(lines.size(), 30u) << r.output;
+  EXPECT_LT(lines.size(), 120u) << r.output;
+  double last_t = -1;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    EXPECT_EQ(lines[i]["frame"].get<int>(), lines[0]["frame"].get<int>() + int(i)) << lines[i];
+    EXPECT_GT(lines[i]["t"].get<double>(), last_t) << lines[i];
+    last_t = lines[i]["t"].get<double>();
+  }
 }
 
 TEST_F(Run, CtrlCEndsCleanlyWithTheSummaryAndCompleteJsonLines) {

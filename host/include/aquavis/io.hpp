@@ -52,6 +52,8 @@ class FrameSource {
   virtual std::optional<Frame> next() = 0;
   // Where Frame::t comes from (a video may start with TimeBase::stream and fall back to frame_rate).
   virtual TimeBase time_base() const { return TimeBase::frame_rate; }
+  // Times a dropped camera or stream was opened again (SourceOptions::reconnect_attempts).
+  virtual int reconnects() const { return 0; }
 };
 
 struct SourceOptions {
@@ -62,6 +64,12 @@ struct SourceOptions {
   // false: a frame whose size differs from the first one's throws; true: it is delivered (the caller
   // adapts, e.g. restarts its pipeline).
   bool allow_size_change = false;
+  // Cameras and network streams that stop delivering frames are opened again, up to this many times in
+  // a row, reconnect_delay apart, before next() throws InputLost; a frame read resets the count. Frame
+  // indices go on counting, and t goes on from the wall-clock time of the gap (a new connection's
+  // timestamps start again at 0). 0: the first drop is final.
+  int reconnect_attempts = 0;
+  std::chrono::milliseconds reconnect_delay{1000};
 };
 
 // INPUT is

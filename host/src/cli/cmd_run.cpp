@@ -68,7 +68,8 @@ struct RunCommand {
   std::string input, config;
   RunOutputPaths outputs;
   int frames = 0;
-  double sequence_fps = 0, open_timeout_s = 10, read_timeout_s = 10;
+  double sequence_fps = 0, open_timeout_s = 10, read_timeout_s = 10, reconnect_delay_s = 1;
+  int reconnect_attempts = 0;
   bool quiet = false;
   std::vector<std::string> sets;
   EnhanceOptions enhance;
@@ -105,6 +106,8 @@ struct RunCommand {
     so.sequence_fps = sequence_fps;
     so.open_timeout = std::chrono::milliseconds(std::llround(open_timeout_s * 1000));
     so.read_timeout = std::chrono::milliseconds(std::llround(read_timeout_s * 1000));
+    so.reconnect_attempts = reconnect_attempts;
+    so.reconnect_delay = std::chrono::milliseconds(std::llround(reconnect_delay_s * 1000));
     so.allow_size_change = true;  // handled here: the pipeline restarts at the new size
     auto source = io::open_source(input, so);
     spdlog::info("input: {} {}{}", io::to_string(source->kind()), input,
@@ -142,7 +145,8 @@ struct RunCommand {
       out.close();
       end.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
       end.input = (scene ? std::string("the synthetic scene") : std::string(io::to_string(source->kind())) + " " + input) + ", t from " +
-                  std::string(io::to_string(source->time_base()));
+                  std::string(io::to_string(source->time_base())) +
+                  (source->reconnects() ? ", reconnected " + std::to_string(source->reconnects()) + " times" : std::string());
       stats.print(std::cout, end);
       if (scene)
         std::cout << "run: accuracy on the synthetic scene: the fish among the regions on " << score.found << " of "
@@ -228,6 +232,11 @@ void add_run_command(CLI::App& app) {
       ->check(CLI::PositiveNumber)->capture_default_str();
   cmd->add_option("--read-timeout", state->read_timeout_s, "network streams: seconds to wait for a frame before the stream counts as lost")
       ->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--reconnect", state->reconnect_attempts,
+                  "cameras and streams: open a dropped input again up to this many times in a row before it counts as lost")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd->add_option("--reconnect-delay", state->reconnect_delay_s, "seconds between reconnection attempts")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
   cmd->add_flag("-q,--quiet", state->quiet, "no progress line");
   const PipelineParams defaults;
   auto& keys = state->pipeline_keys;

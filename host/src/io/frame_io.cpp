@@ -2,12 +2,16 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 #include <set>
 #include <system_error>
+#include <thread>
 #include <vector>
+
+#include <spdlog/spdlog.h>
 
 #include "aquavis/error.hpp"
 #include "aquavis/io.hpp"
@@ -87,8 +91,11 @@ class ListSource final : public FrameSource {
 // Videos, cameras and streams: everything OpenCV's VideoCapture reads.
 class CaptureSource final : public FrameSource {
  public:
-  CaptureSource(std::string name, MediaKind kind, std::unique_ptr<cv::VideoCapture> cap, const SourceOptions& o)
-      : name_(std::move(name)), kind_(kind), cap_(std::move(cap)), options_(o) {
+  // Opens the capture again after a drop (cameras and streams); throws Error(io) when it cannot.
+  using Reopen = std::function<std::unique_ptr<cv::VideoCapture>()>;
+
+  CaptureSource(std::string name, MediaKind kind, std::unique_ptr<cv::VideoCapture> cap, const SourceOptions& o, Reopen reopen = {})
+      : name_(std::move(name)), kind_(kind), cap_(std::move(cap)), options_(o), reopen_(std::move(reopen)) {
     const double n = cap_->get(cv::CAP_PROP_FRAME_COUNT);
     if (kind_ != MediaKind::camera && n > 0 && n < 1e9) count_ = int(n);
     const double fps = cap_->get(cv::CAP_PROP_FPS);
@@ -99,18 +106,14 @@ class CaptureSource final : public FrameSource {
   std::optional<int> frame_count() const override { return count_; }
   double fps() const override { return fps_; }
   TimeBase time_base() const override { return time_base_; }
+  int reconnects() const override { return reconnects_; }
   std::optional<Frame> next() override {
     if (ended_) return std::nullopt;
     cv::Mat m;
-    bool ok = false;
-    try {
-      ok = cap_->read(m) && !m.empty();
-    } catch (const cv::Exception& e) {
-      ok = false;
-      failure_ = e.what();
-    }
-    if (!ok) return end_of_input();
+    while (!read(m))
+      if (finished() || !reconnect()) return end_of_input();
     const double now = std::chrono::duration<double>(std::chrono::steady_clock::now() - opened_).count();
+    last_clock_ = now;
     Frame f{to_host(m), frame_name(index_), index_, timestamp(now)};
     if (!options_.allow_size_change) check_same_size(f.image, first_, name_ + " frame " + std::to_string(index_ + 1));
     if (!first_) first_ = f.image.desc;
@@ -119,12 +122,53 @@ class CaptureSource final : public FrameSource {
   }
 
  private:
+  // A finite stream that delivered all its frames (on this connection) ended; it did not drop.
+  bool finished() const { return kind_ == MediaKind::stream && count_ && index_ - connection_start_ + 1 >= *count_; }
+
+  bool read(cv::Mat& m) {
+    try {
+      return cap_->read(m) && !m.empty();
+    } catch (const cv::Exception& e) {
+      failure_ = e.what();
+      return false;
+    }
+  }
+
+  // After a drop of a camera or stream that has delivered frames: opens it again, up to
+  // reconnect_attempts times, reconnect_delay apart. The new connection's timestamps start at 0, so t
+  // goes on from the clock time of the gap.
+  bool reconnect() {
+    if (!reopen_ || index_ == 0 || options_.reconnect_attempts <= 0) return false;
+    const std::string what = kind_ == MediaKind::camera ? "camera" : "stream";
+    for (int attempt = 1; attempt <= options_.reconnect_attempts; ++attempt) {
+      spdlog::warn("{}: the {} stopped after {} frames; reconnecting ({} of {}) in {} ms", name_, what, index_, attempt,
+                   options_.reconnect_attempts, options_.reconnect_delay.count());
+      std::this_thread::sleep_for(options_.reconnect_delay);
+      try {
+        cap_ = reopen_();
+      } catch (const Error& e) {
+        failure_ = e.what();
+        continue;
+      }
+      ++reconnects_;
+      connection_start_ = index_;
+      const double now = std::chrono::duration<double>(std::chrono::steady_clock::now() - opened_).count();
+      if (time_base_ == TimeBase::stream) {
+        t_offset_ += now - last_clock_ + (last_ms_ - first_ms_) / 1000.0;
+        fresh_connection_ = true;
+      }
+      spdlog::warn("{}: reconnected; going on from frame {}", name_, index_ + 1);
+      return true;
+    }
+    return false;
+  }
+
   std::optional<Frame> end_of_input() {
     ended_ = true;
     const std::string what = kind_ == MediaKind::camera ? "camera" : kind_ == MediaKind::stream ? "stream" : "video";
     if (index_ == 0) throw io_error(name_, "the " + what + " gave no decodable frame" + reason());
     if (kind_ == MediaKind::video && !(count_ && index_ + 1 < *count_)) return std::nullopt;  // the end of the file
-    if (kind_ == MediaKind::stream && count_ && index_ + 1 >= *count_) return std::nullopt;    // a finite stream ended
+    if (finished()) return std::nullopt;
     if (count_)
       throw InputLost(name_ + ": the " + what + " ended after " + std::to_string(index_) + " of its " + std::to_string(*count_) +
                       " frames (truncated or corrupt)" + reason());
@@ -138,10 +182,11 @@ class CaptureSource final : public FrameSource {
     if (time_base_ == TimeBase::clock) return clock_seconds;
     if (time_base_ == TimeBase::stream) {
       const double ms = cap_->get(cv::CAP_PROP_POS_MSEC);
-      if (std::isfinite(ms) && ms >= 0 && (index_ == 0 || ms > last_ms_)) {
-        if (index_ == 0) first_ms_ = ms;
+      if (std::isfinite(ms) && ms >= 0 && (index_ == 0 || fresh_connection_ || ms > last_ms_)) {
+        if (index_ == 0 || fresh_connection_) first_ms_ = ms;
+        fresh_connection_ = false;
         last_ms_ = ms;
-        return (ms - first_ms_) / 1000.0;
+        return t_offset_ + (ms - first_ms_) / 1000.0;
       }
       time_base_ = TimeBase::frame_rate;
     }
@@ -161,6 +206,12 @@ class CaptureSource final : public FrameSource {
   std::string failure_;
   std::optional<ImageDesc> first_;
   std::chrono::steady_clock::time_point opened_ = std::chrono::steady_clock::now();
+  Reopen reopen_;
+  int reconnects_ = 0;
+  int connection_start_ = 0;  // index of the first frame of the current connection
+  double last_clock_ = 0;  // clock time (s since open) of the last frame read
+  double t_offset_ = 0;    // t of the current connection's first timestamp
+  bool fresh_connection_ = false;
 };
 
 bool is_url(const std::string& s) {
@@ -180,7 +231,7 @@ void set_low_latency(cv::VideoCapture& cap) {
   cap.set(cv::CAP_PROP_BUFFERSIZE, 1);
 }
 
-std::unique_ptr<FrameSource> open_camera(const std::string& input, const SourceOptions& o) {
+std::unique_ptr<cv::VideoCapture> open_camera_capture(const std::string& input) {
   auto cap = std::make_unique<cv::VideoCapture>();
   bool opened = false;
   try {
@@ -190,10 +241,15 @@ std::unique_ptr<FrameSource> open_camera(const std::string& input, const SourceO
   }
   if (!opened || !cap->isOpened()) throw io_error(input, "cannot open the camera (busy, not a capture device, or no permission?)");
   set_low_latency(*cap);
-  return std::make_unique<CaptureSource>(input, MediaKind::camera, std::move(cap), o);
+  return cap;
 }
 
-std::unique_ptr<FrameSource> open_stream(const std::string& url, const SourceOptions& o) {
+std::unique_ptr<FrameSource> open_camera(const std::string& input, const SourceOptions& o) {
+  return std::make_unique<CaptureSource>(input, MediaKind::camera, open_camera_capture(input), o,
+                                         [input] { return open_camera_capture(input); });
+}
+
+std::unique_ptr<cv::VideoCapture> open_stream_capture(const std::string& url, const SourceOptions& o) {
   // OpenCV reads OPENCV_FFMPEG_CAPTURE_OPTIONS at each open; the user's own setting wins.
   const char* env = "OPENCV_FFMPEG_CAPTURE_OPTIONS";
   const bool set_here = std::getenv(env) == nullptr;
@@ -213,7 +269,12 @@ std::unique_ptr<FrameSource> open_stream(const std::string& url, const SourceOpt
     throw io_error(url, "cannot open the stream within " + std::to_string(o.open_timeout.count()) +
                             " ms (unreachable, refused, or not a video stream)" + why);
   set_low_latency(*cap);
-  return std::make_unique<CaptureSource>(url, MediaKind::stream, std::move(cap), o);
+  return cap;
+}
+
+std::unique_ptr<FrameSource> open_stream(const std::string& url, const SourceOptions& o) {
+  return std::make_unique<CaptureSource>(url, MediaKind::stream, open_stream_capture(url, o), o,
+                                         [url, o] { return open_stream_capture(url, o); });
 }
 
 std::unique_ptr<FrameSource> open_video(const fs::path& p, const SourceOptions& o) {
