@@ -54,13 +54,19 @@ class Detector {
   // 255 inside the region of interest, 0 outside, at the full frame size; nothing outside it is ever
   // foreground. Set before or between frames.
   void set_roi(ConstImageView roi);
-  // Throws Error(invalid_argument) when a frame's size or channels differ from the first frame's.
+  // A frame already on this detector's device (finished; read during the call only): nothing is uploaded.
+  // Throws Error(invalid_argument) naming both descs when it differs from the first frame's.
+  Detection detect(const DeviceImage& frame);
+  // A host frame: uploaded into the detector's own image, in the same submission as the detection.
   Detection detect(ConstImageView frame);
+  // Device time of the last detect's submission (the upload included for a host frame); empty on the CPU backend.
+  std::vector<DispatchTiming> last_timings() const { return timings_; }
   BackgroundModel& model() { return *model_; }
   const DetectorParams& params() const { return params_; }
 
  private:
   void plan(const ImageDesc& frame);
+  void prepare(const ImageDesc& frame);  // plans on the first frame, else checks the frame's desc
   void choose_target(Detection& d, const ImageDesc& detect_desc);
 
   Device& device_;
@@ -74,6 +80,7 @@ class Detector {
   HostImage pending_roi_;  // set before the first frame
   std::int64_t roi_pixels_ = 0;
   std::optional<reference::Region> previous_target_;
+  std::vector<DispatchTiming> timings_;
 };
 
 }  // namespace aquavis

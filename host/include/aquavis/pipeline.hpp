@@ -1,6 +1,10 @@
 // The robot's job on one device: enhance each frame (MSRCR), detect in the idle mode (reduced frame,
 // every n-th frame) until a region large enough persists, then track it (FCT with Kalman prediction)
 // from the detected box, and go back to detection when the track is lost.
+// Each frame crosses the bus once: the enhancer uploads it (or the pipeline, with enhancement off) and
+// the detector and the tracker read that device image. The enhanced frame comes back only when asked
+// (last_enhanced()) or when the tracker reads host pixels (the siam tracker, in track mode: downloaded
+// in the enhancer's submission).
 #pragma once
 #include <memory>
 #include <optional>
@@ -88,16 +92,30 @@ class Pipeline {
   void set_roi(ConstImageView roi);
   // The last detection (its mask when params.detect.download_mask); from the last frame with detected = true.
   const Detection& last_detection() const { return detection_; }
-  // The last frame as the stages saw it (enhanced; empty when enhancement is off).
-  const HostImage& last_enhanced() const { return enhanced_; }
+  // The last frame as the stages saw it (enhanced; empty when enhancement is off). Downloaded from the
+  // device on the first call after each process() (one submission), unless that frame already brought
+  // it back; frames whose caller does not ask are never downloaded.
+  const HostImage& last_enhanced() const;
+  // Device time of every submission the last process() made, in order (enhance or the raw frame's
+  // upload, track, detect); empty on the CPU backend. A later last_enhanced() download is not in it.
+  const std::vector<DispatchTiming>& last_timings() const { return timings_; }
 
  private:
+  // The frame on the device, once: enhanced, or with enhancement off uploaded as it is (one submission).
+  TrackerFrame upload(ConstImageView frame, PipelineFrame& out);
+  void keep_timings(const std::vector<DispatchTiming>& timings);
+
   Device& device_;
   PipelineParams params_;
   std::unique_ptr<FrameEnhancer> enhancer_;
   std::unique_ptr<Detector> detector_;
   std::unique_ptr<Tracker> tracker_;
-  HostImage enhanced_;
+  std::unique_ptr<DeviceImage> raw_;  // enhancement off: the frame on the device
+  std::unique_ptr<Stream> stream_;    // enhancement off: the raw frame's upload
+  mutable HostImage enhanced_;        // the last enhanced frame, when downloaded (enhanced_current_)
+  mutable bool enhanced_current_ = false;
+  bool enhanced_on_device_ = false;   // the enhancer holds the last frame's result
+  std::vector<DispatchTiming> timings_;
   Detection detection_;
   PipelineMode mode_ = PipelineMode::detect;
   int index_ = 0, streak_ = 0, detect_count_ = 0, unconfirmed_ = 0;

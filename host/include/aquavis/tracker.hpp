@@ -2,6 +2,7 @@
 #pragma once
 #include <memory>
 #include <string_view>
+#include <vector>
 
 #include "aquavis/box.hpp"
 #include "aquavis/device.hpp"
@@ -24,14 +25,40 @@ struct TrackResult {
   TrackState state = TrackState::tracking;
 };
 
+// A frame for a tracker: on the tracker's device (finished: written by work that has completed, so
+// any stream may read it; read during the call only), and the same pixels on the host when the caller
+// has them. A tracker that reads host pixels (uses_host_pixels()) downloads the frame itself when
+// `host` is empty.
+struct TrackerFrame {
+  explicit TrackerFrame(const DeviceImage& on_device, ConstImageView on_host = {}) : image(on_device), host(on_host) {}
+  const DeviceImage& image;
+  ConstImageView host;  // data == nullptr: none
+};
+
 class Tracker {
  public:
   virtual ~Tracker() = default;
   // Starts on `frame` (8-bit grey or B,G,R) with `box` (may be fractional; clipped to the frame). Throws
   // Error(invalid_argument) when the box is not finite, has no area, or does not overlap the frame.
-  virtual TrackResult init(ConstImageView frame, const Box& box) = 0;
+  virtual TrackResult init(const TrackerFrame& frame, const Box& box) = 0;
   // Throws Error(invalid_argument) when the frame's size or channels differ from the first frame's.
-  virtual TrackResult update(ConstImageView frame) = 0;
+  virtual TrackResult update(const TrackerFrame& frame) = 0;
+  // Host frames: uploaded into the tracker's own device image, in the same submission as the frame's
+  // work, then as above. (Derived classes bring these in with `using Tracker::init, Tracker::update;`.)
+  TrackResult init(ConstImageView frame, const Box& box);
+  TrackResult update(ConstImageView frame);
+  // Device time of the last init or update, every submission it made (empty on the CPU backend).
+  virtual std::vector<DispatchTiming> last_timings() const = 0;
+  // True when the tracker reads the frame's host pixels: a caller that has them (or can download them
+  // in a submission it makes anyway) should pass TrackerFrame::host.
+  virtual bool uses_host_pixels() const { return false; }
+
+ protected:
+  // Checks a host frame as update would (started, the first frame's desc; nothing when `starting`) and
+  // records its upload into the tracker's own device image on the stream the frame's work goes to.
+  virtual const DeviceImage& upload_host_frame(ConstImageView frame, bool starting) = 0;
+  // Throws Error(invalid_argument) when `frame.host` is given with another desc than `frame.image`.
+  static void check_frame(const TrackerFrame& frame);
 };
 
 // The Fast Compressive Tracker with Kalman prediction; its per-frame work (integral image, search,

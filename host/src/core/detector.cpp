@@ -31,7 +31,6 @@ void Detector::plan(const ImageDesc& frame) {
   frame_desc_ = frame;
   const ImageDesc reduced = reference::downscaled_desc(frame, params_.downscale);
   const ImageDesc mask{reduced.width, reduced.height, 1, PixelFormat::u8};
-  frame_ = device_.create_image(frame);
   if (params_.downscale > 1) {
     downscale_ = device_.create_downscale(frame, params_.downscale);
     reduced_ = device_.create_image(reduced);
@@ -72,24 +71,34 @@ void Detector::set_roi(ConstImageView roi) {
   device_.upload(*stream_, reduced.view(), *roi_);
 }
 
-Detection Detector::detect(ConstImageView frame) {
-  check_view(frame, "frame");
+void Detector::prepare(const ImageDesc& frame) {
   if (!model_) {
-    plan(frame.desc);
+    plan(frame);
     if (pending_roi_.desc.width > 0) {
       const HostImage roi = std::move(pending_roi_);
       pending_roi_ = HostImage();
       set_roi(roi.view());
     }
-  } else if (!(frame.desc == frame_desc_)) {
-    throw Error(ErrorKind::invalid_argument, "frame is " + to_string(frame.desc) + " but the first frame was " + to_string(frame_desc_));
+  } else if (!(frame == frame_desc_)) {
+    throw Error(ErrorKind::invalid_argument, "frame is " + to_string(frame) + " but the first frame was " + to_string(frame_desc_));
   }
+}
+
+Detection Detector::detect(ConstImageView frame) {
+  check_view(frame, "frame");
+  prepare(frame.desc);
+  if (!frame_) frame_ = device_.create_image(frame.desc);
+  device_.upload(*stream_, frame, *frame_);  // submitted with the detection below
+  return detect(*frame_);
+}
+
+Detection Detector::detect(const DeviceImage& frame) {
+  prepare(frame.desc());
   Detection d;
   d.scale = params_.downscale;
-  device_.upload(*stream_, frame, *frame_);
-  const DeviceImage* model_input = frame_.get();
+  const DeviceImage* model_input = &frame;
   if (downscale_) {
-    downscale_->enqueue(*stream_, *frame_, *reduced_);
+    downscale_->enqueue(*stream_, frame, *reduced_);
     model_input = reduced_.get();
   }
   model_->enqueue(*stream_, *model_input, *mask_);
@@ -99,6 +108,7 @@ Detection Detector::detect(ConstImageView frame) {
     device_.download(*stream_, *mask_, d.mask.view());
   }
   stream_->finish();
+  timings_ = stream_->timings();  // (a rare larger region download in collect() is not in them)
   RegionList found = regions_->collect(*stream_);
 
   d.foreground_fraction = roi_pixels_ > 0 ? double(found.foreground_pixels) / double(roi_pixels_) : 0.0;

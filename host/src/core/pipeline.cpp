@@ -58,23 +58,62 @@ void Pipeline::set_roi(ConstImageView roi) { detector_->set_roi(roi); }
 
 Pipeline::~Pipeline() = default;
 
+TrackerFrame Pipeline::upload(ConstImageView frame, PipelineFrame& out) {
+  enhanced_on_device_ = false;
+  if (enhancer_) {
+    const auto t0 = std::chrono::steady_clock::now();
+    ConstImageView host{};
+    // The siam tracker reads host pixels: in track mode they come back in the enhancer's submission
+    // rather than in one of the tracker's own.
+    if (mode_ == PipelineMode::track && tracker_->uses_host_pixels()) {
+      enhanced_ = enhancer_->enhance(frame);
+      enhanced_current_ = true;
+      host = enhanced_.view();
+    } else {
+      enhancer_->enhance_on_device(frame);
+    }
+    enhanced_on_device_ = true;
+    keep_timings(enhancer_->last_timings());
+    out.enhance_ms = ms_since(t0);
+    return TrackerFrame(enhancer_->last_on_device(), host);
+  }
+  check_view(frame, "frame");
+  if (!raw_) {
+    raw_ = device_.create_image(frame.desc);
+    stream_ = device_.create_stream();
+  } else if (!(frame.desc == raw_->desc())) {
+    throw Error(ErrorKind::invalid_argument, "frame is " + to_string(frame.desc) + " but the first frame was " + to_string(raw_->desc()));
+  }
+  device_.upload(*stream_, frame, *raw_);
+  stream_->finish();
+  keep_timings(stream_->timings());
+  return TrackerFrame(*raw_, frame);
+}
+
+void Pipeline::keep_timings(const std::vector<DispatchTiming>& t) { timings_.insert(timings_.end(), t.begin(), t.end()); }
+
+const HostImage& Pipeline::last_enhanced() const {
+  if (enhanced_on_device_ && !enhanced_current_) {
+    enhanced_ = enhancer_->download_last();
+    enhanced_current_ = true;
+  }
+  return enhanced_;
+}
+
 PipelineFrame Pipeline::process(ConstImageView frame, double t) {
   const auto start = std::chrono::steady_clock::now();
   PipelineFrame out;
   out.index = index_++;
   out.t = t;
   out.mode = mode_;
-  ConstImageView view = frame;
-  if (enhancer_) {
-    const auto t0 = std::chrono::steady_clock::now();
-    enhanced_ = enhancer_->enhance(frame);
-    view = enhanced_.view();
-    out.enhance_ms = ms_since(t0);
-  }
+  timings_.clear();
+  enhanced_current_ = false;
+  const TrackerFrame view = upload(frame, out);
   // Both modes run the detector (tracking: to verify the track); its time and regions go into `out`.
   auto detect = [&]() -> const Detection& {
     const auto t0 = std::chrono::steady_clock::now();
-    detection_ = detector_->detect(view);
+    detection_ = detector_->detect(view.image);
+    keep_timings(detector_->last_timings());
     out.detect_ms = ms_since(t0);
     out.detected = true;
     out.regions = detection_.regions;
@@ -87,6 +126,7 @@ PipelineFrame Pipeline::process(ConstImageView frame, double t) {
       if (streak_ >= params_.wake_frames) {  // wake up: track from the detected box on this frame
         const auto t1 = std::chrono::steady_clock::now();
         out.track = tracker_->init(view, d.target->box);
+        keep_timings(tracker_->last_timings());
         out.track_ms = ms_since(t1);
         mode_ = PipelineMode::track;
         streak_ = 0;
@@ -96,6 +136,7 @@ PipelineFrame Pipeline::process(ConstImageView frame, double t) {
   } else {
     const auto t0 = std::chrono::steady_clock::now();
     out.track = tracker_->update(view);
+    keep_timings(tracker_->last_timings());
     out.track_ms = ms_since(t0);
     bool confirmed = true;
     if (params_.verify_frames > 0) {

@@ -14,6 +14,7 @@
 #include "aquavis/error.hpp"
 #include "aquavis/kalman.hpp"
 #include "aquavis/tracker.hpp"
+#include "host_frame.hpp"
 #include "initial_box.hpp"
 
 namespace aquavis {
@@ -35,24 +36,26 @@ class FctTracker final : public Tracker {
  public:
   FctTracker(Device& device, const FctParams& params)
       : device_(device), params_(params), kalman_(params.kalman, params.process_noise, params.measurement_noise),
-        rng_(params.seed) {
+        rng_(params.seed), host_frame_(device) {
     validate(params_);
     ring_ = fct::offsets_in_ring(params_.negative_inner, params_.negative_outer);
+    stream_ = device_.create_stream();
   }
 
-  TrackResult init(ConstImageView frame, const Box& box) override {
-    check_view(frame, "tracker frame");
-    const int W = frame.desc.width, H = frame.desc.height;
-    const Box clipped = clip_initial_box(box, frame.desc);
+  using Tracker::init, Tracker::update;
+
+  TrackResult init(const TrackerFrame& frame, const Box& box) override {
+    check_frame(frame);
+    const ImageDesc& desc = frame.image.desc();
+    const int W = desc.width, H = desc.height;
+    const Box clipped = clip_initial_box(box, desc);
     box_w_ = std::clamp(int(std::lround(clipped.w)), 1, W);
     box_h_ = std::clamp(int(std::lround(clipped.h)), 1, H);
-    desc_ = frame.desc;
-    scorer_ = device_.create_fct_scorer(fct::make_frame_setup(W, H, box_w_, box_h_, params_), frame.desc.channels);
-    image_ = device_.create_image(frame.desc);
-    stream_ = device_.create_stream();
+    desc_ = desc;
+    scorer_ = device_.create_fct_scorer(fct::make_frame_setup(W, H, box_w_, box_h_, params_), desc.channels);
     classifier_ = fct::Classifier{};
     const fct::Position start = clamp_position(clipped.cx(), clipped.cy());
-    const fct::FrameResult r = run(frame, {start, false, choose_negatives()});
+    const fct::FrameResult r = run(frame.image, {start, false, choose_negatives()});
     learn(r);
     if (!classifier_.trained)
       throw Error(ErrorKind::invalid_argument, "the initial box " + describe(box) + " leaves no room in the frame for background samples");
@@ -63,14 +66,12 @@ class FctTracker final : public Tracker {
     return last_;
   }
 
-  TrackResult update(ConstImageView frame) override {
-    if (!scorer_) throw Error(ErrorKind::invalid_argument, "the tracker was not started (init) before update");
-    check_view(frame, "tracker frame");
-    if (!(frame.desc == desc_))
-      throw Error(ErrorKind::invalid_argument, "frame is " + to_string(frame.desc) + " but the tracker started on " + to_string(desc_));
+  TrackResult update(const TrackerFrame& frame) override {
+    check_frame(frame);
+    check_update_desc(frame.image.desc());
     const Point2 predicted = kalman_.predict();
     const fct::Position start = clamp_position(predicted.x, predicted.y);
-    const fct::FrameResult r = run(frame, {start, true, choose_negatives()});
+    const fct::FrameResult r = run(frame.image, {start, true, choose_negatives()});
     // The first search fixes the typical score; a non-positive one (a target no better than its
     // surroundings) makes every frame count as confident rather than dividing by it.
     if (!typical_) typical_ = r.score;
@@ -93,7 +94,21 @@ class FctTracker final : public Tracker {
     return last_;
   }
 
+ std::vector<DispatchTiming> last_timings() const override { return timings_; }
+
+ protected:
+  const DeviceImage& upload_host_frame(ConstImageView frame, bool starting) override {
+    if (!starting) check_update_desc(frame.desc);
+    return host_frame_.upload(*stream_, frame);
+  }
+
  private:
+  void check_update_desc(const ImageDesc& desc) const {
+    if (!scorer_) throw Error(ErrorKind::invalid_argument, "the tracker was not started (init) before update");
+    if (!(desc == desc_))
+      throw Error(ErrorKind::invalid_argument, "frame is " + to_string(desc) + " but the tracker started on " + to_string(desc_));
+  }
+
   // The integer top-left of a box centred at (cx, cy), kept inside the frame.
   fct::Position clamp_position(double cx, double cy) const {
     const int x = int(std::lround(cx - box_w_ / 2.0)), y = int(std::lround(cy - box_h_ / 2.0));
@@ -110,10 +125,11 @@ class FctTracker final : public Tracker {
     return ring;
   }
 
-  fct::FrameResult run(ConstImageView frame, const fct::FrameInput& input) {
-    device_.upload(*stream_, frame, *image_);
-    scorer_->enqueue(*stream_, *image_, input.search ? terms_ : fct::ScoreTerms{}, input);
+  // One submission: the host frame's upload when there is one (upload_host_frame), the scorer's work.
+  fct::FrameResult run(const DeviceImage& frame, const fct::FrameInput& input) {
+    scorer_->enqueue(*stream_, frame, input.search ? terms_ : fct::ScoreTerms{}, input);
     stream_->finish();
+    timings_ = stream_->timings();
     return scorer_->collect();
   }
 
@@ -138,8 +154,9 @@ class FctTracker final : public Tracker {
   ImageDesc desc_{};
   int box_w_ = 0, box_h_ = 0;
   std::unique_ptr<FctScorer> scorer_;
-  std::unique_ptr<DeviceImage> image_;
+  HostFrameImage host_frame_;
   std::unique_ptr<Stream> stream_;
+  std::vector<DispatchTiming> timings_;
   fct::Classifier classifier_;
   fct::ScoreTerms terms_;
   int misses_ = 0;

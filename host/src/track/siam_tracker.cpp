@@ -11,6 +11,7 @@
 #include "aquavis/kalman.hpp"
 #include "aquavis/siam_backbone.hpp"
 #include "aquavis/tracker.hpp"
+#include "host_frame.hpp"
 #include "initial_box.hpp"
 #include "siam_head.hpp"
 
@@ -49,22 +50,22 @@ class MapSource {
   virtual int channels() const = 0;
   virtual int exemplar_cells() const = 0;
   virtual int search_cells() const = 0;
-  // The frame the next enqueue_maps calls crop (kept until the next set_frame).
-  virtual void set_frame(Stream& stream, ConstImageView frame, reference::siam::FillColour fill) = 0;
+  // The frame the next enqueue_maps calls crop, on the device and on the host (both kept until the next
+  // set_frame; the caller keeps them alive until then).
+  virtual void set_frame(const DeviceImage& image, ConstImageView host, reference::siam::FillColour fill) = 0;
   virtual void enqueue_maps(Stream& stream, const std::vector<reference::siam::CropWindow>& crops, bool exemplar, DeviceTensor& out) = 0;
 };
 
 class HandmadeMaps final : public MapSource {
  public:
   HandmadeMaps(Device& device, const ImageDesc& desc, const SiamParams& p, int max_exemplars)
-      : device_(device), image_(device.create_image(desc)),
-        exemplar_(device.create_siam_features(desc, p.exemplar_cells, max_exemplars)),
+      : exemplar_(device.create_siam_features(desc, p.exemplar_cells, max_exemplars)),
         search_(device.create_siam_features(desc, p.search_cells, 1)) {}
   int channels() const override { return AQV_SIAM_CHANNELS; }
   int exemplar_cells() const override { return exemplar_->cells(); }
   int search_cells() const override { return search_->cells(); }
-  void set_frame(Stream& stream, ConstImageView frame, reference::siam::FillColour fill) override {
-    device_.upload(stream, frame, *image_);
+  void set_frame(const DeviceImage& image, ConstImageView, reference::siam::FillColour fill) override {
+    image_ = &image;
     fill_ = fill;
   }
   void enqueue_maps(Stream& stream, const std::vector<reference::siam::CropWindow>& crops, bool exemplar, DeviceTensor& out) override {
@@ -72,8 +73,7 @@ class HandmadeMaps final : public MapSource {
   }
 
  private:
-  Device& device_;
-  std::unique_ptr<DeviceImage> image_;
+  const DeviceImage* image_ = nullptr;
   std::unique_ptr<SiamFeatures> exemplar_, search_;
   reference::siam::FillColour fill_{};
 };
@@ -99,8 +99,8 @@ class BackboneMaps final : public MapSource {
   int channels() const override { return channels_; }
   int exemplar_cells() const override { return exemplar_cells_; }
   int search_cells() const override { return search_cells_; }
-  void set_frame(Stream&, ConstImageView frame, reference::siam::FillColour fill) override {
-    frame_ = frame;
+  void set_frame(const DeviceImage&, ConstImageView host, reference::siam::FillColour fill) override {
+    frame_ = host;
     fill_ = fill;
   }
   void enqueue_maps(Stream& stream, const std::vector<reference::siam::CropWindow>& crops, bool exemplar, DeviceTensor& out) override {
@@ -127,17 +127,23 @@ class BackboneMaps final : public MapSource {
 class SiamTracker final : public Tracker {
  public:
   SiamTracker(Device& device, const SiamParams& params)
-      : device_(device), params_(params), kalman_(params.kalman, params.process_noise, params.measurement_noise) {
+      : device_(device), params_(params), kalman_(params.kalman, params.process_noise, params.measurement_noise),
+        host_frame_(device) {
     validate(params_);
     k_ = int(params_.anchor_ratios.size());
+    stream_ = device_.create_stream();
   }
 
-  TrackResult init(ConstImageView frame, const Box& box) override {
-    check_view(frame, "tracker frame");
-    const Box clipped = clip_initial_box(box, frame.desc);
-    if (!(frame.desc == desc_)) plan(frame.desc);
+  using Tracker::init, Tracker::update;
+
+  TrackResult init(const TrackerFrame& frame, const Box& box) override {
+    check_frame(frame);
+    timings_.clear();
+    const ImageDesc& desc = frame.image.desc();
+    const Box clipped = clip_initial_box(box, desc);
+    if (!(desc == desc_)) plan(desc);
     box_ = clipped;
-    maps_->set_frame(*stream_, frame, reference::siam::mean_colour(frame));
+    set_frame(frame);
     learn(1.0);
     kalman_.reset({box_.cx(), box_.cy()});
     misses_ = since_refresh_ = 0;
@@ -145,25 +151,24 @@ class SiamTracker final : public Tracker {
     return last_;
   }
 
-  TrackResult update(ConstImageView frame) override {
-    if (!stream_) throw Error(ErrorKind::invalid_argument, "the tracker was not started (init) before update");
-    check_view(frame, "tracker frame");
-    if (!(frame.desc == desc_))
-      throw Error(ErrorKind::invalid_argument, "frame is " + to_string(frame.desc) + " but the tracker started on " + to_string(desc_));
+  TrackResult update(const TrackerFrame& frame) override {
+    check_frame(frame);
+    check_update_desc(frame.image.desc());
+    timings_.clear();
     const Point2 predicted = kalman_.predict();
     siam::SearchWindow window;
     window.cx = std::clamp(predicted.x, 0.0, double(desc_.width));
     window.cy = std::clamp(predicted.y, 0.0, double(desc_.height));
     const double search_side = siam::context_side(box_.w, box_.h, params_.context) * params_.search_cells / params_.exemplar_cells;
     window.step = search_side / (params_.search_cells * AQV_SIAM_CELL);
-    maps_->set_frame(*stream_, frame, reference::siam::mean_colour(frame));
+    set_frame(frame);
     maps_->enqueue_maps(*stream_, {reference::siam::crop_around(window.cx - 0.5, window.cy - 0.5, search_side, search_side, params_.search_cells)},
                         false, *search_maps_);
     classify_->enqueue(*stream_, *cls_kernels_, *search_maps_, *cls_out_);
     regress_->enqueue(*stream_, *reg_kernels_, *search_maps_, *reg_out_);
     device_.download_tensor(*stream_, *cls_out_, cls_.data());
     device_.download_tensor(*stream_, *reg_out_, reg_.data());
-    stream_->finish();
+    finish();
     const siam::Selection s = siam::select_proposal(cls_, reg_, kernels_, R_, stride_, window, box_, params_);
     last_.score = s.best.score;
     if (s.best.score >= params_.min_score) {
@@ -191,10 +196,46 @@ class SiamTracker final : public Tracker {
     return last_;
   }
 
+ std::vector<DispatchTiming> last_timings() const override { return timings_; }
+  // mean_colour (the crops' fill) and the ONNX backbone's crops read the frame on the host.
+  bool uses_host_pixels() const override { return true; }
+
+ protected:
+  const DeviceImage& upload_host_frame(ConstImageView frame, bool starting) override {
+    if (!starting) check_update_desc(frame.desc);
+    return host_frame_.upload(*stream_, frame);
+  }
+
  private:
+  void check_update_desc(const ImageDesc& desc) const {
+    if (!maps_) throw Error(ErrorKind::invalid_argument, "the tracker was not started (init) before update");
+    if (!(desc == desc_))
+      throw Error(ErrorKind::invalid_argument, "frame is " + to_string(desc) + " but the tracker started on " + to_string(desc_));
+  }
+
+  void finish() {  // submits what is recorded and keeps its timings among the call's
+    stream_->finish();
+    const std::vector<DispatchTiming> t = stream_->timings();
+    timings_.insert(timings_.end(), t.begin(), t.end());
+  }
+
+  // The frame for the maps and its mean colour; its host pixels downloaded (one submission) when the
+  // caller had none.
+  void set_frame(const TrackerFrame& frame) {
+    ConstImageView host = frame.host;
+    if (host.data == nullptr) {
+      if (!(host_pixels_.desc == frame.image.desc())) host_pixels_ = HostImage(frame.image.desc());
+      device_.download(*stream_, frame.image, host_pixels_.view());
+      finish();
+      host = host_pixels_.view();
+    }
+    maps_->set_frame(frame.image, host, reference::siam::mean_colour(host));
+  }
+
   void plan(const ImageDesc& desc) {
+    // Work recorded for the old plan (the last refresh's kernel uploads) runs before its tensors go.
+    if (maps_) stream_->finish();
     desc_ = desc;
-    stream_ = device_.create_stream();
     const int exemplars = k_ * (1 + kBackgroundCrops);
     if (params_.backbone_onnx.empty()) maps_ = std::make_unique<HandmadeMaps>(device_, desc, params_, exemplars);
     else maps_ = std::make_unique<BackboneMaps>(device_, desc, params_);
@@ -243,7 +284,7 @@ class SiamTracker final : public Tracker {
     }
     maps_->enqueue_maps(*stream_, crops, true, *exemplar_maps_);
     device_.download_tensor(*stream_, *exemplar_maps_, exemplar_values_.data());
-    stream_->finish();
+    finish();
     const std::size_t map = std::size_t(C_) * std::size_t(n_ * n_);
     std::vector<float> templates(map * std::size_t(k_)), backgrounds(map * std::size_t(k_), 0.0f);
     for (int a = 0; a < k_; ++a) {
@@ -292,6 +333,8 @@ class SiamTracker final : public Tracker {
   int k_ = 0, C_ = 0, n_ = 0, N_ = 0, R_ = 0;  // anchors, map channels, exemplar/search/response cells
   double stride_ = AQV_SIAM_CELL;
   ImageDesc desc_{0, 0, 0, PixelFormat::u8};
+  HostFrameImage host_frame_;
+  HostImage host_pixels_;  // the frame downloaded when the caller gave no host pixels
   std::unique_ptr<Stream> stream_;
   std::unique_ptr<MapSource> maps_;
   std::unique_ptr<DeviceTensor> exemplar_maps_, search_maps_, cls_kernels_, reg_kernels_, cls_out_, reg_out_;
@@ -301,6 +344,7 @@ class SiamTracker final : public Tracker {
   Box box_;
   int misses_ = 0, since_refresh_ = 0;  // frames since the last template refresh
   TrackResult last_;
+  std::vector<DispatchTiming> timings_;
 };
 
 }  // namespace
