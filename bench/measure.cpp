@@ -26,13 +26,16 @@ double ms_between(Clock::time_point a, Clock::time_point b) {
 
 class LambdaJob final : public FrameJob {
  public:
-  LambdaJob(std::function<void()> frame, const Stream* stream) : frame_(std::move(frame)), stream_(stream) {}
+  LambdaJob(std::function<void()> frame, const Stream* stream, std::function<std::vector<DispatchTiming>()> timings)
+      : frame_(std::move(frame)), stream_(stream), timings_(std::move(timings)) {}
   void frame() override { frame_(); }
   const Stream* stream() const override { return stream_; }
+  std::vector<DispatchTiming> timings() const override { return timings_ ? timings_() : FrameJob::timings(); }
 
  private:
   std::function<void()> frame_;
   const Stream* stream_;
+  std::function<std::vector<DispatchTiming>()> timings_;
 };
 
 // Per-frame sums of the named steps, kept in first-seen order.
@@ -62,16 +65,20 @@ class StepSamples {
   std::vector<std::vector<double>> samples_;
 };
 
-std::vector<StepTime> stream_steps(const Stream& stream) {
+std::vector<StepTime> device_steps(const FrameJob& job) {
   std::vector<StepTime> steps;
-  for (const auto& t : stream.timings()) steps.push_back({t.name, t.ms});
+  for (const auto& t : job.timings()) steps.push_back({t.name, t.ms});
   return steps;
 }
 
 }  // namespace
 
 std::unique_ptr<FrameJob> lambda_job(std::function<void()> frame, const Stream* stream) {
-  return std::make_unique<LambdaJob>(std::move(frame), stream);
+  return std::make_unique<LambdaJob>(std::move(frame), stream, nullptr);
+}
+
+std::unique_ptr<FrameJob> lambda_job(std::function<void()> frame, std::function<std::vector<DispatchTiming>()> timings) {
+  return std::make_unique<LambdaJob>(std::move(frame), nullptr, std::move(timings));
 }
 
 LoopSettings LoopSettings::from(const BenchOptions& o) {
@@ -111,23 +118,20 @@ BenchRow measure(const LoopSettings& s, BenchRow row, const JobFactory& make) {
     const auto t1 = Clock::now();
     wall.push_back(ms_between(t0, t1));
     timed_s += std::chrono::duration<double>(t1 - t0).count();
-    if (const Stream* stream = job->stream()) {
-      const auto frame_steps = stream_steps(*stream);
-      if (!frame_steps.empty()) {
-        double sum = 0, up = 0, down = 0;
-        for (const auto& st : frame_steps) {
-          sum += st.median_ms;
-          if (st.name == "upload") up += st.median_ms;
-          if (st.name == "download") down += st.median_ms;
-        }
-        device.push_back(sum);
-        upload.push_back(up);
-        download.push_back(down);
-        steps.add(frame_steps);
+    const auto frame_steps = device_steps(*job);
+    if (!frame_steps.empty()) {
+      double sum = 0, up = 0, down = 0;
+      for (const auto& st : frame_steps) {
+        sum += st.median_ms;
+        if (st.name == "upload") up += st.median_ms;
+        if (st.name == "download") down += st.median_ms;
       }
-    } else if (auto parts = job->parts(); !parts.empty()) {
-      steps.add(parts);
+      device.push_back(sum);
+      upload.push_back(up);
+      download.push_back(down);
     }
+    if (auto parts = job->parts(); !parts.empty()) steps.add(parts);
+    else steps.add(frame_steps);
     if (int(wall.size()) >= need && timed_s >= s.min_seconds) break;
   }
   const Summary summary = summarize(wall);

@@ -27,6 +27,9 @@ class FrameJob {
   // The stream whose timings() describe the last frame, or nullptr (CPU, anchors, library classes that
   // keep their stream to themselves).
   virtual const Stream* stream() const { return nullptr; }
+  // Device time of the last frame's steps: stream()'s timings, or what a library class reports
+  // (Detector, Tracker, Pipeline::last_timings); empty when there are none (CPU backend, anchors).
+  virtual std::vector<DispatchTiming> timings() const { return stream() ? stream()->timings() : std::vector<DispatchTiming>{}; }
   // Named wall times of the last frame's parts (pipeline stages), empty when the job has none.
   virtual std::vector<StepTime> parts() const { return {}; }
 };
@@ -37,6 +40,8 @@ using DeviceJobMaker = std::function<std::unique_ptr<FrameJob>(Device&)>;
 
 // A job whose frame is a callable (the anchors, simple device loops).
 std::unique_ptr<FrameJob> lambda_job(std::function<void()> frame, const Stream* stream = nullptr);
+// The same with the device time of the last frame from `timings` (a library class's last_timings).
+std::unique_ptr<FrameJob> lambda_job(std::function<void()> frame, std::function<std::vector<DispatchTiming>()> timings);
 
 struct LoopSettings {
   double min_seconds = 1.0;
@@ -50,7 +55,8 @@ struct LoopSettings {
 double time_ms(const std::function<void()>& work);
 
 // The whole row: setup_ms = make() + the first frame; warm-up; timed frames (prepare() untimed before
-// each); device, upload, download and per-step medians from the job's stream, or its parts.
+// each); device, upload, download medians from the job's timings(); per-step medians of its parts
+// when it has them (pipeline stages), else of its device steps.
 BenchRow measure(const LoopSettings& settings, BenchRow identity, const JobFactory& make);
 
 // A row with its identity filled in and no measurements yet.

@@ -2,7 +2,7 @@
 // regions on the device, only the regions downloaded (aquavis::Detector, mask download off) -- grey and
 // colour, every device, beside OpenCV doing the same job: bgsegm MOG (K = 4, the anchor) or MOG2 (CPU,
 // and OpenCL with the opening on the UMat), morphologyEx opening and connectedComponentsWithStats.
-// The detector keeps its stream to itself: this stage reports wall time only.
+// Device, upload and download times come from Detector::last_timings (GPU-API backends).
 #include "aquavis/detector.hpp"
 #include "anchor_background.hpp"
 #include "stages.hpp"
@@ -20,10 +20,12 @@ DeviceJobMaker detect_job(std::shared_ptr<const std::vector<cv::Mat>> frames) {
     auto detector = std::make_shared<Detector>(device, params);
     const cv::Mat& f0 = frames->front();
     const ImageDesc desc{f0.cols, f0.rows, f0.channels(), PixelFormat::u8};
-    return lambda_job([detector, frames, desc, t = std::size_t(0)]() mutable {
-      const cv::Mat& f = (*frames)[t++ % frames->size()];
-      detector->detect(ConstImageView{f.ptr<std::uint8_t>(0), desc, std::size_t(f.step)});
-    });
+    return lambda_job(
+        [detector, frames, desc, t = std::size_t(0)]() mutable {
+          const cv::Mat& f = (*frames)[t++ % frames->size()];
+          detector->detect(ConstImageView{f.ptr<std::uint8_t>(0), desc, std::size_t(f.step)});
+        },
+        [detector] { return detector->last_timings(); });
   };
 }
 

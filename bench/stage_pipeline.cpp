@@ -8,7 +8,8 @@
 // Beside them the same job written with OpenCV ("opencv_pipeline", the anchor): the float-GaussianBlur
 // MSRCR, INTER_AREA halving, bgsegm MOG (K = 4), morphologyEx opening, connectedComponentsWithStats, and
 // for track TrackerMIL on the enhanced frame before that detection. Rows carry the pipeline's own
-// per-stage wall times as steps (enhance, detect, track).
+// per-stage wall times as steps (enhance, detect, track), and device, upload and download times from
+// Pipeline::last_timings (every submission of the frame; GPU-API backends).
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -53,6 +54,7 @@ class PipelineJob final : public FrameJob {
     if (track_ && pipeline_->mode() != PipelineMode::track) wake();
   }
   void frame() override { last_ = process(); }
+  std::vector<DispatchTiming> timings() const override { return pipeline_->last_timings(); }
   std::vector<StepTime> parts() const override {
     std::vector<StepTime> p{{"enhance", last_.enhance_ms}, {"detect", last_.detect_ms}};
     if (track_) p.push_back({"track", last_.track_ms});

@@ -4,7 +4,8 @@
 // on every device, beside OpenCV's TrackerMIL
 // (FCT's closest relative, the anchor), TrackerKCF and TrackerCSRT updating on the same frames in the
 // same run. The frames are the synthetic underwater scene (grey), the target its fish, started from the
-// true box. The tracker keeps its stream to itself: this stage reports wall time only.
+// true box. Device, upload and download times come from Tracker::last_timings (GPU-API backends); the
+// frames are host frames, so each includes its upload.
 #include <fmt/format.h>
 
 #include <opencv2/imgproc.hpp>
@@ -51,7 +52,8 @@ DeviceJobMaker tracker_job(std::shared_ptr<const std::vector<cv::Mat>> frames, B
     std::shared_ptr<Tracker> tracker =
         kind == Kind::fct ? make_fct_tracker(device, FctParams{}) : make_siam_tracker(device, SiamParams{});
     tracker->init(view(0), box);
-    return lambda_job([tracker, view, t = std::size_t(1)]() mutable { tracker->update(view(t++)); });
+    return lambda_job([tracker, view, t = std::size_t(1)]() mutable { tracker->update(view(t++)); },
+                      [tracker] { return tracker->last_timings(); });
   };
 }
 
