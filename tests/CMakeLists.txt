@@ -35,6 +35,7 @@ aquavis_test(siam_tracker_test parity parity/siam_tracker_test.cpp)
 target_compile_definitions(siam_backbone_test PRIVATE AQUAVIS_PYTHON="${AQUAVIS_DEBIAN_PYTHON}"
                            AQUAVIS_TINY_BACKBONE_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/siam/make_tiny_backbone.py")
 aquavis_test(pipeline_test parity parity/pipeline_test.cpp)
+aquavis_test(pipeline_uploads_test parity parity/pipeline_uploads_test.cpp)
 aquavis_test(reference_fidelity_test reference reference/msrcr_fidelity_test.cpp)
 aquavis_test(msrcr_parity_test parity parity/msrcr_parity_test.cpp)
 aquavis_test(device_test device parity/device_test.cpp)
