@@ -94,7 +94,7 @@ class FctTracker final : public Tracker {
     return last_;
   }
 
- std::vector<DispatchTiming> last_timings() const override { return timings_; }
+  std::vector<DispatchTiming> last_timings() const override { return timings_; }
 
  protected:
   const DeviceImage& upload_host_frame(ConstImageView frame, bool starting) override {

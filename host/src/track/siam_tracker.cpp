@@ -196,7 +196,7 @@ class SiamTracker final : public Tracker {
     return last_;
   }
 
- std::vector<DispatchTiming> last_timings() const override { return timings_; }
+  std::vector<DispatchTiming> last_timings() const override { return timings_; }
   // mean_colour (the crops' fill) and the ONNX backbone's crops read the frame on the host.
   bool uses_host_pixels() const override { return true; }
 
