@@ -124,12 +124,13 @@ TEST_F(Bench, EveryStageOnEveryBackendBesideItsAnchorsWithTheMachineRecord) {
         EXPECT_NEAR(row->at("fps").get<double>(), 1000.0 / median, 1e-6 * 1000.0 / median);
         EXPECT_GT(row->at("ratio_to_anchor").get<double>(), 0) << stage << " " << impl;
         EXPECT_GT(row->at("setup_ms").get<double>(), 0);
-        const bool gpu_api = impl == "vulkan" || impl == "opencl";
-        // The stages that own their stream report device, upload and download times on the GPU APIs.
+        const bool gpu_api = impl.starts_with("vulkan") || impl.starts_with("opencl");
+        // Every stage reports device, upload and download times on the GPU APIs: from its own stream, or
+        // (detect, track, pipeline) from the classes' last_timings(); the CPU backend and anchors none.
         for (const char* key : {"device_ms", "upload_ms", "download_ms"}) {
-          if (gpu_api && (stage == "enhance" || stage == "gmm" || stage == "xcorr")) {
+          if (gpu_api) {
             EXPECT_TRUE(row->at(key).is_number()) << stage << " " << impl << " " << key;
-          } else if (!gpu_api) {
+          } else {
             EXPECT_TRUE(row->at(key).is_null()) << stage << " " << impl << " " << key;
           }
         }
