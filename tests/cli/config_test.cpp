@@ -146,7 +146,7 @@ TEST(Config, BadValuesNameTheKeyAndWhatIsWrong) {
       {"enhance:\n  msrcr:\n    sigmas: [1, 2, 3, 4, 5, 6, 7, 8, 9]\n", "enhance.msrcr.sigmas: takes 1 to 8 values, got 9"},
       {"enhance:\n  msrcr:\n    sigmas: [[1]]\n", "enhance.msrcr.sigmas: expected a list of plain values"},
       {"track:\n  tracker: kcf\n", "track.tracker: 'kcf' is not one of fct | siam"},
-      {"track:\n  kalman:\n    model: fast\n", "track.kalman.model: 'fast' is not one of cv | ca | off"},
+      {"track:\n  kalman:\n    model: fast\n", "track.kalman.model: 'fast' is not one of cv | ca | imm | off"},
       {"wake:\n  frames: [1, 2]\n", "wake.frames: expected one value, got a list"},
       {"wake:\n  frames:\n", "wake.frames: has no value"},
       {"wake:\n  frames: {a: 1}\n", "wake.frames: expected a value, got a map of keys"},
@@ -202,10 +202,10 @@ TEST(Config, CommandLineValuesGoThroughTheSameTable) {
   EXPECT_TRUE(contains(error_of([&] { set_config_value(p, "wake.nope", "1", "--set"); }), "unknown configuration key 'wake.nope'"));
   EXPECT_TRUE(contains(error_of([&] { set_config_value(p, "track", "1", "--set"); }), "unknown configuration key 'track'"));
   const PipelineParams defaults;
-  EXPECT_EQ(config_value(defaults, "track.kalman.model"), "cv");
+  EXPECT_EQ(config_value(defaults, "track.kalman.model"), "imm");
   EXPECT_EQ(config_value(defaults, "enhance.msrcr.sigmas"), "[5, 24, 48]");
   EXPECT_EQ(config_choices("track.tracker"), (std::vector<std::string>{"fct", "siam"}));
-  EXPECT_EQ(config_choices("track.kalman.model").size(), 3u);
+  EXPECT_EQ(config_choices("track.kalman.model").size(), 4u);
   EXPECT_TRUE(config_choices("wake.frames").empty());
 }
 

@@ -89,7 +89,7 @@ TEST_F(Run, TheDumpedConfigurationChecksAndRunsAsTheDefaults) {
   std::ifstream in(yaml);
   const std::string text((std::istreambuf_iterator<char>(in)), {});
   EXPECT_TRUE(contains(text, "    # q: spectral density")) << "a comment above track.kalman.process_noise";
-  EXPECT_TRUE(contains(text, "    process_noise: 0.01\n"));
+  EXPECT_TRUE(contains(text, "    process_noise: 3\n"));
   r = run_aquavis("config --check " + yaml.string());
   EXPECT_EQ(r.code, 0) << r.output;
   EXPECT_TRUE(contains(r.output, "ok")) << r.output;
@@ -147,7 +147,7 @@ TEST_F(Run, BadConfigurationsNameTheFileAndTheKey) {
   EXPECT_TRUE(contains(r.output, "missing.yaml: no such file")) << r.output;
   r = run_aquavis("run -q --kalman fast");
   EXPECT_EQ(r.code, 2) << r.output;
-  EXPECT_TRUE(contains(r.output, "--kalman: track.kalman.model: 'fast' is not one of cv | ca | off")) << r.output;
+  EXPECT_TRUE(contains(r.output, "--kalman: track.kalman.model: 'fast' is not one of cv | ca | imm | off")) << r.output;
   r = run_aquavis("run -q --set track.kalman=cv");
   EXPECT_EQ(r.code, 2) << r.output;
   r = run_aquavis("run -q --set novalue");
