@@ -60,17 +60,6 @@ float msrcr_log(float x, const MsrcrTables& tables) {
   return msrcr_log(x, tables.ln_cell.data(), tables.inv_cell.data());
 }
 
-std::uint8_t gray_of_bgr(std::uint8_t b, std::uint8_t g, std::uint8_t r) {
-  return std::uint8_t((29u * b + 150u * g + 77u * r + 128u) >> 8);
-}
-
-std::uint32_t balance_bin(float v) {
-  const float scaled = std::floor(v * AQV_MSRCR_HIST_SCALE + AQV_MSRCR_HIST_OFFSET);
-  if (!(scaled >= 0.0f)) return 0;  // also NaN
-  if (scaled >= float(AQV_MSRCR_HIST_BINS - 1)) return AQV_MSRCR_HIST_BINS - 1;
-  return std::uint32_t(scaled);
-}
-
 std::array<std::uint32_t, 2> balance_bounds(std::span<const std::uint32_t> histogram, std::uint32_t rank_lo,
                                             std::uint32_t rank_hi) {
   // lo = the bin holding the pixel of rank rank_lo in ascending order; hi likewise for rank_hi.
@@ -83,19 +72,6 @@ std::array<std::uint32_t, 2> balance_bounds(std::span<const std::uint32_t> histo
     if (cumulative > rank_hi) { bounds[1] = b; break; }
   }
   return bounds;
-}
-
-std::uint8_t balance_level(std::uint32_t q, std::uint32_t lo, std::uint32_t hi) {
-  if (q <= lo) q = lo;
-  if (q >= hi) q = hi;
-  const std::uint32_t den = hi + 1u - lo;
-  const std::uint32_t level = ((2u * (q - lo) + 1u) * 255u + den) / (2u * den);
-  return std::uint8_t(level > 255u ? 255u : level);
-}
-
-std::uint8_t gain_offset_level(float v, float gain, float offset) {
-  const float y = std::nearbyint(gain * v + offset);
-  return std::uint8_t(std::clamp(y, 0.0f, 255.0f));
 }
 
 void msrcr(const MsrcrPlan& plan, ConstImageView input, ImageView output, MsrcrIntermediates* out_intermediates) {

@@ -1,6 +1,4 @@
 // The CPU backend: images in host memory, work done when it is recorded (the stream is synchronous).
-#include <omp.h>
-
 #include <cstring>
 #include <fstream>
 #include <thread>
@@ -11,6 +9,7 @@
 #include "cpu_msrcr.hpp"
 #include "cpu_regions.hpp"
 #include "cpu_siam.hpp"
+#include "cpu_work_team.hpp"
 #include "aquavis/reference/downscale.hpp"
 
 namespace aquavis {
@@ -169,7 +168,7 @@ class CpuDevice final : public Device {
     info_.index = 0;
     info_.name = cpu_model_name();
     info_.vendor = "host";
-    info_.driver = "aquavis C++ (OpenMP, " + std::to_string(omp_get_max_threads()) + " threads)";
+    info_.driver = "aquavis C++ (" + std::to_string(cpu::WorkTeam::shared().size()) + " threads)";
     info_.software = true;
     info_.compute_units = std::thread::hardware_concurrency();
   }

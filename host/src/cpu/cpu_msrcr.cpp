@@ -1,10 +1,15 @@
 // The CPU path computes exactly what reference/msrcr.cpp computes, bit for bit: the same operations in
 // the same order per element. Only the loop structure differs: column passes run across a whole row at
-// once (vectorised over x), row passes run as column passes on a transposed copy, planes and rows are
-// spread over the cores with OpenMP, and hot loops are compiled for AVX-512/AVX2 with a portable default.
+// once (vectorised over x), row passes run as column passes on a transposed copy, planes and pixel
+// chunks are spread over the cores by the CPU backend's WorkTeam, and hot loops are compiled for
+// AVX-512/AVX2 with a portable default.
+//
+// One frame is two team jobs. Job 1 holds the C*S plane blurs (each loads its channel straight from
+// the input) followed by the combine chunks; a chunk of channel c waits for that channel's planes, so
+// the cores combine channel 0 while channel 2's last planes are still blurring (9 planes on 2 cores
+// left one idle for a ninth of the blur). Between the jobs the caller merges the histograms and finds
+// the bounds; job 2 writes the output rows. Before: four OpenMP regions per frame.
 #include "cpu_msrcr.hpp"
-
-#include <omp.h>
 
 #if defined(__x86_64__)
 #include <immintrin.h>
@@ -129,142 +134,210 @@ void accumulate_scale(const float* blur, const std::uint16_t* level, const float
 // v = msr / S, times the colour restoration when sum_levels is given; and the balance bin of v.
 AQV_MULTIVERSION
 void finish_retinex(float* v, const std::uint16_t* level, const std::uint16_t* sum_levels, float inv_scales,
-                    const float* ln_alpha_pixel, const float* ln_sum, std::uint32_t* bins, std::size_t n) {
+                    const float* ln_alpha_pixel, const float* ln_sum, std::uint16_t* bins, std::size_t n) {
   for (std::size_t i = 0; i < n; ++i) {
     const float msr = v[i] * inv_scales;
     const float value = sum_levels ? (ln_alpha_pixel[level[i]] - ln_sum[sum_levels[i]]) * msr : msr;
     v[i] = value;
-    bins[i] = reference::balance_bin(value);
+    bins[i] = std::uint16_t(reference::balance_bin(value));
   }
 }
 
-void sum_levels(const std::uint16_t* levels, std::size_t n, std::uint16_t* out) {
-  for (std::size_t i = 0; i < n; ++i) out[i] = std::uint16_t(levels[i] + levels[n + i] + levels[2 * n + i]);
+AQV_MULTIVERSION
+void sum_levels(const std::uint16_t* levels, std::size_t n, std::size_t count, std::uint16_t* out) {
+  for (std::size_t i = 0; i < count; ++i) out[i] = std::uint16_t(levels[i] + levels[n + i] + levels[2 * n + i]);
 }
+
+// Counts bins[0, n) into histogram and widens [lowest, highest] to the bins seen.
+void count_bins(const std::uint16_t* bins, std::size_t n, std::uint32_t* histogram, std::uint32_t& lowest,
+                std::uint32_t& highest) {
+  std::uint32_t lo = lowest, hi = highest;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t q = bins[i];
+    ++histogram[q];
+    lo = std::min(lo, q);
+    hi = std::max(hi, q);
+  }
+  lowest = lo;
+  highest = hi;
+}
+
+constexpr std::size_t hist_bins = AQV_MSRCR_HIST_BINS;
+// Pixels per combine task: 32 KB of floats per plane stays in L1/L2 through the S accumulations.
+constexpr std::size_t combine_chunk_pixels = 8192;
+constexpr int rows_per_write_task = 16;
+constexpr std::uint32_t no_bin = 0xffffffffu;
 
 }  // namespace
 
-MsrcrRunner::MsrcrRunner(reference::MsrcrPlan plan) : plan_(std::move(plan)) {
-  const std::size_t n = std::size_t(plan_.width) * std::size_t(plan_.height);
-  levels_.resize(std::size_t(plan_.out_channels) * n);
+MsrcrRunner::MsrcrRunner(reference::MsrcrPlan plan, WorkTeam& team) : plan_(std::move(plan)), team_(team) {
+  const int w = plan_.width, h = plan_.height, C = plan_.out_channels;
+  const std::size_t n = std::size_t(w) * std::size_t(h);
+  levels_.resize(std::size_t(C) * n);
   blurred_.resize(std::size_t(plan_.planes()) * n);
-  retinex_.resize(std::size_t(plan_.out_channels) * n);
-  bins_.resize(std::size_t(plan_.out_channels) * n);
-  if (plan_.out_channels == 3) sum_levels_.resize(n);
+  retinex_.resize(std::size_t(C) * n);
+  bins_.resize(std::size_t(C) * n);
+  const bool balance = plan_.params.output == MsrcrOutput::balance;
+  if (balance) {
+    merged_.resize(std::size_t(C) * hist_bins);
+    level_of_bin_.resize(std::size_t(C) * hist_bins);
+  }
+  scratch_.resize(std::size_t(team_.size()));
+  for (Scratch& s : scratch_) {
+    s.a.resize(n);
+    s.b.resize(n);
+    s.sum.resize(std::size_t(std::max(w, h)));
+    if (C == 3) s.sum_levels.resize(std::min(n, combine_chunk_pixels));
+    if (balance) s.histogram.resize(std::size_t(C) * hist_bins);
+    s.lowest.fill(no_bin);
+    s.highest.fill(0);
+  }
+}
+
+int MsrcrRunner::combine_chunks() const {
+  const std::size_t n = std::size_t(plan_.width) * std::size_t(plan_.height);
+  return int((n + combine_chunk_pixels - 1) / combine_chunk_pixels);
 }
 
 void MsrcrRunner::run(ConstImageView input, ImageView output) {
-  load_levels(input);
-  blur_planes();
-  combine();
-  write_output(output);
+  const int C = plan_.out_channels, P = plan_.planes(), K = combine_chunks();
+  for (auto& d : planes_done_) d.store(0, std::memory_order_relaxed);
+  levels_done_.store(0, std::memory_order_relaxed);
+  // Planes first, in the order s = 0 of every channel, then s = 1, ...: a task only ever waits for
+  // tasks claimed before it, so the job cannot deadlock, and the levels (written by the s = 0 planes)
+  // are ready long before the first combine chunk.
+  team_.run(P + C * K, [&](int task, int participant) {
+    Scratch& scratch = scratch_[std::size_t(participant)];
+    if (task < P) blur_plane(input, task, scratch);
+    else combine_chunk((task - P) / K, (task - P) % K, scratch);
+  });
+  if (plan_.params.output == MsrcrOutput::balance) merge_histograms();
+  else bounds_.clear();
+  const int h = plan_.height;
+  team_.run((h + rows_per_write_task - 1) / rows_per_write_task, [&](int task, int) {
+    write_rows(output, task * rows_per_write_task, std::min(h, (task + 1) * rows_per_write_task));
+  });
 }
 
-void MsrcrRunner::load_levels(ConstImageView input) {
+void MsrcrRunner::blur_plane(ConstImageView input, int plane, Scratch& scratch) {
   const int w = plan_.width, h = plan_.height, C = plan_.out_channels, in_c = plan_.in_channels;
+  const int c = plane % C, s = plane / C;
   const std::size_t n = std::size_t(w) * std::size_t(h);
-#pragma omp parallel for schedule(static)
+  float* a = scratch.a.data();
+  float* b = scratch.b.data();
+  std::uint16_t* level = levels_.data() + std::size_t(c) * n;
+  const bool grey_of_colour = C == 1 && in_c == 3;
   for (int y = 0; y < h; ++y) {
     const std::uint8_t* row = input.row(y);
     const std::size_t base = std::size_t(y) * std::size_t(w);
-    for (int x = 0; x < w; ++x)
-      for (int c = 0; c < C; ++c) {
-        const std::uint8_t p = (C == 1 && in_c == 3) ? reference::gray_of_bgr(row[3 * x], row[3 * x + 1], row[3 * x + 2])
-                                                     : row[in_c * x + c];
-        levels_[std::size_t(c) * n + base + std::size_t(x)] = std::uint16_t(p + 1);
-      }
-  }
-}
-
-void MsrcrRunner::blur_planes() {
-  const int w = plan_.width, h = plan_.height, S = plan_.scales();
-  const std::size_t n = std::size_t(w) * std::size_t(h);
-#pragma omp parallel
-  {
-    std::vector<float> a(n), b(n), sum(std::size_t(std::max(w, h)));
-#pragma omp for schedule(dynamic)
-    for (int p = 0; p < plan_.planes(); ++p) {
-      const int c = p / S, s = p % S;
-      const auto& passes = plan_.passes[std::size_t(s)];
-      const std::uint16_t* level = levels_.data() + std::size_t(c) * n;
-      for (std::size_t i = 0; i < n; ++i) a[i] = float(level[i]);
-      for (const auto& pass : passes) { column_pass(a.data(), b.data(), w, h, pass, sum.data()); std::swap(a, b); }
-      transpose(a.data(), b.data(), w, h);
-      std::swap(a, b);
-      for (const auto& pass : passes) { column_pass(a.data(), b.data(), h, w, pass, sum.data()); std::swap(a, b); }
-      transpose(a.data(), blurred_.data() + std::size_t(p) * n, h, w);
+    for (int x = 0; x < w; ++x) {
+      const std::uint8_t p = grey_of_colour ? reference::gray_of_bgr(row[3 * x], row[3 * x + 1], row[3 * x + 2])
+                                            : row[in_c * x + c];
+      a[base + std::size_t(x)] = float(p + 1);
+      if (s == 0) level[base + std::size_t(x)] = std::uint16_t(p + 1);
     }
   }
+  if (s == 0) {
+    levels_done_.fetch_add(1, std::memory_order_release);
+    levels_done_.notify_all();
+  }
+  const auto& passes = plan_.passes[std::size_t(s)];
+  for (const auto& pass : passes) { column_pass(a, b, w, h, pass, scratch.sum.data()); std::swap(a, b); }
+  transpose(a, b, w, h);
+  std::swap(a, b);
+  for (const auto& pass : passes) { column_pass(a, b, h, w, pass, scratch.sum.data()); std::swap(a, b); }
+  transpose(a, blurred_.data() + std::size_t(c * plan_.scales() + s) * n, h, w);
+  planes_done_[std::size_t(c)].fetch_add(1, std::memory_order_release);
+  planes_done_[std::size_t(c)].notify_all();
 }
 
-void MsrcrRunner::combine() {
+void MsrcrRunner::combine_chunk(int c, int chunk, Scratch& scratch) {
   const int C = plan_.out_channels, S = plan_.scales();
   const std::size_t n = std::size_t(plan_.width) * std::size_t(plan_.height);
+  const std::size_t begin = std::size_t(chunk) * combine_chunk_pixels, end = std::min(n, begin + combine_chunk_pixels);
+  const std::size_t count = end - begin;
   const auto& t = plan_.tables;
-  const bool colour = C == 3, balance = plan_.params.output == MsrcrOutput::balance;
-  if (colour) sum_levels(levels_.data(), n, sum_levels_.data());
-  const std::size_t bins = AQV_MSRCR_HIST_BINS;
-  int threads = 1;
-  // Pixel ranges per thread; per element the operations are the reference's, in its order. Each thread
-  // also counts its bins, so the histogram needs no serial pass (it was 1.5 ms of 2.5 at 640x480).
-#pragma omp parallel
-  {
-    const int me = omp_get_thread_num();
-#pragma omp single
-    {
-      threads = omp_get_num_threads();
-      partial_histograms_.assign(std::size_t(threads) * std::size_t(C) * bins, 0u);
-    }
-    const std::size_t begin = n * std::size_t(me) / std::size_t(threads), end = n * std::size_t(me + 1) / std::size_t(threads);
-    for (int c = 0; c < C; ++c) {
-      float* v = retinex_.data() + std::size_t(c) * n + begin;
-      const std::uint16_t* level = levels_.data() + std::size_t(c) * n + begin;
-      std::fill(v, v + (end - begin), 0.0f);
-      for (int s = 0; s < S; ++s)
-        accumulate_scale(blurred_.data() + std::size_t(c * S + s) * n + begin, level, t.ln_pixel.data(), t.ln_cell.data(),
-                         t.inv_cell.data(), v, end - begin);
-      std::uint32_t* bin = bins_.data() + std::size_t(c) * n + begin;
-      finish_retinex(v, level, colour ? sum_levels_.data() + begin : nullptr, plan_.inv_scales, t.ln_alpha_pixel.data(),
-                     t.ln_sum.data(), bin, end - begin);
-      if (balance) {
-        std::uint32_t* histogram = partial_histograms_.data() + (std::size_t(me) * std::size_t(C) + std::size_t(c)) * bins;
-        for (std::size_t i = 0; i < end - begin; ++i) ++histogram[bin[i]];
+  const bool colour = C == 3;
+  wait_at_least(planes_done_[std::size_t(c)], S);
+  if (colour) wait_at_least(levels_done_, C);
+  // Per element the operations are the reference's, in its order.
+  float* v = retinex_.data() + std::size_t(c) * n + begin;
+  const std::uint16_t* level = levels_.data() + std::size_t(c) * n + begin;
+  std::fill(v, v + count, 0.0f);
+  for (int s = 0; s < S; ++s)
+    accumulate_scale(blurred_.data() + std::size_t(c * S + s) * n + begin, level, t.ln_pixel.data(), t.ln_cell.data(),
+                     t.inv_cell.data(), v, count);
+  if (colour) sum_levels(levels_.data() + begin, n, count, scratch.sum_levels.data());
+  std::uint16_t* bin = bins_.data() + std::size_t(c) * n + begin;
+  finish_retinex(v, level, colour ? scratch.sum_levels.data() : nullptr, plan_.inv_scales, t.ln_alpha_pixel.data(),
+                 t.ln_sum.data(), bin, count);
+  // Each participant counts into its own histogram, so the histogram needs no serial pass over the
+  // pixels (it was 1.5 ms of 2.5 at 640x480); only the touched bins are merged and zeroed afterwards.
+  if (plan_.params.output == MsrcrOutput::balance)
+    count_bins(bin, count, scratch.histogram.data() + std::size_t(c) * hist_bins, scratch.lowest[std::size_t(c)],
+               scratch.highest[std::size_t(c)]);
+}
+
+void MsrcrRunner::merge_histograms() {
+  const int C = plan_.out_channels;
+  const std::size_t n = std::size_t(plan_.width) * std::size_t(plan_.height);
+  bounds_.assign(std::size_t(2 * C), 0u);
+  for (int c = 0; c < C; ++c) {
+    const std::size_t cc = std::size_t(c);
+    std::uint32_t first = no_bin, last = 0;
+    for (const Scratch& s : scratch_)
+      if (s.lowest[cc] <= s.highest[cc]) {
+        first = std::min(first, s.lowest[cc]);
+        last = std::max(last, s.highest[cc]);
       }
-    }
-#pragma omp barrier
-    if (balance) {
-#pragma omp for schedule(static)
-      for (std::size_t i = 0; i < std::size_t(C) * bins; ++i) {
-        std::uint32_t total = 0;
-        for (int k = 0; k < threads; ++k) total += partial_histograms_[std::size_t(k) * std::size_t(C) * bins + i];
-        partial_histograms_[i] = total;  // thread 0's slice becomes the merged histogram
+    std::uint32_t* merged = merged_.data() + cc * hist_bins;
+    std::fill(merged + first, merged + last + 1, 0u);
+    for (Scratch& s : scratch_) {
+      if (s.lowest[cc] > s.highest[cc]) continue;
+      std::uint32_t* histogram = s.histogram.data() + cc * hist_bins;
+      for (std::uint32_t q = s.lowest[cc]; q <= s.highest[cc]; ++q) {
+        merged[q] += histogram[q];
+        histogram[q] = 0;
       }
+      s.lowest[cc] = no_bin;
+      s.highest[cc] = 0;
     }
+    // Every bin outside [first, last] is empty, so the reference's scan over that span alone finds the
+    // same bounds (the cumulative count is 0 before it and reaches every rank inside it).
+    const auto b = reference::balance_bounds(std::span<const std::uint32_t>(merged + first, last - first + 1),
+                                             plan_.rank_lo, plan_.rank_hi);
+    const std::uint32_t lo = b[0] + first, hi = b[1] + first;
+    bounds_[2 * cc] = lo;
+    bounds_[2 * cc + 1] = hi;
+    // The output level of each bin in [lo, hi] (the rest clamp to its ends), once per bin rather than an
+    // integer division per pixel; for a wide range the pixels keep their own divisions.
+    if (std::size_t(hi - lo) < n / 2)
+      for (std::uint32_t q = lo; q <= hi; ++q) level_of_bin_[cc * hist_bins + (q - lo)] = reference::balance_level(q, lo, hi);
   }
 }
 
-void MsrcrRunner::write_output(ImageView output) {
-  const int w = plan_.width, h = plan_.height, C = plan_.out_channels;
-  const std::size_t n = std::size_t(w) * std::size_t(h);
+void MsrcrRunner::write_rows(ImageView output, int first_row, int end_row) {
+  const int w = plan_.width, C = plan_.out_channels;
+  const std::size_t n = std::size_t(w) * std::size_t(plan_.height);
   const bool balance = plan_.params.output == MsrcrOutput::balance;
-  bounds_.assign(balance ? std::size_t(2 * C) : 0, 0u);
-  for (int c = 0; balance && c < C; ++c) {
-    const std::span<const std::uint32_t> histogram(partial_histograms_.data() + std::size_t(c) * AQV_MSRCR_HIST_BINS,
-                                                   AQV_MSRCR_HIST_BINS);
-    const auto b = reference::balance_bounds(histogram, plan_.rank_lo, plan_.rank_hi);
-    bounds_[std::size_t(2 * c)] = b[0];
-    bounds_[std::size_t(2 * c + 1)] = b[1];
-  }
-#pragma omp parallel for schedule(static)
-  for (int y = 0; y < h; ++y) {
+  for (int y = first_row; y < end_row; ++y) {
     std::uint8_t* row = output.row(y);
     for (int c = 0; c < C; ++c) {
       const std::size_t base = std::size_t(c) * n + std::size_t(y) * std::size_t(w);
-      for (int x = 0; x < w; ++x)
-        row[C * x + c] = balance ? reference::balance_level(bins_[base + std::size_t(x)], bounds_[std::size_t(2 * c)],
-                                                            bounds_[std::size_t(2 * c + 1)])
-                                 : reference::gain_offset_level(retinex_[base + std::size_t(x)], plan_.params.gain,
-                                                                plan_.params.offset);
+      if (!balance) {
+        const float* v = retinex_.data() + base;
+        for (int x = 0; x < w; ++x)
+          row[C * x + c] = reference::gain_offset_level(v[x], plan_.params.gain, plan_.params.offset);
+        continue;
+      }
+      const std::uint16_t* bin = bins_.data() + base;
+      const std::uint32_t lo = bounds_[std::size_t(2 * c)], hi = bounds_[std::size_t(2 * c + 1)];
+      if (std::size_t(hi - lo) < n / 2) {
+        const std::uint8_t* level = level_of_bin_.data() + std::size_t(c) * hist_bins;
+        for (int x = 0; x < w; ++x) row[C * x + c] = level[std::clamp<std::uint32_t>(bin[x], lo, hi) - lo];
+      } else {
+        for (int x = 0; x < w; ++x) row[C * x + c] = reference::balance_level(bin[x], lo, hi);
+      }
     }
   }
 }

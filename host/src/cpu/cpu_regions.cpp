@@ -1,6 +1,6 @@
 // The CPU backend's mask post-processing. Morphology is computed separably -- a 3x3 min (max) is the
 // 1x3 min of the 3x1 mins, and repeating the edge pixel equals the reference's "ignore what is outside"
-// because min(a, a) = a -- in rows the compiler vectorises, over OpenMP threads; the result is the
+// because min(a, a) = a -- in rows the compiler vectorises, on the calling thread; the result is the
 // reference's bit for bit (tests/parity/regions_parity_test.cpp). The labelling is the reference's own
 // connected_regions (a sequential two-pass union-find).
 #include "cpu_regions.hpp"
@@ -20,10 +20,11 @@ std::uint8_t pick(std::uint8_t a, std::uint8_t b) {
 }
 
 // One 3x3 pass from `src` to `dst` (row-major, `w` bytes a row), through `rows` (h rows of scratch).
+// One thread: a pass over the pipeline's 160x120 mask is a few microseconds, less than one wake-up of
+// a worker, and its two OpenMP regions per pass were what stalled the detector on a loaded machine.
 template <bool Erode>
 void pass3x3(const std::uint8_t* src, std::uint8_t* dst, std::uint8_t* rows, int w, int h) {
   const std::size_t W = std::size_t(w);
-#pragma omp parallel for schedule(static)
   for (int y = 0; y < h; ++y) {
     const std::uint8_t* s = src + std::size_t(y) * W;
     std::uint8_t* r = rows + std::size_t(y) * W;
@@ -35,7 +36,6 @@ void pass3x3(const std::uint8_t* src, std::uint8_t* dst, std::uint8_t* rows, int
     for (std::size_t x = 1; x + 1 < W; ++x) r[x] = pick<Erode>(pick<Erode>(s[x - 1], s[x]), s[x + 1]);
     r[W - 1] = pick<Erode>(s[W - 2], s[W - 1]);
   }
-#pragma omp parallel for schedule(static)
   for (int y = 0; y < h; ++y) {
     const std::uint8_t* up = rows + std::size_t(y > 0 ? y - 1 : y) * W;
     const std::uint8_t* mid = rows + std::size_t(y) * W;

@@ -4,6 +4,7 @@
 
 #include "../core/backends.hpp"
 #include "aquavis/error.hpp"
+#include "cpu_work_team.hpp"
 
 namespace aquavis {
 
@@ -32,8 +33,7 @@ class CpuXCorr final : public CrossCorrelation {
     const float* s = as_cpu(search).values.data();
     float* o = as_cpu(out).values.data();
     const long long planes = (long long)os.count * os.channels;
-#pragma omp parallel for schedule(static) if (planes * oh * ow * th * tw * (up ? C : 1) > 200000)
-    for (long long p = 0; p < planes; ++p) {
+    auto plane = [&](long long p) {
       const int n = int(p / os.channels), k = int(p % os.channels);
       const int tn = plan_.shared_template ? 0 : n;
       float* acc = o + std::size_t(p) * std::size_t(oh * ow);
@@ -52,6 +52,13 @@ class CpuXCorr final : public CrossCorrelation {
             }
           }
       }
+    };
+    // Small correlations stay on the calling thread (as with OpenMP's `if` before): below ~200k
+    // multiply-adds a wake-up of a worker costs more than it saves.
+    if (planes * oh * ow * th * tw * (up ? C : 1) > 200000) {
+      cpu::WorkTeam::shared().run(int(planes), [&](int p, int) { plane(p); });
+    } else {
+      for (long long p = 0; p < planes; ++p) plane(p);
     }
   }
   const reference::XCorrPlan& plan() const override { return plan_; }

@@ -15,6 +15,7 @@
 #include "aquavis/image.hpp"
 #include "aquavis/msrcr_params.hpp"
 #include "aquavis/reference/box_blur.hpp"
+#include "aquavis/reference/msrcr_pixel.hpp"  // gray_of_bgr, balance_bin, balance_level, gain_offset_level
 
 namespace aquavis::reference {
 
@@ -52,17 +53,9 @@ MsrcrTables make_msrcr_tables(float alpha);
 // The pinned logarithm (see kernels/common/msrcr_constants.h). x must be a positive normal float.
 float msrcr_log(float x, const MsrcrTables& tables);
 
-// Grey of a B,G,R pixel: (29 B + 150 G + 77 R + 128) >> 8.
-std::uint8_t gray_of_bgr(std::uint8_t b, std::uint8_t g, std::uint8_t r);
-
-// Histogram bin of a retinex value: floor(v * 1024 + 32768) clamped to [0, 65535].
-std::uint32_t balance_bin(float v);
 // Bounds [lo, hi] of the balance from a channel's histogram and the plan's ranks.
 std::array<std::uint32_t, 2> balance_bounds(std::span<const std::uint32_t> histogram, std::uint32_t rank_lo,
                                             std::uint32_t rank_hi);
-// Output level of bin q: (q + 0.5 - lo) * 255 / (hi + 1 - lo), rounded half up, in integers; clamped.
-std::uint8_t balance_level(std::uint32_t q, std::uint32_t lo, std::uint32_t hi);
-std::uint8_t gain_offset_level(float v, float gain, float offset);
 
 // Intermediates, for tests and for diagnosing a backend.
 struct MsrcrIntermediates {
