@@ -67,7 +67,7 @@ void column_pass(const float* src, float* dst, int cols, int rows, const BoxPass
 
 // Cache-blocked transpose of a rows x cols plane into cols x rows.
 AQV_MULTIVERSION
-void transpose(const float* src, float* dst, int cols, int rows) {
+void transpose_scalar(const float* src, float* dst, int cols, int rows) {
   constexpr int block = 32;
   for (int y0 = 0; y0 < rows; y0 += block)
     for (int x0 = 0; x0 < cols; x0 += block) {
@@ -77,22 +77,75 @@ void transpose(const float* src, float* dst, int cols, int rows) {
     }
 }
 
+#if defined(__x86_64__) && defined(__GNUC__)
+// The same in 8x8 tiles transposed in registers (GCC does not vectorise the scalar loop's strided
+// stores): 17% -> ~6% of a one-thread 320x240 frame. Pure data movement, so exact.
+__attribute__((target("avx2"))) void transpose_avx2(const float* src, float* dst, int cols, int rows) {
+  const std::size_t C = std::size_t(cols), R = std::size_t(rows);
+  const int rows8 = rows / 8 * 8, cols8 = cols / 8 * 8;
+  for (int y0 = 0; y0 < rows8; y0 += 8)
+    for (int x0 = 0; x0 < cols8; x0 += 8) {
+      const float* s = src + std::size_t(y0) * C + std::size_t(x0);
+      __m256 r0 = _mm256_loadu_ps(s), r1 = _mm256_loadu_ps(s + C), r2 = _mm256_loadu_ps(s + 2 * C),
+             r3 = _mm256_loadu_ps(s + 3 * C), r4 = _mm256_loadu_ps(s + 4 * C), r5 = _mm256_loadu_ps(s + 5 * C),
+             r6 = _mm256_loadu_ps(s + 6 * C), r7 = _mm256_loadu_ps(s + 7 * C);
+      const __m256 t0 = _mm256_unpacklo_ps(r0, r1), t1 = _mm256_unpackhi_ps(r0, r1), t2 = _mm256_unpacklo_ps(r2, r3),
+                   t3 = _mm256_unpackhi_ps(r2, r3), t4 = _mm256_unpacklo_ps(r4, r5), t5 = _mm256_unpackhi_ps(r4, r5),
+                   t6 = _mm256_unpacklo_ps(r6, r7), t7 = _mm256_unpackhi_ps(r6, r7);
+      const __m256 u0 = _mm256_shuffle_ps(t0, t2, 0x44), u1 = _mm256_shuffle_ps(t0, t2, 0xee),
+                   u2 = _mm256_shuffle_ps(t1, t3, 0x44), u3 = _mm256_shuffle_ps(t1, t3, 0xee),
+                   u4 = _mm256_shuffle_ps(t4, t6, 0x44), u5 = _mm256_shuffle_ps(t4, t6, 0xee),
+                   u6 = _mm256_shuffle_ps(t5, t7, 0x44), u7 = _mm256_shuffle_ps(t5, t7, 0xee);
+      r0 = _mm256_permute2f128_ps(u0, u4, 0x20);
+      r1 = _mm256_permute2f128_ps(u1, u5, 0x20);
+      r2 = _mm256_permute2f128_ps(u2, u6, 0x20);
+      r3 = _mm256_permute2f128_ps(u3, u7, 0x20);
+      r4 = _mm256_permute2f128_ps(u0, u4, 0x31);
+      r5 = _mm256_permute2f128_ps(u1, u5, 0x31);
+      r6 = _mm256_permute2f128_ps(u2, u6, 0x31);
+      r7 = _mm256_permute2f128_ps(u3, u7, 0x31);
+      float* d = dst + std::size_t(x0) * R + std::size_t(y0);
+      _mm256_storeu_ps(d, r0);
+      _mm256_storeu_ps(d + R, r1);
+      _mm256_storeu_ps(d + 2 * R, r2);
+      _mm256_storeu_ps(d + 3 * R, r3);
+      _mm256_storeu_ps(d + 4 * R, r4);
+      _mm256_storeu_ps(d + 5 * R, r5);
+      _mm256_storeu_ps(d + 6 * R, r6);
+      _mm256_storeu_ps(d + 7 * R, r7);
+    }
+  // The right and bottom edges that do not fill a tile.
+  for (int y = 0; y < rows; ++y)
+    for (int x = y < rows8 ? cols8 : 0; x < cols; ++x) dst[std::size_t(x) * R + std::size_t(y)] = src[std::size_t(y) * C + std::size_t(x)];
+}
+#endif
 
-// msr[i] = msr[i] + (ln I - ln max(blur, 1)): one scale of the retinex sum (msr starts at 0).
-void accumulate_scale_scalar(const float* blur, const std::uint16_t* level, const float* ln_pixel, const float* ln_cell,
-                             const float* inv_cell, float* msr, std::size_t n) {
+void transpose(const float* src, float* dst, int cols, int rows) {
+#if defined(__x86_64__) && defined(__GNUC__)
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2) return transpose_avx2(src, dst, cols, rows);
+#endif
+  transpose_scalar(src, dst, cols, rows);
+}
+
+// msr[i] = msr[i] + (ln I - ln max(blur, 1)): one scale of the retinex sum. The first scale stores the
+// term instead of adding it to a zeroed msr: 0 + t == t bit for bit because t is never -0 (t = x - y
+// with x = ln I >= +0 and y = ln max(blur, 1) > 0). ln_level[i] = ln_pixel[level[i]], looked up once
+// per chunk instead of once per scale.
+void accumulate_scale_scalar(const float* blur, const float* ln_level, const float* ln_cell, const float* inv_cell,
+                             float* msr, std::size_t n, bool first) {
   for (std::size_t i = 0; i < n; ++i) {
     const float b = std::max(blur[i], 1.0f);
-    msr[i] = msr[i] + (ln_pixel[level[i]] - reference::msrcr_log(b, ln_cell, inv_cell));
+    const float term = ln_level[i] - reference::msrcr_log(b, ln_cell, inv_cell);
+    msr[i] = first ? term : msr[i] + term;
   }
 }
 
 #if defined(__x86_64__) && defined(__GNUC__)
 // The same operations eight lanes at a time, table lookups as gathers. GCC 12 does not vectorise the
 // scalar loop (it sees control flow in it); this halved the combine step at 640x480 (9.3 -> 4.9 ms, 2 threads).
-__attribute__((target("avx2"))) void accumulate_scale_avx2(const float* blur, const std::uint16_t* level, const float* ln_pixel,
-                                                           const float* ln_cell, const float* inv_cell, float* msr,
-                                                           std::size_t n) {
+__attribute__((target("avx2"))) void accumulate_scale_avx2(const float* blur, const float* ln_level, const float* ln_cell,
+                                                           const float* inv_cell, float* msr, std::size_t n, bool first) {
   const __m256 one = _mm256_set1_ps(1.0f), ln2 = _mm256_set1_ps(AQV_LN2);
   const __m256i mant_mask = _mm256_set1_epi32(0x007fffff), one_bits = _mm256_set1_epi32(0x3f800000);
   const __m256i half_cell = _mm256_set1_epi32(1 << (22 - AQV_LOG_TABLE_BITS)), cell_mask = _mm256_set1_epi32(AQV_LOG_TABLE_SIZE - 1);
@@ -114,21 +167,48 @@ __attribute__((target("avx2"))) void accumulate_scale_avx2(const float* blur, co
     p = _mm256_mul_ps(p, t);
     const __m256 log_b = _mm256_add_ps(_mm256_mul_ps(_mm256_cvtepi32_ps(exponent), ln2),
                                        _mm256_add_ps(_mm256_i32gather_ps(ln_cell, cell, 4), p));
-    const __m256i lv = _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(level + i)));
-    const __m256 term = _mm256_sub_ps(_mm256_i32gather_ps(ln_pixel, lv, 4), log_b);
-    _mm256_storeu_ps(msr + i, _mm256_add_ps(_mm256_loadu_ps(msr + i), term));
+    const __m256 term = _mm256_sub_ps(_mm256_loadu_ps(ln_level + i), log_b);
+    _mm256_storeu_ps(msr + i, first ? term : _mm256_add_ps(_mm256_loadu_ps(msr + i), term));
   }
-  accumulate_scale_scalar(blur + i, level + i, ln_pixel, ln_cell, inv_cell, msr + i, n - i);
+  accumulate_scale_scalar(blur + i, ln_level + i, ln_cell, inv_cell, msr + i, n - i, first);
 }
 #endif
 
-void accumulate_scale(const float* blur, const std::uint16_t* level, const float* ln_pixel, const float* ln_cell,
-                      const float* inv_cell, float* msr, std::size_t n) {
+void accumulate_scale(const float* blur, const float* ln_level, const float* ln_cell, const float* inv_cell, float* msr,
+                      std::size_t n, bool first) {
 #if defined(__x86_64__) && defined(__GNUC__)
   static const bool avx2 = __builtin_cpu_supports("avx2");
-  if (avx2) return accumulate_scale_avx2(blur, level, ln_pixel, ln_cell, inv_cell, msr, n);
+  if (avx2) return accumulate_scale_avx2(blur, ln_level, ln_cell, inv_cell, msr, n, first);
 #endif
-  accumulate_scale_scalar(blur, level, ln_pixel, ln_cell, inv_cell, msr, n);
+  accumulate_scale_scalar(blur, ln_level, ln_cell, inv_cell, msr, n, first);
+}
+
+AQV_MULTIVERSION
+void look_up_ln_level(const std::uint16_t* level, const float* ln_pixel, float* ln_level, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) ln_level[i] = ln_pixel[level[i]];
+}
+
+// I = pixel + 1 of channel c of a row, as float and (when level is given) as an integer.
+AQV_MULTIVERSION
+void load_row(const std::uint8_t* row, int in_channels, int c, int w, float* intensity, std::uint16_t* level) {
+  if (in_channels == 3) {
+    for (int x = 0; x < w; ++x) intensity[x] = float(row[3 * x + c] + 1);
+    if (level)
+      for (int x = 0; x < w; ++x) level[x] = std::uint16_t(row[3 * x + c] + 1);
+  } else {
+    for (int x = 0; x < w; ++x) intensity[x] = float(row[x] + 1);
+    if (level)
+      for (int x = 0; x < w; ++x) level[x] = std::uint16_t(row[x] + 1);
+  }
+}
+
+AQV_MULTIVERSION
+void load_grey_row(const std::uint8_t* row, int w, float* intensity, std::uint16_t* level) {
+  for (int x = 0; x < w; ++x) {
+    const std::uint8_t p = reference::gray_of_bgr(row[3 * x], row[3 * x + 1], row[3 * x + 2]);
+    intensity[x] = float(p + 1);
+    if (level) level[x] = std::uint16_t(p + 1);
+  }
 }
 
 // v = msr / S, times the colour restoration when sum_levels is given; and the balance bin of v.
@@ -187,6 +267,7 @@ MsrcrRunner::MsrcrRunner(reference::MsrcrPlan plan, WorkTeam& team) : plan_(std:
     s.a.resize(n);
     s.b.resize(n);
     s.sum.resize(std::size_t(std::max(w, h)));
+    s.ln_level.resize(std::min(n, combine_chunk_pixels));
     if (C == 3) s.sum_levels.resize(std::min(n, combine_chunk_pixels));
     if (balance) s.histogram.resize(std::size_t(C) * hist_bins);
     s.lowest.fill(no_bin);
@@ -226,16 +307,12 @@ void MsrcrRunner::blur_plane(ConstImageView input, int plane, Scratch& scratch) 
   float* a = scratch.a.data();
   float* b = scratch.b.data();
   std::uint16_t* level = levels_.data() + std::size_t(c) * n;
-  const bool grey_of_colour = C == 1 && in_c == 3;
+  // Was one loop for every layout, with its branches per pixel: 12% of a one-thread 320x240 frame.
   for (int y = 0; y < h; ++y) {
-    const std::uint8_t* row = input.row(y);
     const std::size_t base = std::size_t(y) * std::size_t(w);
-    for (int x = 0; x < w; ++x) {
-      const std::uint8_t p = grey_of_colour ? reference::gray_of_bgr(row[3 * x], row[3 * x + 1], row[3 * x + 2])
-                                            : row[in_c * x + c];
-      a[base + std::size_t(x)] = float(p + 1);
-      if (s == 0) level[base + std::size_t(x)] = std::uint16_t(p + 1);
-    }
+    std::uint16_t* level_row = s == 0 ? level + base : nullptr;
+    if (C == 1 && in_c == 3) load_grey_row(input.row(y), w, a + base, level_row);
+    else load_row(input.row(y), in_c, c, w, a + base, level_row);
   }
   if (s == 0) {
     levels_done_.fetch_add(1, std::memory_order_release);
@@ -263,10 +340,11 @@ void MsrcrRunner::combine_chunk(int c, int chunk, Scratch& scratch) {
   // Per element the operations are the reference's, in its order.
   float* v = retinex_.data() + std::size_t(c) * n + begin;
   const std::uint16_t* level = levels_.data() + std::size_t(c) * n + begin;
-  std::fill(v, v + count, 0.0f);
+  float* ln_level = scratch.ln_level.data();
+  look_up_ln_level(level, t.ln_pixel.data(), ln_level, count);
   for (int s = 0; s < S; ++s)
-    accumulate_scale(blurred_.data() + std::size_t(c * S + s) * n + begin, level, t.ln_pixel.data(), t.ln_cell.data(),
-                     t.inv_cell.data(), v, count);
+    accumulate_scale(blurred_.data() + std::size_t(c * S + s) * n + begin, ln_level, t.ln_cell.data(), t.inv_cell.data(),
+                     v, count, s == 0);
   if (colour) sum_levels(levels_.data() + begin, n, count, scratch.sum_levels.data());
   std::uint16_t* bin = bins_.data() + std::size_t(c) * n + begin;
   finish_retinex(v, level, colour ? scratch.sum_levels.data() : nullptr, plan_.inv_scales, t.ln_alpha_pixel.data(),

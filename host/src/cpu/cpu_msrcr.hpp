@@ -26,6 +26,7 @@ class MsrcrRunner {
   // ~20% of the 320x240 frame (page faults and zeroing of 300 KB blur buffers and 1.5 MB histograms).
   struct Scratch {
     std::vector<float> a, b, sum;           // blur ping-pong planes, running column sums
+    std::vector<float> ln_level;            // ln I of one combine chunk
     std::vector<std::uint16_t> sum_levels;  // sum over channels of I, one combine chunk
     std::vector<std::uint32_t> histogram;   // [c][bin], zero outside [lowest, highest]
     std::array<std::uint32_t, 3> lowest{}, highest{};  // bins this participant touched this frame
