@@ -6,11 +6,11 @@
 #include "../core/backends.hpp"
 #include "aquavis/error.hpp"
 #include "cpu_background.hpp"
+#include "cpu_downscale.hpp"
 #include "cpu_msrcr.hpp"
 #include "cpu_regions.hpp"
 #include "cpu_siam.hpp"
 #include "cpu_work_team.hpp"
-#include "aquavis/reference/downscale.hpp"
 
 namespace aquavis {
 namespace {
@@ -112,20 +112,15 @@ class CpuMaskRegions final : public MaskRegions {
 
 class CpuDownscale final : public Downscale {
  public:
-  CpuDownscale(const ImageDesc& input, int factor)
-      : input_(input), output_(reference::downscaled_desc(input, factor)), factor_(factor) {}
+  CpuDownscale(const ImageDesc& input, int factor) : runner_(input, factor) {}
   void enqueue(Stream&, const DeviceImage& src, DeviceImage& dst) override {
-    if (!(src.desc() == input_) || !(dst.desc() == output_))
-      throw Error(ErrorKind::invalid_argument, "downscale planned for " + to_string(input_) + " -> " + to_string(output_) + " got " +
-                                                   to_string(src.desc()) + " -> " + to_string(dst.desc()));
-    reference::downscale_area(as_cpu(src).pixels.view(), factor_, as_cpu(dst).pixels.view());
+    runner_.run(as_cpu(src).pixels.view(), as_cpu(dst).pixels.view());
   }
-  ImageDesc input_desc() const override { return input_; }
-  ImageDesc output_desc() const override { return output_; }
+  ImageDesc input_desc() const override { return runner_.input_desc(); }
+  ImageDesc output_desc() const override { return runner_.output_desc(); }
 
  private:
-  ImageDesc input_, output_;
-  int factor_;
+  cpu::DownscaleRunner runner_;
 };
 
 // The reference itself: one frame is ~0.5 ms at 320x240 on one core (~570 samples x 100 features).
