@@ -25,6 +25,9 @@ void cpu_relax() {
 // one when the cores are free, and costs a loaded machine at most this much per job.
 constexpr auto spin_time = std::chrono::microseconds(50);
 
+// The claim word's task index while a job is being set up: no task count reaches it.
+constexpr std::uint64_t closed_job = 0x7fffffffu;
+
 template <class Ready>
 void spin_then(Ready ready) {
   const auto until = std::chrono::steady_clock::now() + spin_time;
@@ -44,9 +47,6 @@ int default_participants() {
   if (sched_getaffinity(0, sizeof(set), &set) == 0) return std::max(1, CPU_COUNT(&set));
   return std::max(1, int(std::thread::hardware_concurrency()));
 }
-
-std::mutex error_mutex;
-std::exception_ptr first_error;
 
 }  // namespace
 
@@ -92,15 +92,15 @@ void WorkTeam::drain(std::uint32_t generation, int participant) {
     std::uint64_t c = claim_.load(std::memory_order_acquire);
     if (std::uint32_t(c >> 32) != generation) return;
     // tasks_ may already belong to a later job; then claim_ has moved on too and the exchange fails.
-    const int tasks = tasks_.load(std::memory_order_relaxed);
+    const int tasks = tasks_.load(std::memory_order_acquire);
     const int task = int(std::uint32_t(c));
     if (task >= tasks) return;
     if (!claim_.compare_exchange_weak(c, c + 1, std::memory_order_acq_rel)) continue;
     try {
       (*fn_.load(std::memory_order_relaxed))(task, participant);
     } catch (...) {
-      const std::lock_guard lock(error_mutex);
-      if (!first_error) first_error = std::current_exception();
+      const std::lock_guard lock(error_mutex_);
+      if (!first_error_) first_error_ = std::current_exception();
     }
     if (done_.fetch_add(1, std::memory_order_acq_rel) + 1 == tasks) done_.notify_all();
   }
@@ -113,10 +113,15 @@ void WorkTeam::run(int tasks, const TaskFn& fn) {
     for (int t = 0; t < tasks; ++t) fn(t, 0);
     return;
   }
-  done_.store(0, std::memory_order_relaxed);
-  tasks_.store(tasks, std::memory_order_relaxed);
-  fn_.store(&fn, std::memory_order_relaxed);
   const std::uint32_t g = generation_.load(std::memory_order_relaxed) + 1;
+  // Close the last job before tasks_ changes: a worker that read the last job's claim word long ago
+  // and now reads the new tasks_ (acquire) also sees this store, so its exchange fails. Without it a
+  // late worker could claim "task k of the last job" with k below the new count and run task k of the
+  // new job a second time (tests/parity/work_team_test.cpp caught it once in ~200k jobs).
+  claim_.store((std::uint64_t(g) << 32) | closed_job, std::memory_order_relaxed);
+  done_.store(0, std::memory_order_relaxed);
+  fn_.store(&fn, std::memory_order_relaxed);
+  tasks_.store(tasks, std::memory_order_release);
   claim_.store(std::uint64_t(g) << 32, std::memory_order_release);
   generation_.store(g, std::memory_order_release);
   generation_.notify_all();
@@ -124,8 +129,8 @@ void WorkTeam::run(int tasks, const TaskFn& fn) {
   wait_at_least(done_, tasks);
   std::exception_ptr error;
   {
-    const std::lock_guard error_lock(error_mutex);
-    std::swap(error, first_error);
+    const std::lock_guard error_lock(error_mutex_);
+    std::swap(error, first_error_);
   }
   if (error) std::rethrow_exception(error);
 }

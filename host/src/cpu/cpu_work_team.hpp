@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdint>
+#include <exception>
 #include <functional>
 #include <mutex>
 #include <thread>
@@ -52,6 +53,8 @@ class WorkTeam {
   std::atomic<const TaskFn*> fn_{nullptr};
   std::atomic<int> done_{0};
   std::atomic<bool> stop_{false};
+  std::mutex error_mutex_;
+  std::exception_ptr first_error_;  // of the current job, rethrown to its caller
   std::vector<std::thread> workers_;
 };
 
