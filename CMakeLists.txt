@@ -32,7 +32,7 @@ find_package(fmt REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(yaml-cpp 0.7 REQUIRED)
-find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(TBB REQUIRED)  # oneTBB: the CPU backend's threads
 find_package(Threads REQUIRED)
 
 add_subdirectory(host/src/core)  # plain types used by every layer

@@ -8,7 +8,7 @@ target_include_directories(aquavis PUBLIC
 target_link_libraries(aquavis
   PUBLIC aquavis::types aquavis::reference
   PRIVATE aquavis::kernels aquavis::kernel_constants aquavis::warnings
-          Vulkan::Vulkan OpenCL::OpenCL OpenMP::OpenMP_CXX Eigen3::Eigen yaml-cpp spdlog::spdlog fmt::fmt ${OpenCV_LIBS} Threads::Threads)
+          Vulkan::Vulkan OpenCL::OpenCL TBB::tbb Eigen3::Eigen yaml-cpp spdlog::spdlog fmt::fmt ${OpenCV_LIBS} Threads::Threads)
 target_compile_definitions(aquavis PRIVATE CL_TARGET_OPENCL_VERSION=120)
 # The CPU path's hot loops: -O3 lets GCC vectorise the column passes (measured: see docs/benchmarks.md).
 set_source_files_properties(src/cpu/cpu_msrcr.cpp PROPERTIES COMPILE_OPTIONS "-O3")

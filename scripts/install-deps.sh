@@ -7,7 +7,7 @@ packages=(
   ocl-icd-opencl-dev opencl-headers pocl-opencl-icd clinfo
   libopencv-dev libopencv-contrib-dev libeigen3-dev
   libgtest-dev libgmock-dev python3-onnx
-  libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev libyaml-cpp-dev
+  libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev libyaml-cpp-dev libtbb-dev
 )
 missing=()
 for p in "${packages[@]}"; do

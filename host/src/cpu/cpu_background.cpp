@@ -10,7 +10,7 @@
 // whether the frame learns, so that a block's planes live in registers. Three builds, picked once at
 // run time: AVX-512VL with 8 lanes (256-bit vectors, 32 registers), AVX2 with 8 lanes, and the baseline
 // (SSE2 / any GCC target) with 4. Pixels that do not fill a block (the image's tail, or each row's tail
-// when a view is padded) run the reference's own scalar code. Threads: the backend's WorkTeam takes
+// when a view is padded) run the reference's own scalar code. Threads: TBB tasks (cpu_threads.hpp) take
 // contiguous ranges of the flat index, a multiple of every block size each (rows when a view is padded).
 //
 // Measurements that chose this (this 2-core AMD EPYC with AVX-512, one thread, K = 4, ms per frame):
@@ -28,7 +28,7 @@
 //   640x480: reference per pixel 2.56 ms (1.20x MOG), this 0.55 ms (5.7x);
 //   320x240: 0.68 ms (1.11x) -> 0.15 ms (5.1x). With OMP_NUM_THREADS=1: 0.87 ms (3.8x), 0.20 ms (3.9x).
 // On a loaded machine both versions' medians snapped to 8 or 12 ms under OpenMP: the team waited for a
-// worker the scheduler parked behind the master; the WorkTeam's caller never waits for an idle worker.
+// worker the scheduler parked behind the master; with TBB the caller never waits for an idle worker.
 #include "cpu_background.hpp"
 
 #include <algorithm>
@@ -37,7 +37,7 @@
 #include <type_traits>
 
 #include "aquavis/error.hpp"
-#include "cpu_work_team.hpp"
+#include "cpu_threads.hpp"
 
 #if defined(__GNUC__)
 #define AQV_INLINE __attribute__((always_inline)) inline
@@ -450,20 +450,19 @@ void BackgroundRunner::run(ConstImageView frame, ImageView mask) {
   const Planes planes{s.weight.data(), s.variance.data(), s.mean.data(), n};
   const std::size_t C = std::size_t(s.channels), width = std::size_t(s.width);
   const bool contiguous = frame.stride_bytes == width * C && mask.stride_bytes == width;
-  WorkTeam& team = WorkTeam::shared();
   if (contiguous) {
     // Ranges of the flat index cut at a multiple of every block size; the last one holds the tail.
     // 4096 pixels a task (~10-30 us): the 160x120 mask of the pipeline is 5 tasks, so a worker that
     // wakes late still finds work, and a worker that never wakes costs nothing.
     constexpr std::size_t pixels_per_task = 4096;
     const int tasks = int((n + pixels_per_task - 1) / pixels_per_task);
-    team.run(tasks, [&](int task, int) {
+    run_tasks(tasks, [&](int task) {
       const std::size_t i0 = std::size_t(task) * pixels_per_task, i1 = std::min(n, i0 + pixels_per_task);
       run_span(Span{frame.data + i0 * C, mask.data + i0, i0, i1 - i0}, planes, k);
     });
   } else {
     const int rows_per_task = std::max(1, int(4096 / std::max<std::size_t>(1, width)));
-    team.run((s.height + rows_per_task - 1) / rows_per_task, [&](int task, int) {
+    run_tasks((s.height + rows_per_task - 1) / rows_per_task, [&](int task) {
       for (int y = task * rows_per_task; y < std::min(s.height, (task + 1) * rows_per_task); ++y)
         run_span(Span{frame.row(y), mask.row(y), std::size_t(y) * width, width}, planes, k);
     });

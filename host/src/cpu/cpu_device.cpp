@@ -10,7 +10,7 @@
 #include "cpu_msrcr.hpp"
 #include "cpu_regions.hpp"
 #include "cpu_siam.hpp"
-#include "cpu_work_team.hpp"
+#include "cpu_threads.hpp"
 
 namespace aquavis {
 namespace {
@@ -163,7 +163,7 @@ class CpuDevice final : public Device {
     info_.index = 0;
     info_.name = cpu_model_name();
     info_.vendor = "host";
-    info_.driver = "aquavis C++ (" + std::to_string(cpu::WorkTeam::shared().size()) + " threads)";
+    info_.driver = "aquavis C++ (oneTBB, " + std::to_string(cpu::cpu_threads()) + " threads)";
     info_.software = true;
     info_.compute_units = std::thread::hardware_concurrency();
   }

@@ -1,14 +1,15 @@
 // The CPU path computes exactly what reference/msrcr.cpp computes, bit for bit: the same operations in
 // the same order per element. Only the loop structure differs: column passes run across a whole row at
 // once (vectorised over x), row passes run as column passes on a transposed copy, planes and pixel
-// chunks are spread over the cores by the CPU backend's WorkTeam, and hot loops are compiled for
+// chunks are spread over the cores by oneTBB (cpu_threads.hpp), and hot loops are compiled for
 // AVX-512/AVX2 with a portable default.
 //
-// One frame is two team jobs. Job 1 holds the C*S plane blurs (each loads its channel straight from
-// the input) followed by the combine chunks; a chunk of channel c waits for that channel's planes, so
-// the cores combine channel 0 while channel 2's last planes are still blurring (9 planes on 2 cores
-// left one idle for a ninth of the blur). Between the jobs the caller merges the histograms and finds
-// the bounds; job 2 writes the output rows. Before: four OpenMP regions per frame.
+// One frame is two parallel steps. Step 1 is a task group of the C*S plane blurs (each loads its
+// channel straight from the input); the blur that completes a channel's inputs spawns that channel's
+// combine chunks into the group, so the cores combine channel 0 while channel 2's last planes are still
+// blurring (9 planes on 2 cores left one idle for a ninth of the blur). Between the steps the caller
+// merges the histograms and finds the bounds; step 2 writes the output rows. Before: four OpenMP
+// regions per frame.
 #include "cpu_msrcr.hpp"
 
 #if defined(__x86_64__)
@@ -19,6 +20,7 @@
 #include <cstring>
 
 #include "aquavis/reference/msrcr_log.hpp"
+#include "cpu_threads.hpp"
 #include "msrcr_constants.h"
 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
@@ -250,29 +252,33 @@ constexpr std::uint32_t no_bin = 0xffffffffu;
 
 }  // namespace
 
-MsrcrRunner::MsrcrRunner(reference::MsrcrPlan plan, WorkTeam& team) : plan_(std::move(plan)), team_(team) {
+MsrcrRunner::MsrcrRunner(reference::MsrcrPlan plan)
+    : plan_(std::move(plan)), scratch_([this] { return make_scratch(); }) {
   const int w = plan_.width, h = plan_.height, C = plan_.out_channels;
   const std::size_t n = std::size_t(w) * std::size_t(h);
   levels_.resize(std::size_t(C) * n);
   blurred_.resize(std::size_t(plan_.planes()) * n);
   retinex_.resize(std::size_t(C) * n);
   bins_.resize(std::size_t(C) * n);
-  const bool balance = plan_.params.output == MsrcrOutput::balance;
-  if (balance) {
+  if (plan_.params.output == MsrcrOutput::balance) {
     merged_.resize(std::size_t(C) * hist_bins);
     level_of_bin_.resize(std::size_t(C) * hist_bins);
   }
-  scratch_.resize(std::size_t(team_.size()));
-  for (Scratch& s : scratch_) {
-    s.a.resize(n);
-    s.b.resize(n);
-    s.sum.resize(std::size_t(std::max(w, h)));
-    s.ln_level.resize(std::min(n, combine_chunk_pixels));
-    if (C == 3) s.sum_levels.resize(std::min(n, combine_chunk_pixels));
-    if (balance) s.histogram.resize(std::size_t(C) * hist_bins);
-    s.lowest.fill(no_bin);
-    s.highest.fill(0);
-  }
+}
+
+MsrcrRunner::Scratch MsrcrRunner::make_scratch() const {
+  const int w = plan_.width, h = plan_.height, C = plan_.out_channels;
+  const std::size_t n = std::size_t(w) * std::size_t(h);
+  Scratch s;
+  s.a.resize(n);
+  s.b.resize(n);
+  s.sum.resize(std::size_t(std::max(w, h)));
+  s.ln_level.resize(std::min(n, combine_chunk_pixels));
+  if (C == 3) s.sum_levels.resize(std::min(n, combine_chunk_pixels));
+  if (plan_.params.output == MsrcrOutput::balance) s.histogram.resize(std::size_t(C) * hist_bins);
+  s.lowest.fill(no_bin);
+  s.highest.fill(0);
+  return s;
 }
 
 int MsrcrRunner::combine_chunks() const {
@@ -281,29 +287,35 @@ int MsrcrRunner::combine_chunks() const {
 }
 
 void MsrcrRunner::run(ConstImageView input, ImageView output) {
-  const int C = plan_.out_channels, P = plan_.planes(), K = combine_chunks();
-  for (auto& d : planes_done_) d.store(0, std::memory_order_relaxed);
-  levels_done_.store(0, std::memory_order_relaxed);
-  // Planes first, in the order s = 0 of every channel, then s = 1, ...: a task only ever waits for
-  // tasks claimed before it, so the job cannot deadlock, and the levels (written by the s = 0 planes)
-  // are ready long before the first combine chunk.
-  team_.run(P + C * K, [&](int task, int participant) {
-    Scratch& scratch = scratch_[std::size_t(participant)];
-    if (task < P) blur_plane(input, task, scratch);
-    else combine_chunk((task - P) / K, (task - P) % K, scratch);
+  const int C = plan_.out_channels, P = plan_.planes();
+  // A channel's combine needs its S blurred planes and, in colour, the levels of every channel (their
+  // sum enters each channel's colour restoration).
+  for (int c = 0; c < C; ++c)
+    inputs_pending_[std::size_t(c)].store(plan_.scales() + (C == 3 ? C : 0), std::memory_order_relaxed);
+  cpu_arena().execute([&] {
+    tbb::task_group group;
+    for (int p = 0; p < P; ++p) group.run([this, input, p, &group] { blur_plane(input, p, group); });
+    group.wait();
   });
   if (plan_.params.output == MsrcrOutput::balance) merge_histograms();
   else bounds_.clear();
   const int h = plan_.height;
-  team_.run((h + rows_per_write_task - 1) / rows_per_write_task, [&](int task, int) {
+  run_tasks((h + rows_per_write_task - 1) / rows_per_write_task, [&](int task) {
     write_rows(output, task * rows_per_write_task, std::min(h, (task + 1) * rows_per_write_task));
   });
 }
 
-void MsrcrRunner::blur_plane(ConstImageView input, int plane, Scratch& scratch) {
+void MsrcrRunner::input_ready(int channel, tbb::task_group& group) {
+  if (inputs_pending_[std::size_t(channel)].fetch_sub(1, std::memory_order_acq_rel) != 1) return;
+  for (int chunk = 0; chunk < combine_chunks(); ++chunk)
+    group.run([this, channel, chunk] { combine_chunk(channel, chunk, scratch_.local()); });
+}
+
+void MsrcrRunner::blur_plane(ConstImageView input, int plane, tbb::task_group& group) {
   const int w = plan_.width, h = plan_.height, C = plan_.out_channels, in_c = plan_.in_channels;
   const int c = plane % C, s = plane / C;
   const std::size_t n = std::size_t(w) * std::size_t(h);
+  Scratch& scratch = scratch_.local();
   float* a = scratch.a.data();
   float* b = scratch.b.data();
   std::uint16_t* level = levels_.data() + std::size_t(c) * n;
@@ -314,18 +326,15 @@ void MsrcrRunner::blur_plane(ConstImageView input, int plane, Scratch& scratch) 
     if (C == 1 && in_c == 3) load_grey_row(input.row(y), w, a + base, level_row);
     else load_row(input.row(y), in_c, c, w, a + base, level_row);
   }
-  if (s == 0) {
-    levels_done_.fetch_add(1, std::memory_order_release);
-    levels_done_.notify_all();
-  }
+  if (s == 0 && C == 3)
+    for (int other = 0; other < C; ++other) input_ready(other, group);
   const auto& passes = plan_.passes[std::size_t(s)];
   for (const auto& pass : passes) { column_pass(a, b, w, h, pass, scratch.sum.data()); std::swap(a, b); }
   transpose(a, b, w, h);
   std::swap(a, b);
   for (const auto& pass : passes) { column_pass(a, b, h, w, pass, scratch.sum.data()); std::swap(a, b); }
   transpose(a, blurred_.data() + std::size_t(c * plan_.scales() + s) * n, h, w);
-  planes_done_[std::size_t(c)].fetch_add(1, std::memory_order_release);
-  planes_done_[std::size_t(c)].notify_all();
+  input_ready(c, group);
 }
 
 void MsrcrRunner::combine_chunk(int c, int chunk, Scratch& scratch) {
@@ -335,8 +344,6 @@ void MsrcrRunner::combine_chunk(int c, int chunk, Scratch& scratch) {
   const std::size_t count = end - begin;
   const auto& t = plan_.tables;
   const bool colour = C == 3;
-  wait_at_least(planes_done_[std::size_t(c)], S);
-  if (colour) wait_at_least(levels_done_, C);
   // Per element the operations are the reference's, in its order.
   float* v = retinex_.data() + std::size_t(c) * n + begin;
   const std::uint16_t* level = levels_.data() + std::size_t(c) * n + begin;
@@ -349,7 +356,7 @@ void MsrcrRunner::combine_chunk(int c, int chunk, Scratch& scratch) {
   std::uint16_t* bin = bins_.data() + std::size_t(c) * n + begin;
   finish_retinex(v, level, colour ? scratch.sum_levels.data() : nullptr, plan_.inv_scales, t.ln_alpha_pixel.data(),
                  t.ln_sum.data(), bin, count);
-  // Each participant counts into its own histogram, so the histogram needs no serial pass over the
+  // Each thread counts into its own histogram, so the histogram needs no serial pass over the
   // pixels (it was 1.5 ms of 2.5 at 640x480); only the touched bins are merged and zeroed afterwards.
   if (plan_.params.output == MsrcrOutput::balance)
     count_bins(bin, count, scratch.histogram.data() + std::size_t(c) * hist_bins, scratch.lowest[std::size_t(c)],

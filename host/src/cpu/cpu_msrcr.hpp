@@ -5,15 +5,17 @@
 #include <cstdint>
 #include <vector>
 
+#include <oneapi/tbb/enumerable_thread_specific.h>
+#include <oneapi/tbb/task_group.h>
+
 #include "aquavis/image.hpp"
 #include "aquavis/reference/msrcr.hpp"
-#include "cpu_work_team.hpp"
 
 namespace aquavis::cpu {
 
 class MsrcrRunner {
  public:
-  explicit MsrcrRunner(reference::MsrcrPlan plan, WorkTeam& team = WorkTeam::shared());
+  explicit MsrcrRunner(reference::MsrcrPlan plan);
   void run(ConstImageView input, ImageView output);
   const reference::MsrcrPlan& plan() const { return plan_; }
   // Intermediates of the last run, in the reference's layouts.
@@ -22,25 +24,29 @@ class MsrcrRunner {
   const std::vector<std::uint32_t>& bounds() const { return bounds_; }
 
  private:
-  // Everything one participant of the team writes to, allocated once: per-frame allocations were
+  // Everything one thread writes to, allocated on its first task and kept: per-frame allocations were
   // ~20% of the 320x240 frame (page faults and zeroing of 300 KB blur buffers and 1.5 MB histograms).
+  // A thread runs one of this runner's tasks at a time (no task waits inside), so no locks.
   struct Scratch {
     std::vector<float> a, b, sum;           // blur ping-pong planes, running column sums
     std::vector<float> ln_level;            // ln I of one combine chunk
     std::vector<std::uint16_t> sum_levels;  // sum over channels of I, one combine chunk
     std::vector<std::uint32_t> histogram;   // [c][bin], zero outside [lowest, highest]
-    std::array<std::uint32_t, 3> lowest{}, highest{};  // bins this participant touched this frame
+    std::array<std::uint32_t, 3> lowest{}, highest{};  // bins this thread touched this frame
   };
 
-  void blur_plane(ConstImageView input, int plane, Scratch& scratch);
+  Scratch make_scratch() const;
+  void blur_plane(ConstImageView input, int plane, tbb::task_group& group);
+  // One of channel c's inputs is ready (a blurred plane, or a channel's levels); after the last, its
+  // combine chunks are spawned.
+  void input_ready(int channel, tbb::task_group& group);
   void combine_chunk(int channel, int chunk, Scratch& scratch);
   void merge_histograms();
   void write_rows(ImageView output, int first_row, int end_row);
   int combine_chunks() const;
 
   reference::MsrcrPlan plan_;
-  WorkTeam& team_;
-  std::vector<Scratch> scratch_;       // one per participant
+  tbb::enumerable_thread_specific<Scratch> scratch_;
   std::vector<std::uint16_t> levels_;  // I = pixel + 1, [c][y][x]
   std::vector<float> blurred_;         // [c][s][y][x]
   std::vector<float> retinex_;         // [c][y][x]
@@ -48,8 +54,7 @@ class MsrcrRunner {
   std::vector<std::uint32_t> merged_;  // [c][bin], valid inside [lowest, highest] of the channel
   std::vector<std::uint8_t> level_of_bin_;  // [c][bin - lo]: reference::balance_level for bins lo..hi
   std::vector<std::uint32_t> bounds_;  // [c][lo, hi]
-  std::array<std::atomic<int>, 3> planes_done_{};  // blurred planes finished, per channel
-  std::atomic<int> levels_done_{0};                // channels whose levels_ are written
+  std::array<std::atomic<int>, 3> inputs_pending_{};  // per channel: planes and levels still to come
 };
 
 }  // namespace aquavis::cpu

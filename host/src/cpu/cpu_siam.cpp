@@ -4,7 +4,7 @@
 
 #include "../core/backends.hpp"
 #include "aquavis/error.hpp"
-#include "cpu_work_team.hpp"
+#include "cpu_threads.hpp"
 
 namespace aquavis {
 
@@ -56,7 +56,7 @@ class CpuXCorr final : public CrossCorrelation {
     // Small correlations stay on the calling thread (as with OpenMP's `if` before): below ~200k
     // multiply-adds a wake-up of a worker costs more than it saves.
     if (planes * oh * ow * th * tw * (up ? C : 1) > 200000) {
-      cpu::WorkTeam::shared().run(int(planes), [&](int p, int) { plane(p); });
+      cpu::run_tasks(int(planes), [&](int p) { plane(p); });
     } else {
       for (long long p = 0; p < planes; ++p) plane(p);
     }
