@@ -294,7 +294,9 @@ void MsrcrRunner::run(ConstImageView input, ImageView output) {
     inputs_pending_[std::size_t(c)].store(plan_.scales() + (C == 3 ? C : 0), std::memory_order_relaxed);
   cpu_arena().execute([&] {
     tbb::task_group group;
-    for (int p = 0; p < P; ++p) group.run([this, input, p, &group] { blur_plane(input, p, group); });
+    // Spawned last to first: the caller pops its own tasks newest first, so it blurs in the order
+    // s = 0 of every channel (the levels), then s = 1, ...; thieves take the oldest, from the end.
+    for (int p = P - 1; p >= 0; --p) group.run([this, input, p, &group] { blur_plane(input, p, group); });
     group.wait();
   });
   if (plan_.params.output == MsrcrOutput::balance) merge_histograms();
