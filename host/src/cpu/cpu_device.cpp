@@ -1,6 +1,4 @@
 // The CPU backend: images in host memory, work done when it is recorded (the stream is synchronous).
-#include <omp.h>
-
 #include <cstring>
 #include <fstream>
 #include <thread>
@@ -8,10 +6,11 @@
 #include "../core/backends.hpp"
 #include "aquavis/error.hpp"
 #include "cpu_background.hpp"
+#include "cpu_downscale.hpp"
 #include "cpu_msrcr.hpp"
 #include "cpu_regions.hpp"
 #include "cpu_siam.hpp"
-#include "aquavis/reference/downscale.hpp"
+#include "cpu_threads.hpp"
 
 namespace aquavis {
 namespace {
@@ -113,20 +112,15 @@ class CpuMaskRegions final : public MaskRegions {
 
 class CpuDownscale final : public Downscale {
  public:
-  CpuDownscale(const ImageDesc& input, int factor)
-      : input_(input), output_(reference::downscaled_desc(input, factor)), factor_(factor) {}
+  CpuDownscale(const ImageDesc& input, int factor) : runner_(input, factor) {}
   void enqueue(Stream&, const DeviceImage& src, DeviceImage& dst) override {
-    if (!(src.desc() == input_) || !(dst.desc() == output_))
-      throw Error(ErrorKind::invalid_argument, "downscale planned for " + to_string(input_) + " -> " + to_string(output_) + " got " +
-                                                   to_string(src.desc()) + " -> " + to_string(dst.desc()));
-    reference::downscale_area(as_cpu(src).pixels.view(), factor_, as_cpu(dst).pixels.view());
+    runner_.run(as_cpu(src).pixels.view(), as_cpu(dst).pixels.view());
   }
-  ImageDesc input_desc() const override { return input_; }
-  ImageDesc output_desc() const override { return output_; }
+  ImageDesc input_desc() const override { return runner_.input_desc(); }
+  ImageDesc output_desc() const override { return runner_.output_desc(); }
 
  private:
-  ImageDesc input_, output_;
-  int factor_;
+  cpu::DownscaleRunner runner_;
 };
 
 // The reference itself: one frame is ~0.5 ms at 320x240 on one core (~570 samples x 100 features).
@@ -169,7 +163,7 @@ class CpuDevice final : public Device {
     info_.index = 0;
     info_.name = cpu_model_name();
     info_.vendor = "host";
-    info_.driver = "aquavis C++ (OpenMP, " + std::to_string(omp_get_max_threads()) + " threads)";
+    info_.driver = "aquavis C++ (oneTBB, " + std::to_string(cpu::cpu_threads()) + " threads)";
     info_.software = true;
     info_.compute_units = std::thread::hardware_concurrency();
   }
