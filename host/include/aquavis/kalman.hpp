@@ -1,6 +1,7 @@
 // Kalman prediction of a target's centre, so that the tracker searches where the target is going: the
-// constant-acceleration model of the amphibious-robot paper (equation 10: x, y, vx, vy, ax, ay) or the
-// constant-velocity model of the earlier prototype (x, y, vx, vy); time in frames (dt = 1).
+// constant-acceleration model of the amphibious-robot paper (equation 10: x, y, vx, vy, ax, ay), the
+// constant-velocity model of the earlier prototype (x, y, vx, vy), or that CV model beside a "holding
+// still" model, mixed as interacting multiple models (the default); time in frames (dt = 1).
 #pragma once
 #include <memory>
 

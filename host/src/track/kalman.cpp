@@ -42,7 +42,8 @@ Filter moving_model(int order, double q) {
 }
 
 // The target holds still, up to a random step of variance `step_variance` (px^2) per frame: the
-// velocity is forgotten every frame. In the CV state layout, so that the two models mix.
+// velocity is forgotten every frame. In the CV state layout, so that the two models mix. The step's
+// variance is the measurement's r (0.25 r / r / 4 r: mean AUC 0.455 / 0.456 / 0.447, shared sequences).
 Filter still_model(double step_variance) {
   Filter f;
   f.F = Eigen::MatrixXd::Zero(4, 4);
@@ -85,7 +86,8 @@ KalmanPredictor::KalmanPredictor(KalmanModel model, double q, double r) : s_(std
   s_->H = Eigen::MatrixXd::Zero(2, s_->n);
   s_->H(0, 0) = s_->H(1, 1) = 1.0;  // (the paper's H repeats its second row: a typo)
   s_->R = Eigen::MatrixXd::Identity(2, 2) * r;
-  // A target keeps its kind of motion for about ten frames (1 / (1 - 0.9)) before it switches.
+  // A target keeps its kind of motion for about ten frames (1 / (1 - 0.9)) before it switches. Not
+  // sensitive: 0.8 / 0.9 / 0.95 gave mean AUC 0.455 / 0.456 / 0.454 on the shared sequences (q = 0.01).
   constexpr double stay = 0.9;
   s_->transition = Eigen::MatrixXd::Constant(Eigen::Index(models), Eigen::Index(models), models > 1 ? (1 - stay) / double(models - 1) : 0.0);
   s_->transition.diagonal().setConstant(models > 1 ? stay : 1.0);
