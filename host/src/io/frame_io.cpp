@@ -122,6 +122,8 @@ class CaptureSource final : public FrameSource {
   }
 
  private:
+  std::string what_it_is() const { return kind_ == MediaKind::camera ? "camera" : kind_ == MediaKind::stream ? "stream" : "video"; }
+
   // A finite stream that delivered all its frames (on this connection) ended; it did not drop.
   bool finished() const { return kind_ == MediaKind::stream && count_ && index_ - connection_start_ + 1 >= *count_; }
 
@@ -139,9 +141,8 @@ class CaptureSource final : public FrameSource {
   // goes on from the clock time of the gap.
   bool reconnect() {
     if (!reopen_ || index_ == 0 || options_.reconnect_attempts <= 0) return false;
-    const std::string what = kind_ == MediaKind::camera ? "camera" : "stream";
     for (int attempt = 1; attempt <= options_.reconnect_attempts; ++attempt) {
-      spdlog::warn("{}: the {} stopped after {} frames; reconnecting ({} of {}) in {} ms", name_, what, index_, attempt,
+      spdlog::warn("{}: the {} stopped after {} frames; reconnecting ({} of {}) in {} ms", name_, what_it_is(), index_, attempt,
                    options_.reconnect_attempts, options_.reconnect_delay.count());
       std::this_thread::sleep_for(options_.reconnect_delay);
       try {
@@ -165,7 +166,7 @@ class CaptureSource final : public FrameSource {
 
   std::optional<Frame> end_of_input() {
     ended_ = true;
-    const std::string what = kind_ == MediaKind::camera ? "camera" : kind_ == MediaKind::stream ? "stream" : "video";
+    const std::string what = what_it_is();
     if (index_ == 0) throw io_error(name_, "the " + what + " gave no decodable frame" + reason());
     if (kind_ == MediaKind::video && !(count_ && index_ + 1 < *count_)) return std::nullopt;  // the end of the file
     if (finished()) return std::nullopt;

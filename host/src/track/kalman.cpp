@@ -117,27 +117,33 @@ void KalmanPredictor::reset(Point2 p) {
 Point2 KalmanPredictor::predict() {
   if (s_->n == 0) return s_->last;
   auto& filters = s_->filters;
-  const Eigen::Index models = Eigen::Index(filters.size());
-  // Mixing: each model starts from the blend of all models' estimates, weighted by the probability
-  // that the target was in that model given that it is now in this one.
+  const std::size_t models = filters.size();
+  // Mixing: each model starts from the blend of all models' estimates, weighted by mix(i, j), the
+  // probability that the target was in model i given that it is now in model j. (One model: itself.)
   const Eigen::VectorXd predicted_weight = s_->transition.transpose() * s_->weight;
-  std::vector<Filter> mixed = filters;
-  for (Eigen::Index j = 0; j < models && models > 1; ++j) {
-    Eigen::VectorXd x = Eigen::VectorXd::Zero(s_->n);
-    for (Eigen::Index i = 0; i < models; ++i)
-      x += s_->transition(i, j) * s_->weight(i) / predicted_weight(j) * filters[std::size_t(i)].x;
-    Eigen::MatrixXd P = Eigen::MatrixXd::Zero(s_->n, s_->n);
-    for (Eigen::Index i = 0; i < models; ++i) {
-      const Eigen::VectorXd d = filters[std::size_t(i)].x - x;
-      P += s_->transition(i, j) * s_->weight(i) / predicted_weight(j) * (filters[std::size_t(i)].P + d * d.transpose());
+  std::vector<Eigen::VectorXd> x0(models);
+  std::vector<Eigen::MatrixXd> P0(models);
+  for (std::size_t j = 0; j < models; ++j) {
+    if (models == 1) {
+      x0[j] = filters[j].x;
+      P0[j] = filters[j].P;
+      break;
     }
-    mixed[std::size_t(j)].x = x;
-    mixed[std::size_t(j)].P = P;
+    auto mix = [&](std::size_t i) {
+      return s_->transition(Eigen::Index(i), Eigen::Index(j)) * s_->weight(Eigen::Index(i)) / predicted_weight(Eigen::Index(j));
+    };
+    x0[j] = Eigen::VectorXd::Zero(s_->n);
+    for (std::size_t i = 0; i < models; ++i) x0[j] += mix(i) * filters[i].x;
+    P0[j] = Eigen::MatrixXd::Zero(s_->n, s_->n);
+    for (std::size_t i = 0; i < models; ++i) {
+      const Eigen::VectorXd d = filters[i].x - x0[j];
+      P0[j] += mix(i) * (filters[i].P + d * d.transpose());
+    }
   }
-  for (Eigen::Index j = 0; j < models; ++j) {
-    Filter& f = filters[std::size_t(j)];
-    f.x = f.F * mixed[std::size_t(j)].x;
-    f.P = f.F * mixed[std::size_t(j)].P * f.F.transpose() + f.Q;
+  for (std::size_t j = 0; j < models; ++j) {
+    Filter& f = filters[j];
+    f.x = f.F * x0[j];
+    f.P = f.F * P0[j] * f.F.transpose() + f.Q;
   }
   s_->weight = predicted_weight;
   return position();
