@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "aquavis/error.hpp"
+#include "fish_wander.hpp"
 
 namespace aquavis {
 namespace {
@@ -39,9 +41,32 @@ SyntheticScene::SyntheticScene(const SyntheticSceneParams& p) : params_(p) {
     throw Error(ErrorKind::invalid_argument, "synthetic scene needs at least 16x16 pixels, one frame and fps > 0");
   if (!(p.speed > 0) || !std::isfinite(p.speed))
     throw Error(ErrorKind::invalid_argument, "synthetic scene: the fish's speed must be a finite number > 0");
+  if (p.path == FishPath::wander) {
+    // Integrated once for the scene's frames; a frame past them walks the path again from time 0.
+    scene::FishWander walk(p.seed, p.width, p.height);
+    wander_.reserve(static_cast<std::size_t>(p.frames));
+    for (int i = 0; i < p.frames; ++i) {
+      const scene::FishPosition at = walk.at(i * p.speed / p.fps);
+      wander_.push_back(sized_fish(at.cx, at.cy));
+    }
+  }
+}
+
+// Nearer (lower) looks bigger.
+SyntheticScene::Fish SyntheticScene::sized_fish(double cx, double cy) const {
+  const double scale = params_.width / 320.0 * (0.9 + 0.25 * (cy / params_.height));
+  return {cx, cy, 15.0 * scale, 7.0 * scale};
+}
+
+SyntheticScene::Fish SyntheticScene::wander_fish(int index) const {
+  if (index < 0) throw Error(ErrorKind::invalid_argument, "synthetic scene: frame index " + std::to_string(index) + " is negative");
+  if (index < int(wander_.size())) return wander_[static_cast<std::size_t>(index)];
+  const scene::FishPosition at = scene::FishWander(params_.seed, params_.width, params_.height).at(index * params_.speed / params_.fps);
+  return sized_fish(at.cx, at.cy);
 }
 
 SyntheticScene::Fish SyntheticScene::fish(int index) const {
+  if (params_.path == FishPath::wander) return wander_fish(index);
   const double W = params_.width, H = params_.height, t = index * params_.speed / params_.fps;
   // A slow figure-of-eight across the upper and middle water, a little faster than the robot can turn.
   const double cx = W * (0.5 + 0.36 * std::sin(2 * kPi * t / 9.0 + 0.3));
