@@ -2,6 +2,7 @@
 // and nothing half-written.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -324,6 +325,27 @@ TEST_F(Cli, SceneWritesAnOtbSequenceThatEvalTrackScores) {
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("fish "), std::string::npos) << r.output;
   EXPECT_EQ(run("scene " + (dir / "bad").string() + " --speed 0").code, 2);
+}
+
+TEST_F(Cli, SceneWritesTheSeedsWanderPathAndRejectsAnUnknownPath) {
+  auto r = run("scene " + (dir / "wander").string() + " --frames 30 --width 160 --height 120 --seed 4 --path wander");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("path wander"), std::string::npos) << r.output;
+  const auto truth = aquavis::otb::read_groundtruth(dir / "wander/groundtruth_rect.txt");
+  ASSERT_EQ(truth.size(), 30u);
+  aquavis::SyntheticSceneParams p{160, 120, 30, 15.0, 1.0, 4};
+  p.path = aquavis::FishPath::wander;
+  const aquavis::SyntheticScene scene(p), eight(aquavis::SyntheticSceneParams{160, 120, 30, 15.0, 1.0, 4});
+  for (int i : {0, 17, 29}) {
+    ASSERT_TRUE(truth[std::size_t(i)]);
+    EXPECT_NEAR(truth[std::size_t(i)]->x, scene.target_box(i).x, 0.006);
+    EXPECT_NEAR(truth[std::size_t(i)]->y, scene.target_box(i).y, 0.006);
+    EXPECT_GT(std::abs(truth[std::size_t(i)]->x - eight.target_box(i).x), 0.01) << "frame " << i << " drew the figure-of-eight";
+  }
+  r = run("scene " + (dir / "bad").string() + " --frames 3 --path spiral");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("--path"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "bad/groundtruth_rect.txt"));
 }
 
 TEST_F(Cli, RunWithoutInputDetectsAndTracksTheFishOfTheSyntheticScene) {

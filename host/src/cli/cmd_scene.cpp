@@ -1,6 +1,7 @@
 // aquavis scene OUT_DIR: writes the built-in synthetic underwater scene as an OTB-style sequence (img/ and
 // groundtruth_rect.txt, 1-based x,y,w,h), so that `eval track`, `track` and `run` can be checked on a
-// sequence with a known, smooth target path that is not one of the public benchmark sequences.
+// sequence with a known target path that is not one of the public benchmark sequences: the smooth
+// figure-of-eight, or (--path wander) a burst-and-glide path that differs with every seed.
 #include <spdlog/spdlog.h>
 
 #include <filesystem>
@@ -18,10 +19,14 @@ namespace {
 
 struct SceneOptions {
   std::string out;
+  std::string path = "figure-eight";
   SyntheticSceneParams scene;
 };
 
-void write_scene(const SceneOptions& o) {
+FishPath parse_path(const std::string& name) { return name == "wander" ? FishPath::wander : FishPath::figure_eight; }
+
+void write_scene(SceneOptions& o) {
+  o.scene.path = parse_path(o.path);  // the option's check admits only figure-eight and wander
   const SyntheticScene scene(o.scene);
   const std::filesystem::path root(o.out);
   std::error_code ec;
@@ -42,8 +47,8 @@ void write_scene(const SceneOptions& o) {
   if (!rows) throw Error(ErrorKind::io, "cannot write " + partial.string());
   std::filesystem::rename(partial, truth, ec);
   if (ec) throw Error(ErrorKind::io, "cannot rename " + partial.string() + " to " + truth.string() + ": " + ec.message());
-  spdlog::info("scene: {} frames of {}x{} (seed {}, speed {}) in {}", o.scene.frames, o.scene.width, o.scene.height,
-               o.scene.seed, o.scene.speed, root.string());
+  spdlog::info("scene: {} frames of {}x{} (seed {}, speed {}, path {}) in {}", o.scene.frames, o.scene.width, o.scene.height,
+               o.scene.seed, o.scene.speed, o.path, root.string());
 }
 
 }  // namespace
@@ -56,10 +61,14 @@ void add_scene_command(CLI::App& app) {
   cmd->add_option("--width", options->scene.width, "frame width (px)")->check(CLI::Range(16, 8192))->capture_default_str();
   cmd->add_option("--height", options->scene.height, "frame height (px)")->check(CLI::Range(16, 8192))->capture_default_str();
   cmd->add_option("--fps", options->scene.fps, "frame rate the scene is sampled at")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd->add_option("--speed", options->scene.speed, "the fish's speed along its path (1: one figure-of-eight in 9 s)")
+  cmd->add_option("--path", options->path,
+                  "the fish's path: figure-eight (the same loop for every seed) or wander (burst-and-glide drawn from the seed)")
+      ->check(CLI::IsMember({"figure-eight", "wander"}))
+      ->capture_default_str();
+  cmd->add_option("--speed", options->scene.speed, "the fish's speed along its path (1: one figure-of-eight in 9 s, bursts up to 85 px/s)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  cmd->add_option("--seed", options->scene.seed, "seed of the seabed, rocks, plants and caustics")->capture_default_str();
+  cmd->add_option("--seed", options->scene.seed, "seed of the seabed, rocks, plants and caustics (and of the wander path)")->capture_default_str();
   cmd->callback([options] { write_scene(*options); });
 }
 
