@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
@@ -367,3 +368,49 @@ TEST_F(Cli, RunWithoutInputDetectsAndTracksTheFishOfTheSyntheticScene) {
 }
 
 }  // namespace
+
+namespace {
+// The AUC column of the row whose first two fields are `sequence` and `tracker` in eval track's table.
+double auc_of(const std::string& output, const std::string& sequence, const std::string& tracker) {
+  std::istringstream lines(output);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind(sequence + " ", 0) != 0) continue;
+    const std::size_t at = line.find(tracker);
+    if (at == std::string::npos) continue;
+    std::istringstream numbers(line.substr(at + tracker.size()));
+    double success = 0, auc = -1;
+    numbers >> success >> auc;
+    return auc;
+  }
+  return -1;
+}
+}  // namespace
+
+TEST_F(Cli, EvalTrackSeedsScoresTheMeanOfOneRunPerSeedAndTheAblationSeedBySeed) {
+  ASSERT_EQ(run("scene " + (dir / "fish").string() + " --frames 20 --width 160 --height 120 --speed 2").code, 0);
+  const std::string seq = (dir / "fish").string();
+  const std::string with = "aquavis fct+kalman(imm)", without = "aquavis fct (no prediction)";
+  double single_with = 0, single_without = 0;
+  for (int seed : {5, 6}) {
+    const auto r = run("eval track " + seq + " --backend cpu --seed " + std::to_string(seed));
+    ASSERT_EQ(r.code, 0) << r.output;
+    ASSERT_GE(auc_of(r.output, "fish", with), 0.0) << r.output;  // -1: no such row
+    ASSERT_GE(auc_of(r.output, "fish", without), 0.0) << r.output;
+    single_with += auc_of(r.output, "fish", with) / 2;
+    single_without += auc_of(r.output, "fish", without) / 2;
+  }
+  const auto r = run("eval track " + seq + " --backend cpu --seed 5 --seeds 2");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("the mean of 2 runs, seeds 5..6"), std::string::npos) << r.output;
+  EXPECT_NEAR(auc_of(r.output, "fish", with), single_with, 0.0011) << r.output;  // printed to 3 decimals
+  EXPECT_NEAR(auc_of(r.output, "fish", without), single_without, 0.0011) << r.output;
+  const double difference = single_with - single_without;
+  EXPECT_NE(r.output.find("ablation over seeds 5..6: " + with + " minus no prediction, mean AUC"), std::string::npos) << r.output;
+  const std::size_t at = r.output.find("minus no prediction, mean AUC ");
+  ASSERT_NE(at, std::string::npos) << r.output;
+  EXPECT_NEAR(std::stod(r.output.substr(at + 30)), difference, 0.0021) << r.output;
+  // Siam draws nothing at random: several seeds would be the same run repeated.
+  const auto siam = run("eval track " + seq + " --backend cpu --tracker siam --seeds 2");
+  EXPECT_NE(siam.code, 0);
+  EXPECT_NE(siam.output.find("--seeds"), std::string::npos) << siam.output;
+}

@@ -23,6 +23,7 @@ struct Run {
   std::string tracker;
   otb::Scores scores;
   double fps = 0;
+  std::vector<double> seed_aucs;  // aquavis's trackers: the AUC of each --seeds run, in seed order
 };
 
 std::vector<HostImage> read_frames(const otb::Sequence& seq) {
@@ -42,7 +43,31 @@ Run run_tracker(const std::string& name, const otb::Sequence& seq, std::size_t n
   const auto t0 = std::chrono::steady_clock::now();
   for (std::size_t i = 1; i < n; ++i) boxes[i] = step(i);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return {name, otb::score(boxes, seq.truth), seconds > 0 ? double(n - 1) / seconds : 0.0};
+  return {name, otb::score(boxes, seq.truth), seconds > 0 ? double(n - 1) / seconds : 0.0, {}};
+}
+
+// The mean of several runs' scores, each weighing the same (success and precision curves point by point);
+// their median fps.
+Run mean_of(const std::vector<Run>& runs) {
+  Run m{runs.at(0).tracker, {}, 0, {}};
+  m.scores.success.assign(21, 0.0);
+  m.scores.precision.assign(51, 0.0);
+  const double share = 1.0 / double(runs.size());
+  std::vector<double> fps;
+  for (const Run& r : runs) {
+    const otb::Scores& s = r.scores;
+    m.scores.frames += s.frames;
+    m.scores.success_rate += s.success_rate * share;
+    m.scores.auc += s.auc * share;
+    m.scores.precision20 += s.precision20 * share;
+    m.scores.mean_centre_error += s.mean_centre_error * share;
+    for (std::size_t k = 0; k < 21; ++k) m.scores.success[k] += s.success[k] * share;
+    for (std::size_t k = 0; k < 51; ++k) m.scores.precision[k] += s.precision[k] * share;
+    fps.push_back(r.fps);
+  }
+  std::sort(fps.begin(), fps.end());
+  m.fps = fps[fps.size() / 2];
+  return m;
 }
 
 cv::Mat as_mat(const HostImage& img) {
@@ -54,8 +79,38 @@ struct EvalTrackCommand {
   bool anchors = false;
   std::string plots;
   int frame_step = 1;
+  int seeds = 1;
   TrackOptions track;
   DeviceOptions device;
+
+  std::uint32_t first_seed() const { return track.resolved().track.seed; }
+
+  // The ablation, seed by seed: each seed's mean AUC over the sequences, with prediction (all[s][0])
+  // and without (all[s][1]); one FCT run moves by about 0.1 from seed to seed on 12 synthetic sequences,
+  // so the two are compared per seed, on the same random features.
+  void print_ablation(const std::vector<std::vector<Run>>& all) const {
+    const std::size_t n = all[0][0].seed_aucs.size();
+    std::vector<double> with(n, 0.0), without(n, 0.0);
+    for (const auto& runs : all)
+      for (std::size_t k = 0; k < n; ++k) {
+        with[k] += runs[0].seed_aucs[k] / double(all.size());
+        without[k] += runs[1].seed_aucs[k] / double(all.size());
+      }
+    int higher = 0, lower = 0;
+    double lowest = 1e9, highest = -1e9, sum = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double d = with[k] - without[k];
+      higher += d > 1e-9 ? 1 : 0;
+      lower += d < -1e-9 ? 1 : 0;
+      lowest = std::min(lowest, d);
+      highest = std::max(highest, d);
+      sum += d;
+    }
+    const std::string over = n == 1 ? fmt::format("seed {}", first_seed())
+                                    : fmt::format("seeds {}..{}", first_seed(), first_seed() + std::uint32_t(n - 1));
+    std::printf("ablation over %s: %s minus no prediction, mean AUC %+.3f (%+.3f to %+.3f); higher on %d, equal on %d, lower on %d\n",
+                over.c_str(), all[0][0].tracker.c_str(), sum / double(n), lowest, highest, higher, int(n) - higher - lower, lower);
+  }
 
   std::vector<Run> evaluate(const otb::Sequence& full, Device& dev) const {
     // --frame-step N: every N-th frame and its truth, as a robot running at 1/N of the frame rate sees it.
@@ -72,12 +127,18 @@ struct EvalTrackCommand {
     const std::size_t n = std::min(frames.size(), seq.truth.size());
     if (!seq.truth[0]) throw Error(ErrorKind::io, seq.root.string() + ": the first frame has no ground-truth box to start from");
     std::vector<Run> runs;
+    // --seeds N: FCT's features and negatives are random; one run per seed, scored as their mean.
     auto ours = [&](const std::string& label, KalmanModel model) {
-      auto tracker = track.make(dev, model);
-      runs.push_back(run_tracker(label, seq, n, [&] { tracker->init(frames[0].view(), *seq.truth[0]); }, [&](std::size_t i) {
-        const TrackResult r = tracker->update(frames[i].view());
-        return r.state == TrackState::lost ? std::nullopt : std::optional<Box>(r.box);
-      }));
+      std::vector<Run> per_seed;
+      for (int k = 0; k < seeds; ++k) {
+        auto tracker = track.make(dev, model, first_seed() + std::uint32_t(k));
+        per_seed.push_back(run_tracker(label, seq, n, [&] { tracker->init(frames[0].view(), *seq.truth[0]); }, [&](std::size_t i) {
+          const TrackResult r = tracker->update(frames[i].view());
+          return r.state == TrackState::lost ? std::nullopt : std::optional<Box>(r.box);
+        }));
+      }
+      runs.push_back(mean_of(per_seed));
+      for (const Run& r : per_seed) runs.back().seed_aucs.push_back(r.scores.auc);
     };
     const KalmanModel model = track.resolved().track.kalman;
     ours(track.label(model), model);
@@ -116,10 +177,13 @@ struct EvalTrackCommand {
 
   void run() const {
     track.check();
+    if (seeds > 1 && track.resolved().tracker != TrackerKind::fct)
+      throw Error(ErrorKind::invalid_argument, "--seeds: only the fct tracker draws random features; siam gives the same boxes every run");
     std::vector<otb::Sequence> sequences;
     for (const auto& r : roots) sequences.push_back(otb::open_sequence(r));
     auto dev = device.open();
     std::vector<std::vector<Run>> all;
+    if (seeds > 1) std::printf("aquavis rows: the mean of %d runs, seeds %u..%u\n", seeds, first_seed(), first_seed() + std::uint32_t(seeds - 1));
     std::printf("%-12s %-30s %7s %7s %7s %8s %9s\n", "sequence", "tracker", "SR>0.5", "AUC", "P@20", "CLE px", "fps");
     for (const auto& seq : sequences) {
       all.push_back(evaluate(seq, *dev));
@@ -136,25 +200,14 @@ struct EvalTrackCommand {
     std::vector<otb::Curve> mean;
     std::printf("%-12s %-30s %7s %7s %7s %8s %9s\n", "mean", "", "SR>0.5", "AUC", "P@20", "CLE px", "fps (median)");
     for (std::size_t t = 0; t < all[0].size(); ++t) {
-      otb::Scores m;
-      m.success.assign(21, 0.0);
-      m.precision.assign(51, 0.0);
-      std::vector<double> fps;
-      for (const auto& runs : all) {
-        const otb::Scores& s = runs[t].scores;
-        m.success_rate += s.success_rate / double(all.size());
-        m.auc += s.auc / double(all.size());
-        m.precision20 += s.precision20 / double(all.size());
-        m.mean_centre_error += s.mean_centre_error / double(all.size());
-        for (std::size_t k = 0; k < 21; ++k) m.success[k] += s.success[k] / double(all.size());
-        for (std::size_t k = 0; k < 51; ++k) m.precision[k] += s.precision[k] / double(all.size());
-        fps.push_back(runs[t].fps);
-      }
-      std::sort(fps.begin(), fps.end());
-      std::printf("%-12s %-30s %7.3f %7.3f %7.3f %8.1f %9.1f\n", "mean", all[0][t].tracker.c_str(), m.success_rate, m.auc,
-                  m.precision20, m.mean_centre_error, fps[fps.size() / 2]);
-      mean.push_back({all[0][t].tracker, m});
+      std::vector<Run> of_tracker;
+      for (const auto& runs : all) of_tracker.push_back(runs[t]);
+      const Run m = mean_of(of_tracker);
+      std::printf("%-12s %-30s %7.3f %7.3f %7.3f %8.1f %9.1f\n", "mean", m.tracker.c_str(), m.scores.success_rate, m.scores.auc,
+                  m.scores.precision20, m.scores.mean_centre_error, m.fps);
+      mean.push_back({m.tracker, m.scores});
     }
+    if (all[0].size() > 1 && !all[0][1].seed_aucs.empty()) print_ablation(all);
     if (!plots.empty()) {
       otb::write_plots(std::filesystem::path(plots) / "overall.png", fmt::format("{} sequences", sequences.size()), mean);
       spdlog::info("plots written to {}", plots);
@@ -172,6 +225,8 @@ void add_eval_track_command(CLI::App& eval) {
   cmd->add_option("--plots", state->plots, "folder for success and precision plots (PNG), per sequence and overall");
   cmd->add_option("--frame-step", state->frame_step, "track every N-th frame only (a robot at 1/N of the frame rate)")
       ->check(CLI::Range(1, 30))->capture_default_str();
+  cmd->add_option("--seeds", state->seeds, "FCT: score the mean of N runs, seeds --seed .. --seed + N - 1 (its features are random)")
+      ->check(CLI::Range(1, 1000))->capture_default_str();
   state->track.add_to(*cmd);
   state->device.add_to(*cmd);
   cmd->callback([state] { state->run(); });

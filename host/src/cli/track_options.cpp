@@ -39,9 +39,10 @@ PipelineParams TrackOptions::resolved() const {
   return p;
 }
 
-std::unique_ptr<Tracker> TrackOptions::make(Device& device, std::optional<KalmanModel> model) const {
+std::unique_ptr<Tracker> TrackOptions::make(Device& device, std::optional<KalmanModel> model, std::optional<std::uint32_t> seed) const {
   PipelineParams p = resolved();
   if (model) p.track.kalman = *model;
+  if (seed) p.track.seed = *seed;
   return make_tracker(device, p);
 }
 

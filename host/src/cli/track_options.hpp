@@ -21,8 +21,9 @@ struct TrackOptions {
   // Error(invalid_argument) naming the option.
   PipelineParams resolved() const;
   void check() const { (void)resolved(); }
-  // The chosen tracker, with `model` in place of --kalman when given.
-  std::unique_ptr<Tracker> make(Device& device, std::optional<KalmanModel> model = std::nullopt) const;
+  // The chosen tracker, with `model` in place of --kalman and `seed` in place of --seed when given.
+  std::unique_ptr<Tracker> make(Device& device, std::optional<KalmanModel> model = std::nullopt,
+                                std::optional<std::uint32_t> seed = std::nullopt) const;
   std::string label(KalmanModel model) const;  // "aquavis fct+kalman(imm)", "aquavis fct", ...
 };
 
