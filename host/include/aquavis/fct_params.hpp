@@ -34,7 +34,10 @@ struct FctParams {
   //   much as not moving does (their motion is jitter at 30 fps);
   //   12 synthetic-scene sequences (`aquavis scene`, smooth motion), every frame / every 2nd / every 4th:
   //   off 0.425 / 0.303 / 0.125, cv q=10 0.442 / 0.539 / 0.348, imm q=3 0.373 / 0.426 / 0.339.
-  // imm follows steady motion and falls back to the last position when the motion is erratic.
+  // imm follows steady motion and falls back to the last position when the motion is erratic. Single
+  // runs vary by +-0.1 with the seed; as the mean of many seeds (eval track --seeds), imm minus off, every
+  // frame / every 2nd: shared +0.001 / -0.020, figure-of-eight +0.018 / +0.130, burst-and-glide fish
+  // (scene --path wander) -0.000 / -0.034 (docs/benchmarks.md, "Over many seeds").
   KalmanModel kalman = KalmanModel::interacting;
   double process_noise = 3.0;      // q: spectral density of the white acceleration (jerk for CA), px^2/frame^k
   double measurement_noise = 25.0; // r: variance of a measured position, px^2 (FCT's jitter is a few px)
