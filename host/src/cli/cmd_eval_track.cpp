@@ -46,8 +46,8 @@ Run run_tracker(const std::string& name, const otb::Sequence& seq, std::size_t n
   return {name, otb::score(boxes, seq.truth), seconds > 0 ? double(n - 1) / seconds : 0.0, {}};
 }
 
-// The mean of several runs' scores, each weighing the same (success and precision curves point by point);
-// their median fps.
+// The mean of several runs' scores, each weighing the same (success and precision curves point by point),
+// with the frames they scored between them; their median fps.
 Run mean_of(const std::vector<Run>& runs) {
   Run m{runs.at(0).tracker, {}, 0, {}};
   m.scores.success.assign(21, 0.0);
