@@ -130,3 +130,38 @@ TEST(Kalman, InteractingModelsStopWhenTheTargetStops) {
 }
 
 }  // namespace
+
+// At a low frame rate a target's centre jumps back and forth by more than r. With a fixed still step the
+// interacting model takes the jumps for a velocity and extrapolates it past the target; with
+// still_step_rate the still model's step grows to the jumps, so holding still explains them and the
+// prediction stays with the last measured position, as no prediction would.
+TEST(Kalman, AnAdaptiveStillStepStopsExtrapolatingJitter) {
+  KalmanPredictor fixed(KalmanModel::interacting, 3.0, 25.0), adaptive(KalmanModel::interacting, 3.0, 25.0, 0.1);
+  fixed.reset({100, 50});
+  adaptive.reset({100, 50});
+  double fixed_lead = 0, adaptive_lead = 0;  // mean distance of the prediction from the last measurement
+  Point2 last{100, 50};
+  for (int t = 1; t <= 60; ++t) {
+    const Point2 z{100.0 + (t % 2 ? 12.0 : -12.0), 50.0 + (t % 3 == 0 ? 8.0 : -4.0)};  // jitter, no drift
+    const Point2 a = fixed.predict(), b = adaptive.predict();
+    if (t > 20) {  // after the mean step has settled
+      fixed_lead += std::hypot(a.x - last.x, a.y - last.y) / 40;
+      adaptive_lead += std::hypot(b.x - last.x, b.y - last.y) / 40;
+    }
+    fixed.correct(z);
+    adaptive.correct(z);
+    last = z;
+  }
+  EXPECT_LT(adaptive_lead, 0.5 * fixed_lead) << "fixed " << fixed_lead << " px, adaptive " << adaptive_lead << " px";
+  // The other models ignore the rate: CV with it predicts exactly as CV without it.
+  KalmanPredictor cv(KalmanModel::constant_velocity, 3.0, 25.0), cv_rate(KalmanModel::constant_velocity, 3.0, 25.0, 0.5);
+  cv.reset({0, 0});
+  cv_rate.reset({0, 0});
+  for (int t = 1; t <= 10; ++t) {
+    const Point2 a = cv.predict(), b = cv_rate.predict();
+    EXPECT_EQ(a.x, b.x);
+    EXPECT_EQ(a.y, b.y);
+    cv.correct({3.0 * t + (t % 2 ? 5 : -5), 0});
+    cv_rate.correct({3.0 * t + (t % 2 ? 5 : -5), 0});
+  }
+}

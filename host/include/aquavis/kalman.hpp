@@ -17,8 +17,11 @@ class KalmanPredictor {
  public:
   // `process_noise` q is the spectral density of the white noise driving the highest derivative
   // (acceleration for CV, jerk for CA); `measurement_noise` r the variance of a measured position (px^2).
-  // KalmanModel::off predicts the last position.
-  KalmanPredictor(KalmanModel model, double process_noise, double measurement_noise);
+  // KalmanModel::off predicts the last position. `still_step_rate` (imm only; 0: off): the still model's
+  // step variance becomes the larger of r and an exponential mean, with this weight for the newest, of
+  // half the squared step between measurements. A target that jitters by more than r from frame to frame
+  // (a low frame rate) is then still explained by holding still rather than by a velocity.
+  KalmanPredictor(KalmanModel model, double process_noise, double measurement_noise, double still_step_rate = 0);
   ~KalmanPredictor();
   KalmanPredictor(KalmanPredictor&&) noexcept;
   KalmanPredictor& operator=(KalmanPredictor&&) noexcept;

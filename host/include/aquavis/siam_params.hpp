@@ -47,6 +47,7 @@ struct SiamParams {
   KalmanModel kalman = KalmanModel::interacting;
   double process_noise = 3.0;
   double measurement_noise = 25.0;
+  double still_step_rate = 0.0;
   // Trained weights, optional: an ONNX backbone run by OpenCV's DNN module in place of the hand-made
   // features (see docs/siam.md). Empty: hand-made features.
   std::string backbone_onnx;

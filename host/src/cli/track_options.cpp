@@ -18,6 +18,7 @@ void TrackOptions::add_to(CLI::App& cmd, const PipelineParams& defaults, const s
   keys.add(cmd, "--max-predicted", "track.state.max_predicted", "predicted frames in a row before the target is lost", defaults);
   keys.add(cmd, "--process-noise", "track.kalman.process_noise", "Kalman q", defaults);
   keys.add(cmd, "--measurement-noise", "track.kalman.measurement_noise", "Kalman r (px^2)", defaults);
+  keys.add(cmd, "--still-step-rate", "track.kalman.still_step_rate", "imm: the still model's step follows the measured steps (0: r)", defaults);
   keys.add(cmd, "--seed", "track.fct.seed", "FCT: seed of the measurement matrix and the sampling", defaults);
   keys.add(cmd, "--window-influence", "track.siam.window_influence", "siam: weight of the cosine window", defaults);
   keys.add(cmd, "--penalty-k", "track.siam.penalty_k", "siam: scale/aspect change penalty", defaults);

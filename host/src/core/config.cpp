@@ -369,6 +369,8 @@ const std::vector<Key>& table() {
              "q: spectral density of the white acceleration (cv, imm) or jerk (ca) (px^2/frame^k)."),
       number("track.kalman.measurement_noise", AQV_FIELD(track.measurement_noise), above(0),
              "r: variance of a measured position (px^2); imm: also the variance of the still model's random step."),
+      number("track.kalman.still_step_rate", AQV_FIELD(track.still_step_rate), closed(0, 1),
+             "imm: the still model's step variance follows the measured steps (weight of the newest; 0: stays r). For low frame rates."),
       section("track.state", "Tracking, predicted and lost: the tracker's state from its confidence."),
       number("track.state.min_confidence", AQV_FIELD(track.min_confidence), half_open(0, 10),
              "Below this confidence (score / typical score) a frame is predicted; 0: when the best candidate looks like background."),

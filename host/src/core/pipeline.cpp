@@ -42,6 +42,7 @@ SiamParams effective_siam(const PipelineParams& params) {
   s.kalman = params.track.kalman;
   s.process_noise = params.track.process_noise;
   s.measurement_noise = params.track.measurement_noise;
+  s.still_step_rate = params.track.still_step_rate;
   s.max_predicted = params.track.max_predicted;
   return s;
 }

@@ -103,6 +103,7 @@ void validate(const FctParams& p) {
   if (p.coarse_radius > 200 || p.fine_radius > 200 || p.negative_outer > 200) bad("radii above 200 px are not supported");
   if (!(p.min_sigma > 0) || !std::isfinite(p.min_sigma)) bad("min sigma must be > 0");
   if (!(p.process_noise > 0) || !(p.measurement_noise > 0)) bad("Kalman noise levels must be > 0");
+  if (!(p.still_step_rate >= 0 && p.still_step_rate <= 1)) bad("still step rate must be in [0, 1]");
   if (!(p.min_confidence >= 0 && p.min_confidence < 10)) bad("min confidence must be in [0, 10)");
   if (!(p.confidence_memory > 0 && p.confidence_memory <= 1)) bad("confidence memory must be in (0, 1]");
   if (p.max_predicted < 0) bad("max predicted frames must be >= 0");

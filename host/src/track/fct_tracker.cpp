@@ -35,7 +35,7 @@ namespace fct = reference::fct;
 class FctTracker final : public Tracker {
  public:
   FctTracker(Device& device, const FctParams& params)
-      : device_(device), params_(params), kalman_(params.kalman, params.process_noise, params.measurement_noise),
+      : device_(device), params_(params), kalman_(params.kalman, params.process_noise, params.measurement_noise, params.still_step_rate),
         rng_(params.seed), host_frame_(device) {
     validate(params_);
     ring_ = fct::offsets_in_ring(params_.negative_inner, params_.negative_outer);

@@ -4,6 +4,7 @@
 #include "aquavis/kalman.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -64,6 +65,8 @@ struct KalmanPredictor::State {
   Eigen::MatrixXd transition;  // transition(i, j): probability of going from model i to model j
   Eigen::VectorXd weight;      // probability of each model
   Point2 last;
+  double still_step_rate = 0;  // 0: the still model's step variance stays r
+  double mean_step = 0;        // exponential mean of half the squared step between measurements (px^2)
 
   Eigen::VectorXd blended() const {  // the estimate: the models' states weighted by their probabilities
     Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
@@ -72,8 +75,10 @@ struct KalmanPredictor::State {
   }
 };
 
-KalmanPredictor::KalmanPredictor(KalmanModel model, double q, double r) : s_(std::make_unique<State>()) {
+KalmanPredictor::KalmanPredictor(KalmanModel model, double q, double r, double still_step_rate)
+    : s_(std::make_unique<State>()) {
   s_->model = model;
+  s_->still_step_rate = model == KalmanModel::interacting ? still_step_rate : 0.0;
   if (model == KalmanModel::off) return;
   if (model == KalmanModel::constant_acceleration) {
     s_->filters = {moving_model(3, q)};
@@ -100,6 +105,7 @@ KalmanPredictor& KalmanPredictor::operator=(KalmanPredictor&&) noexcept = defaul
 
 void KalmanPredictor::reset(Point2 p) {
   s_->last = p;
+  s_->mean_step = 0;
   if (s_->n == 0) return;
   for (Filter& f : s_->filters) {
     f.x = Eigen::VectorXd::Zero(s_->n);
@@ -150,6 +156,12 @@ Point2 KalmanPredictor::predict() {
 }
 
 void KalmanPredictor::correct(Point2 z) {
+  if (s_->still_step_rate > 0) {  // the still model is filters[1] (the constructor's order)
+    const double dx = z.x - s_->last.x, dy = z.y - s_->last.y;
+    s_->mean_step += s_->still_step_rate * (0.5 * (dx * dx + dy * dy) - s_->mean_step);
+    Filter& still = s_->filters[1];
+    still.Q(0, 0) = still.Q(1, 1) = std::max(s_->R(0, 0), s_->mean_step);
+  }
   s_->last = z;
   if (s_->n == 0) return;
   const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(s_->n, s_->n);

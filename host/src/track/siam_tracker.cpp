@@ -36,6 +36,7 @@ void validate(const SiamParams& p) {
   require(p.refresh_interval >= 1, "refresh_interval must be >= 1");
   require(p.max_predicted >= 0, "max_predicted must be >= 0");
   require(p.process_noise > 0 && p.measurement_noise > 0, "process_noise and measurement_noise must be > 0");
+  require(p.still_step_rate >= 0 && p.still_step_rate <= 1, "still_step_rate must be in [0, 1]");
 }
 
 namespace {
@@ -127,7 +128,7 @@ class BackboneMaps final : public MapSource {
 class SiamTracker final : public Tracker {
  public:
   SiamTracker(Device& device, const SiamParams& params)
-      : device_(device), params_(params), kalman_(params.kalman, params.process_noise, params.measurement_noise),
+      : device_(device), params_(params), kalman_(params.kalman, params.process_noise, params.measurement_noise, params.still_step_rate),
         host_frame_(device) {
     validate(params_);
     k_ = int(params_.anchor_ratios.size());
