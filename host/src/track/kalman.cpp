@@ -107,6 +107,7 @@ void KalmanPredictor::reset(Point2 p) {
   s_->last = p;
   s_->mean_step = 0;
   if (s_->n == 0) return;
+  if (s_->still_step_rate > 0) s_->filters[1].Q(0, 0) = s_->filters[1].Q(1, 1) = s_->R(0, 0);  // as built
   for (Filter& f : s_->filters) {
     f.x = Eigen::VectorXd::Zero(s_->n);
     f.x(0) = p.x;
