@@ -42,10 +42,13 @@ struct FctParams {
   double process_noise = 3.0;      // q: spectral density of the white acceleration (jerk for CA), px^2/frame^k
   double measurement_noise = 25.0; // r: variance of a measured position, px^2 (FCT's jitter is a few px)
   // imm: the still model's step variance follows the measured steps (KalmanPredictor; 0: fixed at r).
-  // 0.1, mean of seeds, imm minus off at every frame / 2nd / 4th: shared +0.001 / +0.009 / -0.006 (at 0:
-  // +0.001 / -0.020 / -0.044), figure-of-eight +0.008 / +0.052 / +0.054 (+0.018 / +0.130 / +0.127),
-  // wander -0.010 / -0.004 / -0.013 (-0.000 / -0.034 / -0.015): for real targets at a low frame rate.
-  double still_step_rate = 0.0;
+  // Imm minus off, mean AUC of seeds 1-10, at every frame / 2nd / 4th, with 0.1 (with 0):
+  //   shared +0.001 / -0.004 / -0.016 (+0.001 / -0.020 / -0.044),
+  //   figure-of-eight +0.008 / +0.052 / +0.054 (+0.018 / +0.130 / +0.127, seeds 1-20),
+  //   wander +0.005 / -0.010 / -0.004 (-0.000 / -0.034 / -0.015).
+  // 0.1 is level or above at every frame on all three sets and loses less on real targets at a low frame
+  // rate; it gives up part of the gain on smooth motion. Siam, shared: 0.504 with 0.1, 0.489 with 0.
+  double still_step_rate = 0.1;
   // Tracker state. The confidence of a frame is its best naive-Bayes score divided by the typical score of
   // the tracked frames so far (an exponential mean, weight confidence_memory for the newest): about 1
   // while the target looks as it did. Below min_confidence the frame is PREDICTED (the box coasts on the

@@ -43,11 +43,11 @@ struct SiamParams {
   double min_score = 0.2;
   int max_predicted = 10;
   // As FCT's (the command line and the pipeline set these from track.kalman.*). Mean AUC on the shared
-  // sequences: imm 0.489, off 0.479, cv (q = 0.01) 0.438.
+  // sequences (OpenCL): imm 0.504 (0.489 with still_step_rate 0), off 0.479, cv (q = 0.01) 0.438.
   KalmanModel kalman = KalmanModel::interacting;
   double process_noise = 3.0;
   double measurement_noise = 25.0;
-  double still_step_rate = 0.0;
+  double still_step_rate = 0.1;
   // Trained weights, optional: an ONNX backbone run by OpenCV's DNN module in place of the hand-made
   // features (see docs/siam.md). Empty: hand-made features.
   std::string backbone_onnx;
