@@ -57,6 +57,13 @@ void write_folder(const fs::path& dir, int first, int last, int w, int h) {
   }
 }
 
+// The first half of a file's bytes: what a stream that drops midway delivers.
+std::string first_half_of(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  return bytes.substr(0, bytes.size() / 2);
+}
+
 // Keeps the first `fraction` of a file.
 void truncate_copy(const fs::path& from, const fs::path& to, double fraction) {
   std::ifstream in(from, std::ios::binary);
@@ -357,9 +364,8 @@ class DroppingHttpServer {
 
 TEST_F(Run, ANetworkStreamThatDropsMidwayIsALostInput) {
   write_video(dir / "full.avi", 40);
-  std::ifstream in(dir / "full.avi", std::ios::binary);
-  const std::string bytes((std::istreambuf_iterator<char>(in)), {});
-  const DroppingHttpServer server(bytes.substr(0, bytes.size() / 2));
+  const std::string half = first_half_of(dir / "full.avi");
+  const DroppingHttpServer server(half);
   const auto r = run_aquavis("run http://127.0.0.1:" + std::to_string(server.port()) + "/live.avi --backend cpu -q --open-timeout 5 " +
                              "--read-timeout 5 --json " + (dir / "run.jsonl").string());
   EXPECT_EQ(r.code, 6) << r.output;
@@ -372,10 +378,9 @@ TEST_F(Run, ANetworkStreamThatDropsMidwayIsALostInput) {
 
 TEST_F(Run, ADroppedStreamIsReconnectedAsOftenAsAskedThenLost) {
   write_video(dir / "full.avi", 40);
-  std::ifstream in(dir / "full.avi", std::ios::binary);
-  const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  const std::string half = first_half_of(dir / "full.avi");
   // Every connection drops halfway; the third is the last the server takes.
-  const DroppingHttpServer server(bytes.substr(0, bytes.size() / 2), 3);
+  const DroppingHttpServer server(half, 3);
   const auto r = run_aquavis("run http://127.0.0.1:" + std::to_string(server.port()) + "/live.avi --backend cpu -q --open-timeout 5 " +
                              "--read-timeout 5 --reconnect 2 --reconnect-delay 0.1 --json " + (dir / "run.jsonl").string());
   EXPECT_EQ(r.code, 6) << r.output;
