@@ -1,6 +1,6 @@
 # The aquavis library: the device layer and its three backends, all in one binary, chosen at run time.
 file(GLOB AQUAVIS_HOST_SOURCES CONFIGURE_DEPENDS
-  src/core/device_registry.cpp src/core/detector.cpp src/core/enhancer.cpp src/core/region_records.cpp src/core/pipeline.cpp src/core/guidance.cpp src/core/siam_checks.cpp src/core/config.cpp src/track/*.cpp src/scene/*.cpp src/eval/*.cpp src/cpu/*.cpp src/vulkan/*.cpp src/opencl/*.cpp src/io/*.cpp)
+  src/core/device_registry.cpp src/core/detector.cpp src/core/enhancer.cpp src/core/region_records.cpp src/core/pipeline.cpp src/core/guidance.cpp src/core/config.cpp src/ops/*.cpp src/track/*.cpp src/scene/*.cpp src/eval/*.cpp src/cpu/*.cpp src/vulkan/*.cpp src/opencl/*.cpp src/io/*.cpp)
 add_library(aquavis ${AQUAVIS_HOST_SOURCES})
 add_library(aquavis::aquavis ALIAS aquavis)
 target_include_directories(aquavis PUBLIC

@@ -54,6 +54,8 @@ struct HostImage {
 };
 
 // Throws aquavis::Error(invalid_argument) naming `what` when the view is empty, null or badly strided.
+// Throws Error(invalid_argument) naming `what` for an empty size or an unsupported channel count.
+void check_desc(const ImageDesc& desc, const char* what);
 void check_view(const ConstImageView& view, const char* what);
 
 }  // namespace aquavis

@@ -15,8 +15,4 @@ std::unique_ptr<Device> open_vulkan_device(int index);
 std::vector<DeviceInfo> opencl_devices();
 std::unique_ptr<Device> open_opencl_device(int index);
 
-// Shared by the backends' siam ops (host/src/core/siam_checks.cpp).
-std::string to_string(const reference::TensorShape& shape);
-// Throws Error(invalid_argument) for frames other than 8-bit grey/B,G,R, cells or max_crops outside 1..64.
-void validate_siam_features_plan(const ImageDesc& frame, int cells, int max_crops);
 }  // namespace aquavis

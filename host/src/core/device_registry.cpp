@@ -87,13 +87,6 @@ DefaultDevice open_default_device() {
   return {open_device(Backend::cpu, 0), why};
 }
 
-void Msrcr::check_images(const DeviceImage& src, const DeviceImage& dst) const {
-  if (!(src.desc() == input_desc()) || !(dst.desc() == output_desc()))
-    throw Error(ErrorKind::invalid_argument, "MSRCR images are " + to_string(src.desc()) + " -> " + to_string(dst.desc()) +
-                                                 ", the plan expects " + to_string(input_desc()) + " -> " +
-                                                 to_string(output_desc()));
-}
-
 std::string describe(const DeviceInfo& d) {
   std::ostringstream s;
   s << to_string(d.backend) << ":" << d.index << "  " << d.name << "  ["

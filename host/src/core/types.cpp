@@ -35,11 +35,15 @@ std::string to_string(const ImageDesc& d) {
          (d.format == PixelFormat::u8 ? " u8" : " f32");
 }
 
+void check_desc(const ImageDesc& desc, const char* what) {
+  if (desc.width < 1 || desc.height < 1)
+    throw Error(ErrorKind::invalid_argument, std::string(what) + ": zero-sized image (" + to_string(desc) + ")");
+  if (desc.channels < 1 || desc.channels > 4)
+    throw Error(ErrorKind::invalid_argument, std::string(what) + ": unsupported channel count " + std::to_string(desc.channels));
+}
+
 void check_view(const ConstImageView& v, const char* what) {
-  if (v.desc.width < 1 || v.desc.height < 1)
-    throw Error(ErrorKind::invalid_argument, std::string(what) + ": zero-sized image (" + to_string(v.desc) + ")");
-  if (v.desc.channels < 1 || v.desc.channels > 4)
-    throw Error(ErrorKind::invalid_argument, std::string(what) + ": unsupported channel count " + std::to_string(v.desc.channels));
+  check_desc(v.desc, what);
   if (v.data == nullptr) throw Error(ErrorKind::invalid_argument, std::string(what) + ": null pixel pointer");
   if (v.stride_bytes < v.desc.row_bytes())
     throw Error(ErrorKind::invalid_argument, std::string(what) + ": row stride " + std::to_string(v.stride_bytes) +

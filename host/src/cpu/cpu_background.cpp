@@ -37,6 +37,7 @@
 #include <type_traits>
 
 #include "aquavis/error.hpp"
+#include "cpu_device.hpp"
 #include "cpu_threads.hpp"
 
 #if defined(__GNUC__)
@@ -432,16 +433,10 @@ void run_span(const Span& s, const Planes& p, const BackgroundConstants& k) {
 }  // namespace
 
 BackgroundRunner::BackgroundRunner(const BackgroundParams& params, const ImageDesc& frame)
-    : params_(params), state_(reference::make_background_state(params, frame)) {
-  if (frame.format != PixelFormat::u8) throw Error(ErrorKind::invalid_argument, "background frames must be 8-bit");
-}
+    : params_(params), state_(reference::make_background_state(params, frame)) {}
 
-void BackgroundRunner::set_learning_rate(float rate) {
-  BackgroundParams p = params_;
-  p.learning_rate = rate;
-  validate(p);
-  params_ = p;
-}
+// The rate was checked by BackgroundModel::set_learning_rate (host/src/ops/background_model.cpp).
+void BackgroundRunner::set_learning_rate(float rate) { params_.learning_rate = rate; }
 
 void BackgroundRunner::run(ConstImageView frame, ImageView mask) {
   auto& s = state_;
@@ -468,6 +463,32 @@ void BackgroundRunner::run(ConstImageView frame, ImageView mask) {
     });
   }
   if (k.alpha > 0.0f) ++s.frames;
+}
+
+namespace {
+
+class CpuBackgroundModel final : public BackgroundModel {
+ public:
+  explicit CpuBackgroundModel(const Spec& spec) : BackgroundModel(spec), runner_(spec.params, spec.frame) {}
+  void enqueue_read_state(Stream&, reference::BackgroundState& state) override { state = runner_.state(); }
+  long long frames_learned() const override { return runner_.state().frames; }
+  void restart_learning() override { runner_.state().frames = 0; }
+
+ protected:
+  void record(Stream&, const DeviceImage& frame, DeviceImage& mask) override {
+    runner_.run(as_cpu(frame).pixels.view(), as_cpu(mask).pixels.view());
+  }
+  void record_write_state(Stream&, const reference::BackgroundState& state) override { runner_.state() = state; }
+  void apply_learning_rate(float rate) override { runner_.set_learning_rate(rate); }
+
+ private:
+  BackgroundRunner runner_;
+};
+
+}  // namespace
+
+std::unique_ptr<BackgroundModel> make(CpuDevice&, const BackgroundModel::Spec& spec) {
+  return std::make_unique<CpuBackgroundModel>(spec);
 }
 
 }  // namespace aquavis::cpu

@@ -2,7 +2,7 @@
 #pragma once
 #include <memory>
 
-#include "aquavis/device.hpp"
+#include "aquavis/ops/background_model.hpp"
 #include "aquavis/reference/background.hpp"
 
 namespace aquavis::cpu {

@@ -7,8 +7,9 @@
 #include <algorithm>
 #include <cstring>
 
-#include "aquavis/error.hpp"
+#include "aquavis/ops/downscale.hpp"
 #include "aquavis/reference/downscale.hpp"
+#include "cpu_device.hpp"
 
 namespace aquavis::cpu {
 
@@ -17,10 +18,8 @@ DownscaleRunner::DownscaleRunner(const ImageDesc& input, int factor)
   column_sums_.resize(std::size_t(output_.width) * std::size_t(factor_) * std::size_t(output_.channels));
 }
 
+// The descs were checked by Downscale (host/src/ops/downscale.cpp).
 void DownscaleRunner::run(ConstImageView src, ImageView dst) {
-  if (!(src.desc == input_) || !(dst.desc == output_))
-    throw Error(ErrorKind::invalid_argument, "downscale planned for " + to_string(input_) + " -> " + to_string(output_) + " got " +
-                                                 to_string(src.desc) + " -> " + to_string(dst.desc));
   const int f = factor_, channels = output_.channels;
   const std::size_t used = column_sums_.size();  // samples of a source row that are used
   const std::uint32_t count = std::uint32_t(f * f), half = count / 2;
@@ -44,5 +43,24 @@ void DownscaleRunner::run(ConstImageView src, ImageView dst) {
       }
   }
 }
+
+namespace {
+
+class CpuDownscale final : public Downscale {
+ public:
+  explicit CpuDownscale(const Spec& spec) : Downscale(spec), runner_(spec.input, spec.factor) {}
+
+ protected:
+  void record(Stream&, const DeviceImage& src, DeviceImage& dst) override {
+    runner_.run(as_cpu(src).pixels.view(), as_cpu(dst).pixels.view());
+  }
+
+ private:
+  DownscaleRunner runner_;
+};
+
+}  // namespace
+
+std::unique_ptr<Downscale> make(CpuDevice&, const Downscale::Spec& spec) { return std::make_unique<CpuDownscale>(spec); }
 
 }  // namespace aquavis::cpu

@@ -20,6 +20,8 @@
 #include <cstring>
 
 #include "aquavis/reference/msrcr_log.hpp"
+#include "aquavis/ops/msrcr.hpp"
+#include "cpu_device.hpp"
 #include "cpu_threads.hpp"
 #include "msrcr_constants.h"
 
@@ -428,5 +430,33 @@ void MsrcrRunner::write_rows(ImageView output, int first_row, int end_row) {
     }
   }
 }
+
+namespace {
+
+class CpuMsrcr final : public Msrcr {
+ public:
+  explicit CpuMsrcr(const Spec& spec)
+      : runner_(reference::plan_msrcr(spec.params, spec.input.width, spec.input.height, spec.input.channels)) {}
+  void enqueue_read_intermediates(Stream&, std::vector<float>& blurred, std::vector<float>& retinex,
+                                  std::vector<std::uint32_t>& bounds) override {
+    blurred = runner_.blurred();
+    retinex = runner_.retinex();
+    bounds = runner_.bounds();
+  }
+  ImageDesc input_desc() const override { return runner_.plan().input_desc(); }
+  ImageDesc output_desc() const override { return runner_.plan().output_desc(); }
+
+ protected:
+  void record(Stream&, const DeviceImage& src, DeviceImage& dst) override {
+    runner_.run(as_cpu(src).pixels.view(), as_cpu(dst).pixels.view());
+  }
+
+ private:
+  MsrcrRunner runner_;
+};
+
+}  // namespace
+
+std::unique_ptr<Msrcr> make(CpuDevice&, const Msrcr::Spec& spec) { return std::make_unique<CpuMsrcr>(spec); }
 
 }  // namespace aquavis::cpu

@@ -10,6 +10,7 @@
 
 #include "aquavis/error.hpp"
 #include "aquavis/reference/regions.hpp"
+#include "cpu_device.hpp"
 
 namespace aquavis::cpu {
 namespace {
@@ -47,16 +48,10 @@ void pass3x3(const std::uint8_t* src, std::uint8_t* dst, std::uint8_t* rows, int
 
 }  // namespace
 
-MaskRegionsRunner::MaskRegionsRunner(const RegionParams& params, const ImageDesc& mask) : params_(params), desc_(mask) {
-  validate(params_);
-  if (mask.channels != 1 || mask.format != PixelFormat::u8 || mask.width < 1 || mask.height < 1)
-    throw Error(ErrorKind::invalid_argument, "mask regions take a non-empty one-channel 8-bit mask, got " + to_string(mask));
-}
+// The params and the descs were checked by MaskRegions (host/src/ops/mask_regions.cpp).
+MaskRegionsRunner::MaskRegionsRunner(const RegionParams& params, const ImageDesc& mask) : params_(params), desc_(mask) {}
 
 void MaskRegionsRunner::run(ImageView mask, const ConstImageView* roi) {
-  if (!(mask.desc == desc_) || (roi && !(roi->desc == desc_)))
-    throw Error(ErrorKind::invalid_argument, "mask regions planned for " + to_string(desc_) + " got a mask of " + to_string(mask.desc) +
-                                                 (roi ? " and a region of interest of " + to_string(roi->desc) : std::string()));
   const int w = desc_.width, h = desc_.height;
   const std::size_t W = std::size_t(w), n = desc_.pixels();
   std::vector<std::uint8_t>& a = work_[0];
@@ -82,5 +77,30 @@ void MaskRegionsRunner::run(ImageView mask, const ConstImageView* roi) {
   last_.regions = reference::connected_regions(mask, params_.min_area);
   last_.foreground_pixels = std::count(a.begin(), a.end(), std::uint8_t(255));
 }
+
+namespace {
+
+class CpuMaskRegions final : public MaskRegions {
+ public:
+  explicit CpuMaskRegions(const Spec& spec) : MaskRegions(spec), runner_(spec.params, spec.mask) {}
+  RegionList collect(Stream&) override { return runner_.last(); }
+
+ protected:
+  void record(Stream&, DeviceImage& mask, const DeviceImage* roi) override {
+    if (roi) {
+      const ConstImageView roi_view = as_cpu(*roi).pixels.view();
+      runner_.run(as_cpu(mask).pixels.view(), &roi_view);
+    } else {
+      runner_.run(as_cpu(mask).pixels.view(), nullptr);
+    }
+  }
+
+ private:
+  MaskRegionsRunner runner_;
+};
+
+}  // namespace
+
+std::unique_ptr<MaskRegions> make(CpuDevice&, const MaskRegions::Spec& spec) { return std::make_unique<CpuMaskRegions>(spec); }
 
 }  // namespace aquavis::cpu

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "aquavis/device.hpp"
+#include "aquavis/ops/mask_regions.hpp"
 
 namespace aquavis::cpu {
 

@@ -2,11 +2,13 @@
 
 #include <algorithm>
 
-#include "../core/backends.hpp"
 #include "aquavis/error.hpp"
+#include "aquavis/ops/cross_correlation.hpp"
+#include "aquavis/ops/siam_features.hpp"
+#include "cpu_device.hpp"
 #include "cpu_threads.hpp"
 
-namespace aquavis {
+namespace aquavis::cpu {
 
 CpuTensor& as_cpu(DeviceTensor& tensor) {
   auto* p = dynamic_cast<CpuTensor*>(&tensor);
@@ -22,20 +24,22 @@ namespace {
 // reference's per-output order, hence the documented tolerance for non-integer inputs.
 class CpuXCorr final : public CrossCorrelation {
  public:
-  explicit CpuXCorr(const reference::XCorrPlan& plan) : plan_(plan) { reference::validate(plan); }
-  void enqueue(Stream&, const DeviceTensor& templ, const DeviceTensor& search, DeviceTensor& out) override {
-    check_tensors(templ, search, out);
-    const reference::TensorShape ts = plan_.template_shape(), os = plan_.output_shape();
-    const int th = plan_.template_height, tw = plan_.template_width, sh = plan_.search_height, sw = plan_.search_width;
-    const int C = plan_.channels, oh = os.height, ow = os.width;
-    const bool up = plan_.mode == reference::XCorrMode::up_channel;
+  explicit CpuXCorr(const Spec& spec) : CrossCorrelation(spec) {}
+
+ protected:
+  void record(Stream&, const DeviceTensor& templ, const DeviceTensor& search, DeviceTensor& out) override {
+    const reference::XCorrPlan& xcorr = plan();
+    const reference::TensorShape ts = xcorr.template_shape(), os = xcorr.output_shape();
+    const int th = xcorr.template_height, tw = xcorr.template_width, sh = xcorr.search_height, sw = xcorr.search_width;
+    const int C = xcorr.channels, oh = os.height, ow = os.width;
+    const bool up = xcorr.mode == reference::XCorrMode::up_channel;
     const float* t = as_cpu(templ).values.data();
     const float* s = as_cpu(search).values.data();
     float* o = as_cpu(out).values.data();
     const long long planes = (long long)os.count * os.channels;
     auto plane = [&](long long p) {
       const int n = int(p / os.channels), k = int(p % os.channels);
-      const int tn = plan_.shared_template ? 0 : n;
+      const int tn = xcorr.shared_template ? 0 : n;
       float* acc = o + std::size_t(p) * std::size_t(oh * ow);
       std::fill(acc, acc + oh * ow, 0.0f);
       const int c_first = up ? 0 : k, c_last = up ? C : k + 1;
@@ -61,40 +65,25 @@ class CpuXCorr final : public CrossCorrelation {
       for (long long p = 0; p < planes; ++p) plane(p);
     }
   }
-  const reference::XCorrPlan& plan() const override { return plan_; }
-
- private:
-  reference::XCorrPlan plan_;
 };
 
 class CpuSiamFeatures final : public SiamFeatures {
  public:
-  CpuSiamFeatures(const ImageDesc& frame, int cells, int max_crops, ConstImageView (*pixels_of)(const DeviceImage&))
-      : frame_(frame), cells_(cells), max_crops_(max_crops), pixels_of_(pixels_of) {
-    validate_siam_features_plan(frame, cells, max_crops);
-  }
-  void enqueue(Stream&, const DeviceImage& frame, const std::vector<reference::siam::CropWindow>& crops,
-               reference::siam::FillColour fill, DeviceTensor& out) override {
-    check_call(frame, crops.size(), out);
-    const std::vector<float> maps = reference::siam::crop_features(pixels_of_(frame), crops, fill, cells_);
+  explicit CpuSiamFeatures(const Spec& spec) : SiamFeatures(spec) {}
+
+ protected:
+  void record(Stream&, const DeviceImage& frame, const std::vector<reference::siam::CropWindow>& crops,
+              reference::siam::FillColour fill, DeviceTensor& out) override {
+    const std::vector<float> maps = reference::siam::crop_features(as_cpu(frame).pixels.view(), crops, fill, cells());
     std::copy(maps.begin(), maps.end(), as_cpu(out).values.begin());
   }
-  ImageDesc frame_desc() const override { return frame_; }
-  int cells() const override { return cells_; }
-  int max_crops() const override { return max_crops_; }
-
- private:
-  ImageDesc frame_;
-  int cells_, max_crops_;
-  ConstImageView (*pixels_of_)(const DeviceImage&);
 };
 
 }  // namespace
 
-std::unique_ptr<CrossCorrelation> make_cpu_xcorr(const reference::XCorrPlan& plan) { return std::make_unique<CpuXCorr>(plan); }
-std::unique_ptr<SiamFeatures> make_cpu_siam_features(const ImageDesc& frame, int cells, int max_crops,
-                                                     ConstImageView (*pixels_of)(const DeviceImage&)) {
-  return std::make_unique<CpuSiamFeatures>(frame, cells, max_crops, pixels_of);
+std::unique_ptr<CrossCorrelation> make(CpuDevice&, const CrossCorrelation::Spec& spec) {
+  return std::make_unique<CpuXCorr>(spec);
 }
+std::unique_ptr<SiamFeatures> make(CpuDevice&, const SiamFeatures::Spec& spec) { return std::make_unique<CpuSiamFeatures>(spec); }
 
-}  // namespace aquavis
+}  // namespace aquavis::cpu

@@ -5,7 +5,7 @@
 
 #include "aquavis/device.hpp"
 
-namespace aquavis {
+namespace aquavis::cpu {
 
 class CpuTensor final : public DeviceTensor {
  public:
@@ -15,9 +15,4 @@ class CpuTensor final : public DeviceTensor {
 CpuTensor& as_cpu(DeviceTensor& tensor);
 const CpuTensor& as_cpu(const DeviceTensor& tensor);
 
-std::unique_ptr<CrossCorrelation> make_cpu_xcorr(const reference::XCorrPlan& plan);
-// `pixels_of` gives the host pixels of a CPU device image.
-std::unique_ptr<SiamFeatures> make_cpu_siam_features(const ImageDesc& frame, int cells, int max_crops,
-                                                     ConstImageView (*pixels_of)(const DeviceImage&));
-
-}  // namespace aquavis
+}  // namespace aquavis::cpu

@@ -23,11 +23,6 @@ constexpr VkMemoryPropertyFlags unusable_memory = VK_MEMORY_PROPERTY_PROTECTED_B
                                                   VkMemoryPropertyFlags(0x40) /* DEVICE_COHERENT_AMD */ |
                                                   VkMemoryPropertyFlags(0x80) /* DEVICE_UNCACHED_AMD */;
 
-void check_desc(const ImageDesc& desc) {
-  // check_view validates sizes and channels; it needs a non-null pointer and a row stride.
-  check_view(ConstImageView{reinterpret_cast<const std::uint8_t*>(1), desc, desc.row_bytes()}, "device image");
-}
-
 }  // namespace
 
 void bind_whole_buffers(VkDevice device, VkDescriptorSet set, std::span<const BufferBinding> buffers) {
@@ -674,17 +669,15 @@ VulkanImage& VulkanDevice::image_of(const DeviceImage& image, const char* what) 
 
 std::unique_ptr<Stream> VulkanDevice::create_stream() { return std::make_unique<VulkanStream>(*this); }
 
-std::unique_ptr<DeviceImage> VulkanDevice::create_image(const ImageDesc& desc) {
-  check_desc(desc);
+const OpTable& VulkanDevice::op_table() const { return vk::op_table(); }
+
+std::unique_ptr<DeviceImage> VulkanDevice::new_image(const ImageDesc& desc) {
   return std::make_unique<VulkanImage>(*this, desc);
 }
 
-void VulkanDevice::upload(Stream& stream, ConstImageView src, DeviceImage& dst) {
-  check_view(src, "upload source");
+void VulkanDevice::record_upload(Stream& stream, ConstImageView src, DeviceImage& dst) {
   VulkanStream& s = stream_of(stream);
   VulkanImage& image = image_of(dst, "upload target");
-  if (!(src.desc == dst.desc()))
-    throw Error(ErrorKind::invalid_argument, "upload of " + to_string(src.desc) + " into " + to_string(dst.desc()));
   const std::size_t row = src.desc.row_bytes(), bytes = src.desc.bytes();
   const VkDeviceSize padded = round_up(bytes, 4);
   const VulkanStream::StagingSlice slice = s.stage(padded);
@@ -697,12 +690,9 @@ void VulkanDevice::upload(Stream& stream, ConstImageView src, DeviceImage& dst) 
   s.copy("upload", slice.buffer, slice.offset, image.buffer.handle(), 0, padded);
 }
 
-void VulkanDevice::download(Stream& stream, const DeviceImage& src, ImageView dst) {
-  check_view(dst, "download target");
+void VulkanDevice::record_download(Stream& stream, const DeviceImage& src, ImageView dst) {
   VulkanStream& s = stream_of(stream);
   VulkanImage& image = image_of(src, "download source");
-  if (!(dst.desc == src.desc()))
-    throw Error(ErrorKind::invalid_argument, "download of " + to_string(src.desc()) + " into " + to_string(dst.desc));
   const std::size_t bytes = dst.desc.bytes();
   const VulkanStream::StagingSlice slice = s.stage(bytes);
   s.copy("download", image.buffer.handle(), 0, slice.buffer, slice.offset, bytes);
@@ -716,26 +706,6 @@ void VulkanDevice::download(Stream& stream, const DeviceImage& src, ImageView ds
         }
       },
       true);
-}
-
-std::unique_ptr<Msrcr> VulkanDevice::create_msrcr(const MsrcrParams& params, const ImageDesc& input) {
-  return make_msrcr(*this, params, input);
-}
-
-std::unique_ptr<BackgroundModel> VulkanDevice::create_background_model(const BackgroundParams& params, const ImageDesc& frame) {
-  return make_background_model(*this, params, frame);
-}
-
-std::unique_ptr<MaskRegions> VulkanDevice::create_mask_regions(const RegionParams& params, const ImageDesc& mask) {
-  return make_mask_regions(*this, params, mask);
-}
-
-std::unique_ptr<Downscale> VulkanDevice::create_downscale(const ImageDesc& input, int factor) {
-  return make_downscale(*this, input, factor);
-}
-
-std::unique_ptr<FctScorer> VulkanDevice::create_fct_scorer(const reference::fct::FrameSetup& setup, int channels) {
-  return make_fct_scorer(*this, setup, channels);
 }
 
 }  // namespace aquavis::vk

@@ -175,19 +175,7 @@ class VulkanDevice final : public Device {
 
   const DeviceInfo& info() const override { return info_; }
   std::unique_ptr<Stream> create_stream() override;
-  std::unique_ptr<DeviceImage> create_image(const ImageDesc& desc) override;
-  void upload(Stream& stream, ConstImageView src, DeviceImage& dst) override;
-  void download(Stream& stream, const DeviceImage& src, ImageView dst) override;
-  std::unique_ptr<Msrcr> create_msrcr(const MsrcrParams& params, const ImageDesc& input) override;
-  std::unique_ptr<BackgroundModel> create_background_model(const BackgroundParams& params, const ImageDesc& frame) override;
-  std::unique_ptr<MaskRegions> create_mask_regions(const RegionParams& params, const ImageDesc& mask) override;
-  std::unique_ptr<Downscale> create_downscale(const ImageDesc& input, int factor) override;
-  std::unique_ptr<FctScorer> create_fct_scorer(const reference::fct::FrameSetup& setup, int channels) override;
-  std::unique_ptr<DeviceTensor> create_tensor(const reference::TensorShape& shape) override;
-  void upload_tensor(Stream& stream, const float* src, DeviceTensor& dst) override;
-  void download_tensor(Stream& stream, const DeviceTensor& src, float* dst) override;
-  std::unique_ptr<CrossCorrelation> create_xcorr(const reference::XCorrPlan& plan) override;
-  std::unique_ptr<SiamFeatures> create_siam_features(const ImageDesc& frame, int cells, int max_crops) override;
+  const OpTable& op_table() const override;
 
   // For the rest of the backend.
   VkDevice handle() const { return device_; }
@@ -212,6 +200,14 @@ class VulkanDevice final : public Device {
   VulkanStream& stream_of(Stream& stream);
   VulkanImage& image_of(const DeviceImage& image, const char* what);
   VulkanTensor& tensor_of(const DeviceTensor& tensor, const char* what);
+
+ protected:
+  std::unique_ptr<DeviceImage> new_image(const ImageDesc& desc) override;
+  void record_upload(Stream& stream, ConstImageView src, DeviceImage& dst) override;
+  void record_download(Stream& stream, const DeviceImage& src, ImageView dst) override;
+  std::unique_ptr<DeviceTensor> new_tensor(const reference::TensorShape& shape) override;  // vk_siam.cpp
+  void record_upload_tensor(Stream& stream, const float* src, DeviceTensor& dst) override;
+  void record_download_tensor(Stream& stream, const DeviceTensor& src, float* dst) override;
 
  private:
   std::shared_ptr<Instance> instance_;
@@ -282,20 +278,8 @@ class VulkanStream final : public Stream {
   std::vector<DispatchTiming> timings_;
 };
 
-// MSRCR on a Vulkan device (vk_msrcr.cpp).
-std::unique_ptr<Msrcr> make_msrcr(VulkanDevice& device, const MsrcrParams& params, const ImageDesc& input);
-
-// The GMM / GBM background models on a Vulkan device (vk_background.cpp).
-std::unique_ptr<BackgroundModel> make_background_model(VulkanDevice& device, const BackgroundParams& params,
-                                                       const ImageDesc& frame);
-// vk_regions.cpp and vk_downscale.cpp.
-std::unique_ptr<MaskRegions> make_mask_regions(VulkanDevice& device, const RegionParams& params, const ImageDesc& mask);
-std::unique_ptr<Downscale> make_downscale(VulkanDevice& device, const ImageDesc& input, int factor);
-// vk_fct.cpp.
-std::unique_ptr<FctScorer> make_fct_scorer(VulkanDevice& device, const reference::fct::FrameSetup& setup, int channels);
-// vk_xcorr.cpp and vk_siam_features.cpp.
-std::unique_ptr<CrossCorrelation> make_xcorr(VulkanDevice& device, const reference::XCorrPlan& plan);
-std::unique_ptr<SiamFeatures> make_siam_features(VulkanDevice& device, const ImageDesc& frame, int cells, int max_crops);
+// The op makers, one per family (vk_ops.cpp; each defined in its family's vk_<family>.cpp).
+const OpTable& op_table();
 
 // The on-disk pipeline cache (vk_pipeline_cache.cpp): the file for this device, or "" when no cache
 // folder can be found; load returns empty data when there is no usable file. Never throw.

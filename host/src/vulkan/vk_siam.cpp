@@ -1,4 +1,4 @@
-// Device tensors of the Vulkan backend and the Device entry points of the Siamese-tracker ops. A tensor
+// Device tensors of the Vulkan backend. A tensor
 // is one device-local storage buffer of shape().elements() floats; uploads and downloads go through the
 // stream's staging arena like images (vk_device.cpp): upload_tensor copies the caller's floats at once
 // and records the copy, download_tensor records the copy and fills the caller's floats in Stream::wait().
@@ -6,7 +6,6 @@
 #include <cstring>
 #include <string>
 
-#include "../core/backends.hpp"
 #include "vk_device.hpp"
 
 namespace aquavis::vk {
@@ -32,9 +31,7 @@ VulkanTensor& VulkanDevice::tensor_of(const DeviceTensor& tensor, const char* wh
   return const_cast<VulkanTensor&>(*p);
 }
 
-std::unique_ptr<DeviceTensor> VulkanDevice::create_tensor(const reference::TensorShape& shape) {
-  if (shape.count < 1 || shape.channels < 1 || shape.height < 1 || shape.width < 1)
-    throw Error(ErrorKind::invalid_argument, "tensor shape " + to_string(shape) + " has an empty dimension");
+std::unique_ptr<DeviceTensor> VulkanDevice::new_tensor(const reference::TensorShape& shape) {
   // The kernels index floats with 32-bit uints and bind whole buffers.
   const std::uint64_t limit = limits().maxStorageBufferRange;
   if (shape.elements() >= (1ll << 30) || tensor_bytes(shape) > limit)
@@ -43,8 +40,7 @@ std::unique_ptr<DeviceTensor> VulkanDevice::create_tensor(const reference::Tenso
   return std::make_unique<VulkanTensor>(*this, shape);
 }
 
-void VulkanDevice::upload_tensor(Stream& stream, const float* src, DeviceTensor& dst) {
-  if (!src) throw Error(ErrorKind::invalid_argument, "upload_tensor: null source");
+void VulkanDevice::record_upload_tensor(Stream& stream, const float* src, DeviceTensor& dst) {
   VulkanStream& s = stream_of(stream);
   VulkanTensor& tensor = tensor_of(dst, "upload_tensor target");
   const VkDeviceSize bytes = tensor_bytes(dst.shape());
@@ -53,20 +49,13 @@ void VulkanDevice::upload_tensor(Stream& stream, const float* src, DeviceTensor&
   s.copy("upload_tensor", slice.buffer, slice.offset, tensor.buffer.handle(), 0, bytes);
 }
 
-void VulkanDevice::download_tensor(Stream& stream, const DeviceTensor& src, float* dst) {
-  if (!dst) throw Error(ErrorKind::invalid_argument, "download_tensor: null target");
+void VulkanDevice::record_download_tensor(Stream& stream, const DeviceTensor& src, float* dst) {
   VulkanStream& s = stream_of(stream);
   VulkanTensor& tensor = tensor_of(src, "download_tensor source");
   const VkDeviceSize bytes = tensor_bytes(src.shape());
   const VulkanStream::StagingSlice slice = s.stage(bytes);
   s.copy("download_tensor", tensor.buffer.handle(), 0, slice.buffer, slice.offset, bytes);
   s.on_complete([dst, data = slice.data, bytes] { std::memcpy(dst, data, std::size_t(bytes)); }, true);
-}
-
-std::unique_ptr<CrossCorrelation> VulkanDevice::create_xcorr(const reference::XCorrPlan& plan) { return make_xcorr(*this, plan); }
-
-std::unique_ptr<SiamFeatures> VulkanDevice::create_siam_features(const ImageDesc& frame, int cells, int max_crops) {
-  return make_siam_features(*this, frame, cells, max_crops);
 }
 
 }  // namespace aquavis::vk
