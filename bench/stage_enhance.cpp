@@ -8,6 +8,7 @@
 #include "anchor_msrcr.hpp"
 #include "stages.hpp"
 #include "synthetic_frame.hpp"
+#include "aquavis/ops/msrcr.hpp"
 
 namespace aquavis::bench {
 namespace {
@@ -19,7 +20,7 @@ class EnhanceJob final : public FrameJob {
   EnhanceJob(Device& device, const MsrcrParams& params, std::shared_ptr<const HostImage> frame)
       : device_(device), frame_(std::move(frame)) {
     src_ = device.create_image(frame_->desc);
-    msrcr_ = device.create_msrcr(params, frame_->desc);
+    msrcr_ = make_msrcr(device, params, frame_->desc);
     dst_ = device.create_image(msrcr_->output_desc());
     output_ = HostImage(msrcr_->output_desc());
     stream_ = device.create_stream();

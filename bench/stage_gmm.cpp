@@ -3,6 +3,7 @@
 // frames. A device frame is upload + update + mask download + wait.
 #include "anchor_background.hpp"
 #include "stages.hpp"
+#include "aquavis/ops/background_model.hpp"
 
 namespace aquavis::bench {
 namespace {
@@ -20,7 +21,7 @@ class GmmJob final : public FrameJob {
     frame_ = device.create_image(desc_);
     mask_ = device.create_image(mask_desc);
     out_ = HostImage(mask_desc);
-    model_ = device.create_background_model(params, desc_);
+    model_ = make_background_model(device, params, desc_);
     stream_ = device.create_stream();
   }
   void frame() override {

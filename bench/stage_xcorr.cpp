@@ -11,6 +11,7 @@
 
 #include "aquavis/reference/xcorr.hpp"
 #include "stages.hpp"
+#include "aquavis/ops/cross_correlation.hpp"
 
 namespace aquavis::bench {
 namespace {
@@ -95,7 +96,7 @@ DeviceJobMaker device_job(const XCorrPlan& p) {
       const Stream* stream() const override { return queue.get(); }
     };
     auto job = std::make_unique<Job>();
-    job->xcorr = device.create_xcorr(p);
+    job->xcorr = make_xcorr(device, p);
     job->queue = device.create_stream();
     job->t = device.create_tensor(p.template_shape());
     job->s = device.create_tensor(p.search_shape());

@@ -12,6 +12,7 @@
 #include "aquavis/reference/background.hpp"
 #include "aquavis/reference/morphology.hpp"
 #include "support/backends.hpp"
+#include "aquavis/ops/background_model.hpp"
 
 using namespace aquavis;
 
@@ -93,7 +94,7 @@ TEST_P(DetectionDataParity, EveryBackendEqualsTheReferenceOnRealFrames) {
   for (std::size_t i = 0; i < 120; ++i) {
     const HostImage img = std::move(io::open_source(seq.inputs[i])->next()->image);
     if (!model) {
-      model = device->create_background_model(params, img.desc);
+      model = make_background_model(*device, params, img.desc);
       frame = device->create_image(img.desc);
       mask = device->create_image(ImageDesc{img.desc.width, img.desc.height, 1, PixelFormat::u8});
       want = reference::make_background_state(params, img.desc);

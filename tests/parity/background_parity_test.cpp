@@ -10,6 +10,7 @@
 #include "aquavis/error.hpp"
 #include "aquavis/reference/background.hpp"
 #include "support/backends.hpp"
+#include "aquavis/ops/background_model.hpp"
 
 using namespace aquavis;
 
@@ -87,7 +88,7 @@ TEST_P(BackgroundParity, MasksAndStateEqualTheReferenceEveryFrame) {
   const ImageDesc mask_desc{c.width, c.height, 1, PixelFormat::u8};
   BackgroundParams params = c.params;
   auto want_state = reference::make_background_state(params, desc);
-  auto model = device->create_background_model(params, desc);
+  auto model = make_background_model(*device, params, desc);
   auto frame = device->create_image(desc);
   auto mask = device->create_image(mask_desc);
   auto stream = device->create_stream();
@@ -127,7 +128,7 @@ TEST_P(BackgroundStateTransfer, AModelMovesBetweenDevicesThroughItsState) {
   auto state = reference::make_background_state(c.params, desc);
   HostImage mask(ImageDesc{c.width, c.height, 1, PixelFormat::u8});
   for (int t = 0; t < 20; ++t) reference::background_update(c.params, state, scene_frame(c.width, c.height, 1, t).view(), mask.view());
-  auto model = device->create_background_model(c.params, desc);
+  auto model = make_background_model(*device, c.params, desc);
   auto stream = device->create_stream();
   model->write_state(*stream, state);
   reference::BackgroundState back;

@@ -8,6 +8,7 @@
 #include "aquavis/reference/msrcr.hpp"
 #include "support/backends.hpp"
 #include "support/test_images.hpp"
+#include "aquavis/ops/msrcr.hpp"
 
 using namespace aquavis;
 
@@ -79,7 +80,7 @@ TEST_P(DeviceTransfers, AnEmptyStreamSubmitsAndWaits) {
 TEST_P(DeviceTransfers, AWaitThatExpiresIsATimeoutAndTheWorkStillCompletes) {
   AQV_OPEN_DEVICE_OR_SKIP(device, GetParam());
   const auto img = test::natural_image(641, 481, 3, 3);
-  auto msrcr = device->create_msrcr(MsrcrParams{}, img.desc);
+  auto msrcr = make_msrcr(*device, MsrcrParams{}, img.desc);
   auto src = device->create_image(msrcr->input_desc());
   auto dst = device->create_image(msrcr->output_desc());
   HostImage out(msrcr->output_desc());
@@ -113,10 +114,10 @@ TEST_P(DeviceTransfers, MismatchedShapesAreRejected) {
   } catch (const Error& e) {
     EXPECT_EQ(e.kind(), ErrorKind::invalid_argument);
   }
-  auto msrcr = device->create_msrcr(MsrcrParams{}, ImageDesc{8, 8, 3, PixelFormat::u8});
+  auto msrcr = make_msrcr(*device, MsrcrParams{}, ImageDesc{8, 8, 3, PixelFormat::u8});
   auto small = device->create_image(ImageDesc{4, 4, 3, PixelFormat::u8});
   EXPECT_THROW(msrcr->enqueue(*stream, *small, *image), Error);
-  EXPECT_THROW(device->create_msrcr(MsrcrParams{}, ImageDesc{8, 8, 2, PixelFormat::u8}), Error);
+  EXPECT_THROW(make_msrcr(*device, MsrcrParams{}, ImageDesc{8, 8, 2, PixelFormat::u8}), Error);
   stream->finish();
 }
 

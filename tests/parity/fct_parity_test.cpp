@@ -11,6 +11,7 @@
 #include "aquavis/reference/fct.hpp"
 #include "support/backends.hpp"
 #include "support/test_images.hpp"
+#include "aquavis/ops/fct_scorer.hpp"
 
 using namespace aquavis;
 namespace fct = aquavis::reference::fct;
@@ -92,7 +93,7 @@ TEST_P(FctParity, TrainingAndSearchEqualTheReference) {
   const HostImage frame1 = shifted(frame0, c.shift_x, c.shift_y);
   const ImageDesc desc = frame0.desc;
 
-  auto scorer = device->create_fct_scorer(setup, c.channels);
+  auto scorer = make_fct_scorer(*device, setup, c.channels);
   auto stream = device->create_stream();
   auto image = device->create_image(desc);
 
@@ -137,8 +138,8 @@ class FctErrors : public testing::TestWithParam<test::DeviceCase> {
 TEST_P(FctErrors, WrongFramesAndStartsAreClearErrors) {
   AQV_OPEN_DEVICE_OR_SKIP(device, GetParam());
   const fct::FrameSetup setup = fct::make_frame_setup(64, 48, 16, 16, FctParams{});
-  EXPECT_THROW(device->create_fct_scorer(setup, 2), Error);
-  auto scorer = device->create_fct_scorer(setup, 1);
+  EXPECT_THROW(make_fct_scorer(*device, setup, 2), Error);
+  auto scorer = make_fct_scorer(*device, setup, 1);
   auto stream = device->create_stream();
   auto wrong = device->create_image(ImageDesc{65, 48, 1, PixelFormat::u8});
   EXPECT_THROW(scorer->enqueue(*stream, *wrong, {}, fct::FrameInput{{0, 0}, false, {}}), Error);

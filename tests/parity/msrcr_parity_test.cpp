@@ -12,6 +12,7 @@
 #include "aquavis/reference/msrcr.hpp"
 #include "support/backends.hpp"
 #include "support/test_images.hpp"
+#include "aquavis/ops/msrcr.hpp"
 
 using namespace aquavis;
 
@@ -94,7 +95,7 @@ TEST_P(MsrcrParity, BitExactAgainstReference) {
   auto padded_out = test::padded_copy(want.output.view(), 3, 0x11);
   std::fill(padded_out.bytes.begin(), padded_out.bytes.end(), std::uint8_t(0x11));
 
-  auto msrcr = device->create_msrcr(c.params, input.desc);
+  auto msrcr = make_msrcr(*device, c.params, input.desc);
   auto src = device->create_image(msrcr->input_desc());
   auto dst = device->create_image(msrcr->output_desc());
   auto stream = device->create_stream();

@@ -9,6 +9,7 @@
 
 #include "aquavis/enhancer.hpp"
 #include "aquavis/error.hpp"
+#include "aquavis/op_table.hpp"
 #include "aquavis/pipeline.hpp"
 #include "aquavis/synthetic_scene.hpp"
 #include "support/backends.hpp"
@@ -24,7 +25,8 @@ struct TransferCounts {
   int tensor_uploads = 0, tensor_downloads = 0;
 };
 
-// Forwards every call to `inner`; the images, streams and ops are the inner device's own.
+// Counts the transfers and forwards them to `inner`; the images, streams and ops are the inner device's
+// own (backend_device() hands the op makers the inner device).
 class CountingDevice final : public Device {
  public:
   CountingDevice(Device& inner, const ImageDesc& frame) : inner_(inner), frame_(frame) {}
@@ -32,43 +34,28 @@ class CountingDevice final : public Device {
 
   const DeviceInfo& info() const override { return inner_.info(); }
   std::unique_ptr<Stream> create_stream() override { return inner_.create_stream(); }
-  std::unique_ptr<DeviceImage> create_image(const ImageDesc& desc) override { return inner_.create_image(desc); }
-  void upload(Stream& stream, ConstImageView src, DeviceImage& dst) override {
+  const OpTable& op_table() const override { return inner_.op_table(); }
+  Device& backend_device() override { return inner_; }
+
+ protected:
+  std::unique_ptr<DeviceImage> new_image(const ImageDesc& desc) override { return inner_.create_image(desc); }
+  void record_upload(Stream& stream, ConstImageView src, DeviceImage& dst) override {
     ++counts.image_uploads;
     inner_.upload(stream, src, dst);
   }
-  void download(Stream& stream, const DeviceImage& src, ImageView dst) override {
+  void record_download(Stream& stream, const DeviceImage& src, ImageView dst) override {
     ++counts.image_downloads;
     if (src.desc() == frame_) ++counts.frame_downloads;
     inner_.download(stream, src, dst);
   }
-  std::unique_ptr<Msrcr> create_msrcr(const MsrcrParams& params, const ImageDesc& input) override {
-    return inner_.create_msrcr(params, input);
-  }
-  std::unique_ptr<BackgroundModel> create_background_model(const BackgroundParams& params, const ImageDesc& frame) override {
-    return inner_.create_background_model(params, frame);
-  }
-  std::unique_ptr<MaskRegions> create_mask_regions(const RegionParams& params, const ImageDesc& mask) override {
-    return inner_.create_mask_regions(params, mask);
-  }
-  std::unique_ptr<Downscale> create_downscale(const ImageDesc& input, int factor) override {
-    return inner_.create_downscale(input, factor);
-  }
-  std::unique_ptr<FctScorer> create_fct_scorer(const reference::fct::FrameSetup& setup, int channels) override {
-    return inner_.create_fct_scorer(setup, channels);
-  }
-  std::unique_ptr<DeviceTensor> create_tensor(const reference::TensorShape& shape) override { return inner_.create_tensor(shape); }
-  void upload_tensor(Stream& stream, const float* src, DeviceTensor& dst) override {
+  std::unique_ptr<DeviceTensor> new_tensor(const reference::TensorShape& shape) override { return inner_.create_tensor(shape); }
+  void record_upload_tensor(Stream& stream, const float* src, DeviceTensor& dst) override {
     ++counts.tensor_uploads;
     inner_.upload_tensor(stream, src, dst);
   }
-  void download_tensor(Stream& stream, const DeviceTensor& src, float* dst) override {
+  void record_download_tensor(Stream& stream, const DeviceTensor& src, float* dst) override {
     ++counts.tensor_downloads;
     inner_.download_tensor(stream, src, dst);
-  }
-  std::unique_ptr<CrossCorrelation> create_xcorr(const reference::XCorrPlan& plan) override { return inner_.create_xcorr(plan); }
-  std::unique_ptr<SiamFeatures> create_siam_features(const ImageDesc& frame, int cells, int max_crops) override {
-    return inner_.create_siam_features(frame, cells, max_crops);
   }
 
  private:

@@ -12,6 +12,8 @@
 #include "aquavis/reference/downscale.hpp"
 #include "aquavis/reference/morphology.hpp"
 #include "support/backends.hpp"
+#include "aquavis/ops/downscale.hpp"
+#include "aquavis/ops/mask_regions.hpp"
 
 using namespace aquavis;
 
@@ -132,7 +134,7 @@ TEST_P(RegionsParity, MaskAndRegionsEqualTheReference) {
   RegionParams params;
   params.morphology = c.morphology;
   params.min_area = c.min_area;
-  auto regions = device->create_mask_regions(params, desc);
+  auto regions = make_mask_regions(*device, params, desc);
   EXPECT_EQ(regions->mask_desc(), desc);
   auto stream = device->create_stream();
   auto mask = device->create_image(desc);
@@ -176,22 +178,22 @@ TEST_P(RegionsErrors, BadParametersAndImagesAreClearErrors) {
   const ImageDesc desc{32, 16, 1, PixelFormat::u8};
   RegionParams bad;
   bad.morphology = "eox";
-  EXPECT_THROW(device->create_mask_regions(bad, desc), Error);
+  EXPECT_THROW(make_mask_regions(*device, bad, desc), Error);
   bad.morphology = std::string(17, 'e');
-  EXPECT_THROW(device->create_mask_regions(bad, desc), Error);
+  EXPECT_THROW(make_mask_regions(*device, bad, desc), Error);
   bad.morphology = "ed";
   bad.min_area = 0;
-  EXPECT_THROW(device->create_mask_regions(bad, desc), Error);
-  EXPECT_THROW(device->create_mask_regions(RegionParams{}, ImageDesc{32, 16, 3, PixelFormat::u8}), Error);
-  auto regions = device->create_mask_regions(RegionParams{}, desc);
+  EXPECT_THROW(make_mask_regions(*device, bad, desc), Error);
+  EXPECT_THROW(make_mask_regions(*device, RegionParams{}, ImageDesc{32, 16, 3, PixelFormat::u8}), Error);
+  auto regions = make_mask_regions(*device, RegionParams{}, desc);
   auto stream = device->create_stream();
   auto wrong = device->create_image(ImageDesc{33, 16, 1, PixelFormat::u8});
   EXPECT_THROW(regions->enqueue(*stream, *wrong, nullptr), Error);
   auto mask = device->create_image(desc);
   EXPECT_THROW(regions->enqueue(*stream, *mask, wrong.get()), Error);
-  EXPECT_THROW(device->create_downscale(ImageDesc{32, 16, 1, PixelFormat::u8}, 0), Error);
-  EXPECT_THROW(device->create_downscale(ImageDesc{32, 16, 1, PixelFormat::u8}, 9), Error);
-  EXPECT_THROW(device->create_downscale(ImageDesc{7, 16, 1, PixelFormat::u8}, 8), Error);
+  EXPECT_THROW(make_downscale(*device, ImageDesc{32, 16, 1, PixelFormat::u8}, 0), Error);
+  EXPECT_THROW(make_downscale(*device, ImageDesc{32, 16, 1, PixelFormat::u8}, 9), Error);
+  EXPECT_THROW(make_downscale(*device, ImageDesc{7, 16, 1, PixelFormat::u8}, 8), Error);
 }
 
 class DownscaleParity : public testing::TestWithParam<std::tuple<test::DeviceCase, int>> {
@@ -221,7 +223,7 @@ TEST_P(DownscaleParity, EqualsTheReference) {
   const ImageDesc out_desc = reference::downscaled_desc(in_desc, c.factor);
   HostImage want(out_desc), got(out_desc);
   reference::downscale_area(input.view(), c.factor, want.view());
-  auto op = device->create_downscale(in_desc, c.factor);
+  auto op = make_downscale(*device, in_desc, c.factor);
   EXPECT_EQ(op->input_desc(), in_desc);
   EXPECT_EQ(op->output_desc(), out_desc);
   auto stream = device->create_stream();

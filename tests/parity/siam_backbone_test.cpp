@@ -15,6 +15,7 @@
 #include "aquavis/tracker.hpp"
 #include "support/backends.hpp"
 #include "support/test_images.hpp"
+#include "aquavis/ops/cross_correlation.hpp"
 
 using namespace aquavis;
 namespace fs = std::filesystem;
@@ -112,7 +113,7 @@ TEST_P(SiamBackbonePath, DeviceCorrelationOfBackboneMapsEqualsTheDirectComputati
   plan.search_height = plan.search_width = 32;
   const std::vector<float> want = reference::cross_correlate(plan, direct_backbone(exemplar).values, direct_backbone(search).values);
 
-  auto xcorr = device->create_xcorr(plan);
+  auto xcorr = make_xcorr(*device, plan);
   auto stream = device->create_stream();
   auto t = device->create_tensor(plan.template_shape()), s = device->create_tensor(plan.search_shape());
   auto o = device->create_tensor(plan.output_shape());

@@ -16,6 +16,8 @@
 #include "aquavis/reference/xcorr.hpp"
 #include "support/backends.hpp"
 #include "support/test_images.hpp"
+#include "aquavis/ops/siam_features.hpp"
+#include "aquavis/ops/cross_correlation.hpp"
 
 using namespace aquavis;
 using reference::XCorrMode;
@@ -108,7 +110,7 @@ TEST_P(XCorrParity, EqualsTheReference) {
   const std::vector<float> search = random_values(c.plan.search_shape().elements(), 100 + std::uint32_t(index), c.integers);
   const std::vector<float> want = reference::cross_correlate(c.plan, templ, search);
 
-  auto xcorr = device->create_xcorr(c.plan);
+  auto xcorr = make_xcorr(*device, c.plan);
   auto stream = device->create_stream();
   auto t = device->create_tensor(c.plan.template_shape());
   auto s = device->create_tensor(c.plan.search_shape());
@@ -131,12 +133,12 @@ class XCorrErrors : public testing::TestWithParam<test::DeviceCase> {
 
 TEST_P(XCorrErrors, BadPlansAndShapesAreClearErrors) {
   AQV_OPEN_DEVICE_OR_SKIP(device, GetParam());
-  EXPECT_THROW(device->create_xcorr(plan(XCorrMode::depthwise, 1, 4, 1, 9, 8)), Error);   // template > search
-  EXPECT_THROW(device->create_xcorr(plan(XCorrMode::depthwise, 0, 4, 1, 3, 8)), Error);   // no maps
-  EXPECT_THROW(device->create_xcorr(plan(XCorrMode::up_channel, 1, 4, 0, 3, 8)), Error);  // no kernels
+  EXPECT_THROW(make_xcorr(*device, plan(XCorrMode::depthwise, 1, 4, 1, 9, 8)), Error);   // template > search
+  EXPECT_THROW(make_xcorr(*device, plan(XCorrMode::depthwise, 0, 4, 1, 3, 8)), Error);   // no maps
+  EXPECT_THROW(make_xcorr(*device, plan(XCorrMode::up_channel, 1, 4, 0, 3, 8)), Error);  // no kernels
   EXPECT_THROW(device->create_tensor({1, 0, 3, 3}), Error);
   const XCorrPlan p = plan(XCorrMode::up_channel, 2, 4, 3, 3, 8);
-  auto xcorr = device->create_xcorr(p);
+  auto xcorr = make_xcorr(*device, p);
   auto stream = device->create_stream();
   auto t = device->create_tensor(p.template_shape()), s = device->create_tensor(p.search_shape());
   auto o = device->create_tensor(p.output_shape()), wrong = device->create_tensor({2, 4, 8, 7});
@@ -185,7 +187,7 @@ TEST_P(SiamFeatureParity, MatchTheReference) {
   const siam::FillColour fill = siam::mean_colour(frame.view());
   const std::vector<float> want = siam::crop_features(frame.view(), crops, fill, c.cells);
 
-  auto features = device->create_siam_features(frame.desc, c.cells, 8);
+  auto features = make_siam_features(*device, frame.desc, c.cells, 8);
   auto stream = device->create_stream();
   auto image = device->create_image(frame.desc);
   auto out = device->create_tensor({int(crops.size()), AQV_SIAM_CHANNELS, c.cells, c.cells});
@@ -206,9 +208,9 @@ TEST_P(SiamFeatureParity, MatchTheReference) {
 TEST_P(XCorrErrors, SiamFeatureMisuseIsAClearError) {
   AQV_OPEN_DEVICE_OR_SKIP(device, GetParam());
   const ImageDesc desc{64, 48, 3, PixelFormat::u8};
-  EXPECT_THROW(device->create_siam_features(ImageDesc{64, 48, 2, PixelFormat::u8}, 4, 2), Error);
-  EXPECT_THROW(device->create_siam_features(desc, 0, 2), Error);
-  auto features = device->create_siam_features(desc, 4, 2);
+  EXPECT_THROW(make_siam_features(*device, ImageDesc{64, 48, 2, PixelFormat::u8}, 4, 2), Error);
+  EXPECT_THROW(make_siam_features(*device, desc, 0, 2), Error);
+  auto features = make_siam_features(*device, desc, 4, 2);
   auto stream = device->create_stream();
   auto image = device->create_image(desc);
   auto small = device->create_tensor({1, AQV_SIAM_CHANNELS, 4, 4});

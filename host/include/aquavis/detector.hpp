@@ -8,6 +8,9 @@
 #include <vector>
 
 #include "aquavis/device.hpp"
+#include "aquavis/ops/background_model.hpp"
+#include "aquavis/ops/downscale.hpp"
+#include "aquavis/ops/mask_regions.hpp"
 #include "aquavis/reference/regions.hpp"
 
 namespace aquavis {

@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "aquavis/device.hpp"
+#include "aquavis/ops/msrcr.hpp"
 
 namespace aquavis {
 

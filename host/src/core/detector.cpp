@@ -8,6 +8,9 @@
 #include "aquavis/error.hpp"
 #include "aquavis/reference/downscale.hpp"
 #include "region_constants.h"
+#include "aquavis/ops/background_model.hpp"
+#include "aquavis/ops/downscale.hpp"
+#include "aquavis/ops/mask_regions.hpp"
 
 namespace aquavis {
 
@@ -32,15 +35,15 @@ void Detector::plan(const ImageDesc& frame) {
   const ImageDesc reduced = reference::downscaled_desc(frame, params_.downscale);
   const ImageDesc mask{reduced.width, reduced.height, 1, PixelFormat::u8};
   if (params_.downscale > 1) {
-    downscale_ = device_.create_downscale(frame, params_.downscale);
+    downscale_ = make_downscale(device_, frame, params_.downscale);
     reduced_ = device_.create_image(reduced);
   }
-  model_ = device_.create_background_model(params_.background, reduced);
+  model_ = make_background_model(device_, params_.background, reduced);
   // min_area counts full-frame pixels; a mask pixel stands for downscale^2 of them.
   RegionParams regions = params_.regions;
   const std::int64_t block = std::int64_t(params_.downscale) * params_.downscale;
   regions.min_area = std::max<std::int64_t>(1, (regions.min_area + block - 1) / block);
-  regions_ = device_.create_mask_regions(regions, mask);
+  regions_ = make_mask_regions(device_, regions, mask);
   mask_ = device_.create_image(mask);
   roi_pixels_ = std::int64_t(mask.pixels());
 }

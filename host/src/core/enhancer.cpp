@@ -1,6 +1,7 @@
 #include "aquavis/enhancer.hpp"
 
 #include "aquavis/error.hpp"
+#include "aquavis/ops/msrcr.hpp"
 
 namespace aquavis {
 
@@ -12,7 +13,7 @@ FrameEnhancer::FrameEnhancer(Device& device, MsrcrParams params) : device_(devic
 void FrameEnhancer::record(ConstImageView frame) {
   check_view(frame, "frame");
   if (!msrcr_) {
-    msrcr_ = device_.create_msrcr(params_, frame.desc);
+    msrcr_ = make_msrcr(device_, params_, frame.desc);
     src_ = device_.create_image(msrcr_->input_desc());
     dst_ = device_.create_image(msrcr_->output_desc());
   } else if (!(frame.desc == msrcr_->input_desc())) {

@@ -5,7 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "aquavis/device.hpp"
+#include "aquavis/ops/mask_regions.hpp"
 
 namespace aquavis {
 

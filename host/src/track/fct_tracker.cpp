@@ -16,6 +16,7 @@
 #include "aquavis/tracker.hpp"
 #include "host_frame.hpp"
 #include "initial_box.hpp"
+#include "aquavis/ops/fct_scorer.hpp"
 
 namespace aquavis {
 
@@ -52,7 +53,7 @@ class FctTracker final : public Tracker {
     box_w_ = std::clamp(int(std::lround(clipped.w)), 1, W);
     box_h_ = std::clamp(int(std::lround(clipped.h)), 1, H);
     desc_ = desc;
-    scorer_ = device_.create_fct_scorer(fct::make_frame_setup(W, H, box_w_, box_h_, params_), desc.channels);
+    scorer_ = make_fct_scorer(device_, fct::make_frame_setup(W, H, box_w_, box_h_, params_), desc.channels);
     classifier_ = fct::Classifier{};
     const fct::Position start = clamp_position(clipped.cx(), clipped.cy());
     const fct::FrameResult r = run(frame.image, {start, false, choose_negatives()});

@@ -14,6 +14,8 @@
 #include "host_frame.hpp"
 #include "initial_box.hpp"
 #include "siam_head.hpp"
+#include "aquavis/ops/siam_features.hpp"
+#include "aquavis/ops/cross_correlation.hpp"
 
 namespace aquavis {
 
@@ -60,8 +62,8 @@ class MapSource {
 class HandmadeMaps final : public MapSource {
  public:
   HandmadeMaps(Device& device, const ImageDesc& desc, const SiamParams& p, int max_exemplars)
-      : exemplar_(device.create_siam_features(desc, p.exemplar_cells, max_exemplars)),
-        search_(device.create_siam_features(desc, p.search_cells, 1)) {}
+      : exemplar_(make_siam_features(device, desc, p.exemplar_cells, max_exemplars)),
+        search_(make_siam_features(device, desc, p.search_cells, 1)) {}
   int channels() const override { return AQV_SIAM_CHANNELS; }
   int exemplar_cells() const override { return exemplar_->cells(); }
   int search_cells() const override { return search_->cells(); }
@@ -254,11 +256,11 @@ class SiamTracker final : public Tracker {
     p.template_height = p.template_width = n_;
     p.search_height = p.search_width = N_;
     p.out_channels = 2 * k_;
-    classify_ = device_.create_xcorr(p);
+    classify_ = make_xcorr(device_, p);
     cls_kernels_ = device_.create_tensor(p.template_shape());
     cls_out_ = device_.create_tensor(p.output_shape());
     p.out_channels = 4 * k_;
-    regress_ = device_.create_xcorr(p);
+    regress_ = make_xcorr(device_, p);
     reg_kernels_ = device_.create_tensor(p.template_shape());
     reg_out_ = device_.create_tensor(p.output_shape());
     cls_.resize(std::size_t(2 * k_ * R_ * R_));
