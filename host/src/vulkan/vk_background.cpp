@@ -12,6 +12,7 @@
 #include <string>
 #include <utility>
 
+#include "aquavis/ops/background_model.hpp"
 #include "aquavis/reference/background.hpp"
 #include "background_constants.h"
 #include "vk_device.hpp"
@@ -42,28 +43,26 @@ constexpr VkBufferUsageFlags state_usage =
 
 class VulkanBackgroundModel final : public BackgroundModel {
  public:
-  VulkanBackgroundModel(VulkanDevice& device, const BackgroundParams& params, const ImageDesc& frame);
+  VulkanBackgroundModel(VulkanDevice& device, const Spec& spec);
   ~VulkanBackgroundModel() override { device_.wait_idle(); }  // submitted work may still use the planes
   VulkanBackgroundModel(const VulkanBackgroundModel&) = delete;
   VulkanBackgroundModel& operator=(const VulkanBackgroundModel&) = delete;
 
-  void enqueue(Stream& stream, const DeviceImage& frame, DeviceImage& mask) override;
   void enqueue_read_state(Stream& stream, reference::BackgroundState& state) override;
-  void write_state(Stream& stream, const reference::BackgroundState& state) override;
-  void set_learning_rate(float rate) override;
   long long frames_learned() const override { return frames_; }
   void restart_learning() override { frames_ = 0; }
-  ImageDesc frame_desc() const override { return frame_; }
+
+ protected:
+  void record(Stream& stream, const DeviceImage& frame, DeviceImage& mask) override;
+  void record_write_state(Stream& stream, const reference::BackgroundState& state) override;
+  // The rate is read from params() at every record(): nothing to do here.
+  void apply_learning_rate(float) override {}
 
  private:
-  ImageDesc mask_desc() const { return {frame_.width, frame_.height, 1, PixelFormat::u8}; }
-  std::size_t weight_floats() const { return std::size_t(components_) * pixels_; }
-  std::size_t mean_floats() const { return std::size_t(components_) * std::size_t(frame_.channels) * pixels_; }
+  std::size_t weight_floats() const { return std::size_t(components()) * pixels_; }
+  std::size_t mean_floats() const { return std::size_t(components()) * std::size_t(frame_desc().channels) * pixels_; }
 
   VulkanDevice& device_;
-  BackgroundParams params_;
-  ImageDesc frame_;
-  int components_ = 1;
   std::size_t pixels_ = 0;
   long long frames_ = 0;
   Buffer weight_, variance_, mean_;
@@ -71,25 +70,18 @@ class VulkanBackgroundModel final : public BackgroundModel {
   Grid grid_;
 };
 
-VulkanBackgroundModel::VulkanBackgroundModel(VulkanDevice& device, const BackgroundParams& params, const ImageDesc& frame)
-    : device_(device), params_(params), frame_(frame) {
-  // The checks of reference::make_background_state and the CPU backend, with their messages.
-  validate(params);
-  if (frame.width < 1 || frame.height < 1)
-    throw Error(ErrorKind::invalid_argument, "background model: zero-sized frame (" + to_string(frame) + ")");
-  if (frame.channels != 1 && frame.channels != 3)
-    throw Error(ErrorKind::invalid_argument, "background model takes 1 or 3 channels, got " + std::to_string(frame.channels));
-  if (frame.format != PixelFormat::u8) throw Error(ErrorKind::invalid_argument, "background frames must be 8-bit");
-  components_ = params.method == BackgroundMethod::gmm ? params.components : 1;
+VulkanBackgroundModel::VulkanBackgroundModel(VulkanDevice& device, const Spec& spec) : BackgroundModel(spec), device_(device) {
+  const BackgroundParams& params = spec.params;
+  const ImageDesc& frame = spec.frame;
   pixels_ = std::size_t(frame.width) * std::size_t(frame.height);
 
   // The shader indexes bytes and plane floats with 32-bit uints; descriptors cover whole buffers.
-  const std::uint64_t largest_index = std::uint64_t(components_) * std::uint64_t(frame.channels) * pixels_;
+  const std::uint64_t largest_index = std::uint64_t(components()) * std::uint64_t(frame.channels) * pixels_;
   if (largest_index >= (std::uint64_t(1) << 32))
     throw Error(ErrorKind::invalid_argument, "a background model of " + to_string(frame) + " is too large for the Vulkan backend");
   const std::uint64_t mean_bytes = 4 * std::uint64_t(mean_floats());
   if (mean_bytes > device.limits().maxStorageBufferRange)
-    throw Error(ErrorKind::invalid_argument, "a background model of " + to_string(frame) + " with " + std::to_string(components_) +
+    throw Error(ErrorKind::invalid_argument, "a background model of " + to_string(frame) + " with " + std::to_string(components()) +
                                                  " components needs mean planes of " + std::to_string(mean_bytes) +
                                                  " bytes, more than this device's maxStorageBufferRange (" +
                                                  std::to_string(device.limits().maxStorageBufferRange) + ")");
@@ -118,24 +110,22 @@ VulkanBackgroundModel::VulkanBackgroundModel(VulkanDevice& device, const Backgro
   SpecConstants k{};
   k[spec_local_size] = local;
   k[spec_channels] = std::uint32_t(frame.channels);
-  k[spec_components] = std::uint32_t(components_);
+  k[spec_components] = std::uint32_t(components());
   k[spec_method] = params.method == BackgroundMethod::gmm ? AQV_BG_METHOD_GMM : AQV_BG_METHOD_GBM;
   pipeline_ = device.pipeline("background_update", k);
   grid_ = device.grid(pixels_, local);
 }
 
-void VulkanBackgroundModel::enqueue(Stream& stream, const DeviceImage& frame, DeviceImage& mask) {
+void VulkanBackgroundModel::record(Stream& stream, const DeviceImage& frame, DeviceImage& mask) {
   VulkanStream& s = device_.stream_of(stream);
-  if (!(frame.desc() == frame_) || !(mask.desc() == mask_desc()))
-    throw Error(ErrorKind::invalid_argument, "background images are " + to_string(frame.desc()) + " -> " + to_string(mask.desc()) +
-                                                 ", the model expects " + to_string(frame_) + " -> " + to_string(mask_desc()));
+  const ImageDesc& desc = frame_desc();
   const VulkanImage& in = device_.image_of(frame, "background frame");
   const VulkanImage& out = device_.image_of(mask, "background mask");
 
-  const reference::BackgroundConstants c = reference::background_constants(params_, frame_.channels, frames_ + 1);
+  const reference::BackgroundConstants c = reference::background_constants(params(), desc.channels, frames_ + 1);
   BackgroundPush push;
-  push.width = std::uint32_t(frame_.width);
-  push.height = std::uint32_t(frame_.height);
+  push.width = std::uint32_t(desc.width);
+  push.height = std::uint32_t(desc.height);
   push.pixels = std::uint32_t(pixels_);
   push.items = std::uint32_t(pixels_);
   push.alpha = c.alpha;
@@ -159,7 +149,7 @@ void VulkanBackgroundModel::enqueue(Stream& stream, const DeviceImage& frame, De
 
 void VulkanBackgroundModel::enqueue_read_state(Stream& stream, reference::BackgroundState& state) {
   VulkanStream& s = device_.stream_of(stream);
-  reference::shape_background_state(state, frame_, components_, frames_);
+  reference::shape_background_state(state, frame_desc(), components(), frames_);
   auto read = [&](const Buffer& from, std::vector<float>& to) {
     const std::size_t bytes = to.size() * sizeof(float);
     const VulkanStream::StagingSlice slice = s.stage(bytes);
@@ -171,9 +161,8 @@ void VulkanBackgroundModel::enqueue_read_state(Stream& stream, reference::Backgr
   read(mean_, state.mean);
 }
 
-void VulkanBackgroundModel::write_state(Stream& stream, const reference::BackgroundState& state) {
+void VulkanBackgroundModel::record_write_state(Stream& stream, const reference::BackgroundState& state) {
   VulkanStream& s = device_.stream_of(stream);
-  reference::check_background_state_fits(state, frame_, components_);
   auto write = [&](const std::vector<float>& from, const Buffer& to) {
     const std::size_t bytes = from.size() * sizeof(float);
     const VulkanStream::StagingSlice slice = s.stage(bytes);
@@ -186,17 +175,10 @@ void VulkanBackgroundModel::write_state(Stream& stream, const reference::Backgro
   frames_ = state.frames;
 }
 
-void VulkanBackgroundModel::set_learning_rate(float rate) {
-  BackgroundParams p = params_;
-  p.learning_rate = rate;
-  validate(p);
-  params_ = p;
-}
-
 }  // namespace
 
-std::unique_ptr<BackgroundModel> make_background_model(VulkanDevice& device, const BackgroundParams& params, const ImageDesc& frame) {
-  return std::make_unique<VulkanBackgroundModel>(device, params, frame);
+std::unique_ptr<BackgroundModel> make(VulkanDevice& device, const BackgroundModel::Spec& spec) {
+  return std::make_unique<VulkanBackgroundModel>(device, spec);
 }
 
 }  // namespace aquavis::vk

@@ -7,7 +7,7 @@
 #include <string>
 #include <utility>
 
-#include "aquavis/reference/downscale.hpp"
+#include "aquavis/ops/downscale.hpp"
 #include "vk_device.hpp"
 
 namespace aquavis::vk {
@@ -23,21 +23,21 @@ static_assert(sizeof(DownscalePush) == sizeof(PushConstants));
 
 class VulkanDownscale final : public Downscale {
  public:
-  VulkanDownscale(VulkanDevice& device, const ImageDesc& input, int factor);
-  void enqueue(Stream& stream, const DeviceImage& src, DeviceImage& dst) override;
-  ImageDesc input_desc() const override { return input_; }
-  ImageDesc output_desc() const override { return output_; }
+  VulkanDownscale(VulkanDevice& device, const Spec& spec);
+
+ protected:
+  void record(Stream& stream, const DeviceImage& src, DeviceImage& dst) override;
 
  private:
   VulkanDevice& device_;
-  ImageDesc input_, output_;
   DownscalePush push_;
   VkPipeline pipeline_ = VK_NULL_HANDLE;
   Grid grid_;
 };
 
-VulkanDownscale::VulkanDownscale(VulkanDevice& device, const ImageDesc& input, int factor)
-    : device_(device), input_(input), output_(reference::downscaled_desc(input, factor)) {
+VulkanDownscale::VulkanDownscale(VulkanDevice& device, const Spec& spec) : Downscale(spec), device_(device) {
+  const ImageDesc& input = input_desc();
+  const ImageDesc& output = output_desc();
   // The shader indexes input bytes with 32-bit uints; descriptors cover whole buffers.
   const std::uint64_t limit = device.limits().maxStorageBufferRange;
   if (input.bytes() > limit)
@@ -46,11 +46,11 @@ VulkanDownscale::VulkanDownscale(VulkanDevice& device, const ImageDesc& input, i
   push_.width = std::uint32_t(input.width);
   push_.height = std::uint32_t(input.height);
   push_.pixels = push_.width * push_.height;
-  push_.out_width = std::uint32_t(output_.width);
-  push_.out_height = std::uint32_t(output_.height);
-  push_.out_bytes = std::uint32_t(output_.bytes());
+  push_.out_width = std::uint32_t(output.width);
+  push_.out_height = std::uint32_t(output.height);
+  push_.out_bytes = std::uint32_t(output.bytes());
   push_.items = (push_.out_bytes + 3u) / 4u;
-  push_.factor = std::uint32_t(factor);
+  push_.factor = std::uint32_t(factor());
   const std::uint32_t local = device.local_size();
   SpecConstants k{};
   k[spec_local_size] = local;
@@ -59,11 +59,8 @@ VulkanDownscale::VulkanDownscale(VulkanDevice& device, const ImageDesc& input, i
   grid_ = device.grid(push_.items, local);
 }
 
-void VulkanDownscale::enqueue(Stream& stream, const DeviceImage& src, DeviceImage& dst) {
+void VulkanDownscale::record(Stream& stream, const DeviceImage& src, DeviceImage& dst) {
   VulkanStream& s = device_.stream_of(stream);
-  if (!(src.desc() == input_) || !(dst.desc() == output_))
-    throw Error(ErrorKind::invalid_argument, "downscale planned for " + to_string(input_) + " -> " + to_string(output_) + " got " +
-                                                 to_string(src.desc()) + " -> " + to_string(dst.desc()));
   const VulkanImage& in = device_.image_of(src, "downscale input");
   const VulkanImage& out = device_.image_of(dst, "downscale output");
 
@@ -76,8 +73,8 @@ void VulkanDownscale::enqueue(Stream& stream, const DeviceImage& src, DeviceImag
 
 }  // namespace
 
-std::unique_ptr<Downscale> make_downscale(VulkanDevice& device, const ImageDesc& input, int factor) {
-  return std::make_unique<VulkanDownscale>(device, input, factor);
+std::unique_ptr<Downscale> make(VulkanDevice& device, const Downscale::Spec& spec) {
+  return std::make_unique<VulkanDownscale>(device, spec);
 }
 
 }  // namespace aquavis::vk

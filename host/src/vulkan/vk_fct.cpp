@@ -23,6 +23,7 @@
 #include <string>
 #include <utility>
 
+#include "aquavis/ops/fct_scorer.hpp"
 #include "fct_constants.h"
 #include "vk_device.hpp"
 
@@ -68,14 +69,15 @@ constexpr VkBufferUsageFlags results_usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT 
 
 class VulkanFctScorer final : public FctScorer {
  public:
-  VulkanFctScorer(VulkanDevice& device, const fct::FrameSetup& setup, int channels);
+  VulkanFctScorer(VulkanDevice& device, const Spec& spec);
   ~VulkanFctScorer() override { device_.wait_idle(); }  // submitted work may still use the buffers
   VulkanFctScorer(const VulkanFctScorer&) = delete;
   VulkanFctScorer& operator=(const VulkanFctScorer&) = delete;
 
-  void enqueue(Stream& stream, const DeviceImage& frame, const fct::ScoreTerms& terms, const fct::FrameInput& input) override;
   fct::FrameResult collect() override;
-  const fct::FrameSetup& setup() const override { return setup_; }
+
+ protected:
+  void record(Stream& stream, const DeviceImage& frame, const fct::ScoreTerms& terms, const fct::FrameInput& input) override;
 
  private:
   // The results of one enqueue, written by the completion of its submission; shared with that
@@ -99,8 +101,6 @@ class VulkanFctScorer final : public FctScorer {
   VkDescriptorSet bind(VulkanStream& s, VkBuffer frame) const;
 
   VulkanDevice& device_;
-  fct::FrameSetup setup_;
-  ImageDesc desc_;
   std::uint32_t features_ = 0, coarse_ = 0, fine_ = 0, positives_ = 0;
   std::uint32_t coarse_offset_ = 0, fine_offset_ = 0;  // static words
   std::uint32_t positives_offset_ = 0;                 // inputs words (the terms come first)
@@ -115,29 +115,18 @@ class VulkanFctScorer final : public FctScorer {
   std::uint64_t enqueues_ = 0;
 };
 
-VulkanFctScorer::VulkanFctScorer(VulkanDevice& device, const fct::FrameSetup& setup, int channels)
-    : device_(device), setup_(setup) {
-  // The CPU backend's checks, with its message, then what the kernels rely on.
-  if (channels != 1 && channels != 3)
-    throw Error(ErrorKind::invalid_argument, "FCT frames have 1 or 3 channels, got " + std::to_string(channels));
+VulkanFctScorer::VulkanFctScorer(VulkanDevice& device, const Spec& spec) : FctScorer(spec), device_(device) {
+  const fct::FrameSetup& setup = spec.setup;
+  const int channels = spec.channels;
   const fct::FeatureBank& bank = setup.bank;
-  if (setup.frame_width < 1 || setup.frame_height < 1 || bank.box_w < 1 || bank.box_h < 1 || bank.box_w > setup.frame_width ||
-      bank.box_h > setup.frame_height)
-    throw Error(ErrorKind::invalid_argument, "FCT: a " + std::to_string(bank.box_w) + "x" + std::to_string(bank.box_h) +
-                                                 " box does not fit a " + std::to_string(setup.frame_width) + "x" +
-                                                 std::to_string(setup.frame_height) + " frame");
-  if (bank.count < 1 || bank.count > AQV_FCT_MAX_FEATURES ||
-      bank.words.size() != std::size_t(bank.count) * AQV_FCT_FEATURE_WORDS)
-    throw Error(ErrorKind::invalid_argument, "FCT: the feature bank must hold 1 to " + std::to_string(AQV_FCT_MAX_FEATURES) +
-                                                 " features of " + std::to_string(AQV_FCT_FEATURE_WORDS) + " words each");
-  desc_ = ImageDesc{setup.frame_width, setup.frame_height, channels, PixelFormat::u8};
+  const ImageDesc& desc = frame_desc();
   // The kernels index the frame's bytes and the integral image with 32-bit uints; descriptors cover
   // whole buffers.
   const std::uint64_t integral_words = (std::uint64_t(setup.frame_width) + 1) * (std::uint64_t(setup.frame_height) + 1);
   const std::uint64_t limit = device.limits().maxStorageBufferRange;
-  if (integral_words >= (std::uint64_t(1) << 32) || std::uint64_t(desc_.bytes()) >= (std::uint64_t(1) << 32) ||
+  if (integral_words >= (std::uint64_t(1) << 32) || std::uint64_t(desc.bytes()) >= (std::uint64_t(1) << 32) ||
       4 * integral_words > limit)
-    throw Error(ErrorKind::invalid_argument, "FCT: the integral image of a " + to_string(desc_) + " frame needs " +
+    throw Error(ErrorKind::invalid_argument, "FCT: the integral image of a " + to_string(desc) + " frame needs " +
                                                  std::to_string(4 * integral_words) +
                                                  " bytes, more than this device's maxStorageBufferRange (" + std::to_string(limit) + ")");
 
@@ -220,16 +209,10 @@ VkDescriptorSet VulkanFctScorer::bind(VulkanStream& s, VkBuffer frame) const {
   return set;
 }
 
-void VulkanFctScorer::enqueue(Stream& stream, const DeviceImage& frame, const fct::ScoreTerms& terms, const fct::FrameInput& input) {
+void VulkanFctScorer::record(Stream& stream, const DeviceImage& frame, const fct::ScoreTerms& terms, const fct::FrameInput& input) {
   VulkanStream& s = device_.stream_of(stream);
-  // The checks of the CPU backend and of run_frame, with their messages.
-  if (!(frame.desc() == desc_))
-    throw Error(ErrorKind::invalid_argument, "FCT planned for " + to_string(desc_) + " frames got " + to_string(frame.desc()));
-  const fct::FeatureBank& bank = setup_.bank;
-  if (!fct::fits(input.start, bank.box_w, bank.box_h, setup_.frame_width, setup_.frame_height))
-    throw Error(ErrorKind::invalid_argument, "FCT: the start position must keep the box inside the frame");
-  if (input.search && terms.words.size() != std::size_t(features_) * AQV_FCT_TERM_WORDS)
-    throw Error(ErrorKind::invalid_argument, "FCT: a search needs the classifier terms of all " + std::to_string(features_) + " features");
+  const fct::FrameSetup& plan = setup();
+  const fct::FeatureBank& bank = plan.bank;
   const VkBuffer frame_buffer = device_.image_of(frame, "FCT frame").buffer.handle();
   if (input.negatives.size() > negative_capacity_) {
     if (input.negatives.size() > std::size_t(0x10000000))
@@ -246,7 +229,7 @@ void VulkanFctScorer::enqueue(Stream& stream, const DeviceImage& frame, const fc
     if (input.search) std::memcpy(w, terms.words.data(), 4 * std::size_t(positives_offset_));
     else std::memset(w, 0, 4 * std::size_t(positives_offset_));
     std::uint32_t at = positives_offset_;
-    const std::array<const std::vector<fct::Offset>*, 2> lists{&setup_.positives, &input.negatives};
+    const std::array<const std::vector<fct::Offset>*, 2> lists{&plan.positives, &input.negatives};
     for (const std::vector<fct::Offset>* list : lists)
       for (const fct::Offset& o : *list) {
         w[at++] = std::uint32_t(o.dx);
@@ -257,8 +240,8 @@ void VulkanFctScorer::enqueue(Stream& stream, const DeviceImage& frame, const fc
 
   const VkDescriptorSet set = bind(s, frame_buffer);
   FctPush push;
-  push.width = std::uint32_t(setup_.frame_width);
-  push.height = std::uint32_t(setup_.frame_height);
+  push.width = std::uint32_t(plan.frame_width);
+  push.height = std::uint32_t(plan.frame_height);
   push.box_w = bank.box_w;
   push.box_h = bank.box_h;
   push.start_x = input.start.x;
@@ -357,8 +340,8 @@ fct::FrameResult VulkanFctScorer::collect() {
 
 }  // namespace
 
-std::unique_ptr<FctScorer> make_fct_scorer(VulkanDevice& device, const reference::fct::FrameSetup& setup, int channels) {
-  return std::make_unique<VulkanFctScorer>(device, setup, channels);
+std::unique_ptr<FctScorer> make(VulkanDevice& device, const FctScorer::Spec& spec) {
+  return std::make_unique<VulkanFctScorer>(device, spec);
 }
 
 }  // namespace aquavis::vk

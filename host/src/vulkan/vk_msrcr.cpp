@@ -23,6 +23,7 @@
 #include <cstring>
 #include <utility>
 
+#include "aquavis/ops/msrcr.hpp"
 #include "aquavis/reference/msrcr.hpp"
 #include "msrcr_constants.h"
 #include "vk_device.hpp"
@@ -99,15 +100,17 @@ std::uint32_t bounds_local_size(const VkPhysicalDeviceLimits& l) {
 
 class VulkanMsrcr final : public Msrcr {
  public:
-  VulkanMsrcr(VulkanDevice& device, const MsrcrParams& params, const ImageDesc& input);
+  VulkanMsrcr(VulkanDevice& device, const Spec& spec);
   ~VulkanMsrcr() override { device_.wait_idle(); }  // submitted work may still use the work planes
   VulkanMsrcr(const VulkanMsrcr&) = delete;
   VulkanMsrcr& operator=(const VulkanMsrcr&) = delete;
-  void enqueue(Stream& stream, const DeviceImage& src, DeviceImage& dst) override;
   void enqueue_read_intermediates(Stream& stream, std::vector<float>& blurred, std::vector<float>& retinex,
                                   std::vector<std::uint32_t>& bounds) override;
   ImageDesc input_desc() const override { return plan_.input_desc(); }
   ImageDesc output_desc() const override { return plan_.output_desc(); }
+
+ protected:
+  void record(Stream& stream, const DeviceImage& src, DeviceImage& dst) override;
 
  private:
   struct BoxStep {
@@ -144,11 +147,9 @@ void VulkanMsrcr::check_size(const char* what, std::uint64_t bytes) const {
                     std::to_string(limit) + "); use a smaller image or fewer scales");
 }
 
-VulkanMsrcr::VulkanMsrcr(VulkanDevice& device, const MsrcrParams& params, const ImageDesc& input)
-    : device_(device) {
-  if (input.format != PixelFormat::u8)
-    throw Error(ErrorKind::invalid_argument, "MSRCR input must be 8-bit, got " + to_string(input));
-  plan_ = reference::plan_msrcr(params, input.width, input.height, input.channels);
+VulkanMsrcr::VulkanMsrcr(VulkanDevice& device, const Spec& spec) : device_(device) {
+  const ImageDesc& input = spec.input;
+  plan_ = reference::plan_msrcr(spec.params, input.width, input.height, input.channels);
   const std::uint32_t w = std::uint32_t(plan_.width), h = std::uint32_t(plan_.height);
   const std::uint32_t C = std::uint32_t(plan_.out_channels), S = std::uint32_t(plan_.scales());
   const std::uint32_t P = std::uint32_t(plan_.params.box_passes);
@@ -312,9 +313,8 @@ VulkanMsrcr::VulkanMsrcr(VulkanDevice& device, const MsrcrParams& params, const 
     throw Error(ErrorKind::invalid_argument, "the device cannot launch one workgroup per channel");
 }
 
-void VulkanMsrcr::enqueue(Stream& stream, const DeviceImage& src, DeviceImage& dst) {
+void VulkanMsrcr::record(Stream& stream, const DeviceImage& src, DeviceImage& dst) {
   VulkanStream& s = device_.stream_of(stream);
-  check_images(src, dst);
   const VulkanImage& in = device_.image_of(src, "MSRCR input image");
   const VulkanImage& out = device_.image_of(dst, "MSRCR output image");
 
@@ -400,8 +400,8 @@ void VulkanMsrcr::enqueue_read_intermediates(Stream& stream, std::vector<float>&
 
 }  // namespace
 
-std::unique_ptr<Msrcr> make_msrcr(VulkanDevice& device, const MsrcrParams& params, const ImageDesc& input) {
-  return std::make_unique<VulkanMsrcr>(device, params, input);
+std::unique_ptr<Msrcr> make(VulkanDevice& device, const Msrcr::Spec& spec) {
+  return std::make_unique<VulkanMsrcr>(device, spec);
 }
 
 }  // namespace aquavis::vk

@@ -20,6 +20,7 @@
 #include <string>
 #include <utility>
 
+#include "aquavis/ops/mask_regions.hpp"  // before region_records.hpp, which needs RegionList
 #include "../core/region_records.hpp"
 #include "region_constants.h"
 #include "vk_device.hpp"
@@ -69,14 +70,15 @@ constexpr std::uint64_t results_bytes(std::uint64_t capacity) {
 
 class VulkanMaskRegions final : public MaskRegions {
  public:
-  VulkanMaskRegions(VulkanDevice& device, const RegionParams& params, const ImageDesc& mask);
+  VulkanMaskRegions(VulkanDevice& device, const Spec& spec);
   ~VulkanMaskRegions() override { device_.wait_idle(); }  // submitted work may still use the planes
   VulkanMaskRegions(const VulkanMaskRegions&) = delete;
   VulkanMaskRegions& operator=(const VulkanMaskRegions&) = delete;
 
-  void enqueue(Stream& stream, DeviceImage& mask, const DeviceImage* roi) override;
   RegionList collect(Stream& stream) override;
-  ImageDesc mask_desc() const override { return desc_; }
+
+ protected:
+  void record(Stream& stream, DeviceImage& mask, const DeviceImage* roi) override;
 
  private:
   // The counters and records of one enqueue, written by the completion of its submission; shared with
@@ -95,7 +97,6 @@ class VulkanMaskRegions final : public MaskRegions {
   void record_compact_and_download(VulkanStream& s, VkDescriptorSet set);
 
   VulkanDevice& device_;
-  ImageDesc desc_;
   std::uint32_t words_ = 0;  // uint words of a mask
   RegionsPush push_;
   Buffer scratch_, labels_, stats_, results_;
@@ -110,12 +111,9 @@ class VulkanMaskRegions final : public MaskRegions {
   RegionList collected_;
 };
 
-VulkanMaskRegions::VulkanMaskRegions(VulkanDevice& device, const RegionParams& params, const ImageDesc& mask)
-    : device_(device), desc_(mask) {
-  // The checks of the CPU backend, with its messages.
-  validate(params);
-  if (mask.channels != 1 || mask.format != PixelFormat::u8 || mask.width < 1 || mask.height < 1)
-    throw Error(ErrorKind::invalid_argument, "mask regions take a non-empty one-channel 8-bit mask, got " + to_string(mask));
+VulkanMaskRegions::VulkanMaskRegions(VulkanDevice& device, const Spec& spec) : MaskRegions(spec), device_(device) {
+  const RegionParams& params = spec.params;
+  const ImageDesc& mask = spec.mask;
   // Descriptors cover whole buffers, and the statistics plane is the largest. Its limit, a uint32, also
   // keeps the shaders' 32-bit indices in range and every pixel index below NO_LABEL (2^32 - 1).
   const std::uint64_t pixels = std::uint64_t(mask.width) * std::uint64_t(mask.height);
@@ -182,11 +180,8 @@ VkDescriptorSet VulkanMaskRegions::bind(VulkanStream& s, VkBuffer source, VkBuff
   return set;
 }
 
-void VulkanMaskRegions::enqueue(Stream& stream, DeviceImage& mask, const DeviceImage* roi) {
+void VulkanMaskRegions::record(Stream& stream, DeviceImage& mask, const DeviceImage* roi) {
   VulkanStream& s = device_.stream_of(stream);
-  if (!(mask.desc() == desc_) || (roi && !(roi->desc() == desc_)))
-    throw Error(ErrorKind::invalid_argument, "mask regions planned for " + to_string(desc_) + " got a mask of " + to_string(mask.desc()) +
-                                                 (roi ? " and a region of interest of " + to_string(roi->desc()) : std::string()));
   const VkBuffer mask_buffer = device_.image_of(mask, "region mask").buffer.handle();
   // Without a roi the roi binding holds the mask: every binding a kernel declares must be valid.
   const VkBuffer roi_buffer = roi ? device_.image_of(*roi, "region of interest").buffer.handle() : mask_buffer;
@@ -265,8 +260,8 @@ RegionList VulkanMaskRegions::collect(Stream& stream) {
 
 }  // namespace
 
-std::unique_ptr<MaskRegions> make_mask_regions(VulkanDevice& device, const RegionParams& params, const ImageDesc& mask) {
-  return std::make_unique<VulkanMaskRegions>(device, params, mask);
+std::unique_ptr<MaskRegions> make(VulkanDevice& device, const MaskRegions::Spec& spec) {
+  return std::make_unique<VulkanMaskRegions>(device, spec);
 }
 
 }  // namespace aquavis::vk

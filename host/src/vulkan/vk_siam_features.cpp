@@ -10,7 +10,7 @@
 #include <string>
 #include <utility>
 
-#include "../core/backends.hpp"
+#include "aquavis/ops/siam_features.hpp"
 #include "siam_constants.h"
 #include "vk_device.hpp"
 
@@ -38,29 +38,25 @@ static_assert(sizeof(SiamFeaturesPush) == sizeof(PushConstants));
 
 class VulkanSiamFeatures final : public SiamFeatures {
  public:
-  VulkanSiamFeatures(VulkanDevice& device, const ImageDesc& frame, int cells, int max_crops);
+  VulkanSiamFeatures(VulkanDevice& device, const Spec& spec);
   ~VulkanSiamFeatures() override { device_.wait_idle(); }  // submitted work may still read the crop buffer
   VulkanSiamFeatures(const VulkanSiamFeatures&) = delete;
   VulkanSiamFeatures& operator=(const VulkanSiamFeatures&) = delete;
 
-  void enqueue(Stream& stream, const DeviceImage& frame, const std::vector<reference::siam::CropWindow>& crops,
-               reference::siam::FillColour fill, DeviceTensor& out) override;
-  ImageDesc frame_desc() const override { return frame_; }
-  int cells() const override { return cells_; }
-  int max_crops() const override { return max_crops_; }
+ protected:
+  void record(Stream& stream, const DeviceImage& frame, const std::vector<reference::siam::CropWindow>& crops,
+              reference::siam::FillColour fill, DeviceTensor& out) override;
 
  private:
   VulkanDevice& device_;
-  ImageDesc frame_;
-  int cells_, max_crops_;
   Buffer crops_;
   VkPipeline pipeline_ = VK_NULL_HANDLE;
   SiamFeaturesPush push_;
 };
 
-VulkanSiamFeatures::VulkanSiamFeatures(VulkanDevice& device, const ImageDesc& frame, int cells, int max_crops)
-    : device_(device), frame_(frame), cells_(cells), max_crops_(max_crops) {
-  validate_siam_features_plan(frame, cells, max_crops);
+VulkanSiamFeatures::VulkanSiamFeatures(VulkanDevice& device, const Spec& spec) : SiamFeatures(spec), device_(device) {
+  const ImageDesc& frame = spec.frame;
+  const int cells = spec.cells, max_crops = spec.max_crops;
   // The shader indexes the frame's bytes with 32-bit uints; descriptors cover whole buffers.
   const std::uint64_t limit = device.limits().maxStorageBufferRange;
   if (frame.bytes() > limit || std::uint64_t(frame.bytes()) >= (std::uint64_t(1) << 32))
@@ -81,10 +77,9 @@ VulkanSiamFeatures::VulkanSiamFeatures(VulkanDevice& device, const ImageDesc& fr
   pipeline_ = device.pipeline("siam_features", k);
 }
 
-void VulkanSiamFeatures::enqueue(Stream& stream, const DeviceImage& frame, const std::vector<reference::siam::CropWindow>& crops,
-                                 reference::siam::FillColour fill, DeviceTensor& out) {
+void VulkanSiamFeatures::record(Stream& stream, const DeviceImage& frame, const std::vector<reference::siam::CropWindow>& crops,
+                                reference::siam::FillColour fill, DeviceTensor& out) {
   VulkanStream& s = device_.stream_of(stream);
-  check_call(frame, crops.size(), out);
   const VkBuffer frame_buffer = device_.image_of(frame, "siam features frame").buffer.handle();
   const VkBuffer maps = device_.tensor_of(out, "siam features output").buffer.handle();
 
@@ -112,8 +107,8 @@ void VulkanSiamFeatures::enqueue(Stream& stream, const DeviceImage& frame, const
 
 }  // namespace
 
-std::unique_ptr<SiamFeatures> make_siam_features(VulkanDevice& device, const ImageDesc& frame, int cells, int max_crops) {
-  return std::make_unique<VulkanSiamFeatures>(device, frame, cells, max_crops);
+std::unique_ptr<SiamFeatures> make(VulkanDevice& device, const SiamFeatures::Spec& spec) {
+  return std::make_unique<VulkanSiamFeatures>(device, spec);
 }
 
 }  // namespace aquavis::vk

@@ -9,7 +9,7 @@
 #include <string>
 #include <utility>
 
-#include "../core/backends.hpp"
+#include "aquavis/ops/cross_correlation.hpp"
 #include "vk_device.hpp"
 
 namespace aquavis::vk {
@@ -84,20 +84,20 @@ Tiling choose_tiling(const reference::XCorrPlan& p, const VkPhysicalDeviceLimits
 
 class VulkanXCorr final : public CrossCorrelation {
  public:
-  VulkanXCorr(VulkanDevice& device, const reference::XCorrPlan& plan);
-  void enqueue(Stream& stream, const DeviceTensor& templ, const DeviceTensor& search, DeviceTensor& out) override;
-  const reference::XCorrPlan& plan() const override { return plan_; }
+  VulkanXCorr(VulkanDevice& device, const Spec& spec);
+
+ protected:
+  void record(Stream& stream, const DeviceTensor& templ, const DeviceTensor& search, DeviceTensor& out) override;
 
  private:
   VulkanDevice& device_;
-  reference::XCorrPlan plan_;
   XCorrPush push_;
   VkPipeline pipeline_ = VK_NULL_HANDLE;
   Grid grid_;
 };
 
-VulkanXCorr::VulkanXCorr(VulkanDevice& device, const reference::XCorrPlan& plan) : device_(device), plan_(plan) {
-  reference::validate(plan);
+VulkanXCorr::VulkanXCorr(VulkanDevice& device, const Spec& spec) : CrossCorrelation(spec), device_(device) {
+  const reference::XCorrPlan& plan = spec.plan;
   const reference::TensorShape ts = plan.template_shape(), os = plan.output_shape();
   const Tiling t = choose_tiling(plan, device.limits(), device.info().software ? min_groups_software : min_groups_gpu);
   push_.channels = std::uint32_t(plan.channels);
@@ -129,22 +129,21 @@ VulkanXCorr::VulkanXCorr(VulkanDevice& device, const reference::XCorrPlan& plan)
   grid_ = device.grid(groups, 1);
 }
 
-void VulkanXCorr::enqueue(Stream& stream, const DeviceTensor& templ, const DeviceTensor& search, DeviceTensor& out) {
+void VulkanXCorr::record(Stream& stream, const DeviceTensor& templ, const DeviceTensor& search, DeviceTensor& out) {
   VulkanStream& s = device_.stream_of(stream);
-  check_tensors(templ, search, out);
   const VkDescriptorSet set = s.descriptor_set();
   const std::array<BufferBinding, 3> buffers{{{binding_template, device_.tensor_of(templ, "cross-correlation template").buffer.handle()},
                                               {binding_search, device_.tensor_of(search, "cross-correlation search map").buffer.handle()},
                                               {binding_result, device_.tensor_of(out, "cross-correlation output").buffer.handle()}}};
   bind_whole_buffers(device_.handle(), set, buffers);
-  s.dispatch(plan_.mode == reference::XCorrMode::up_channel ? "xcorr_up_channel" : "xcorr_depthwise", pipeline_, set,
+  s.dispatch(plan().mode == reference::XCorrMode::up_channel ? "xcorr_up_channel" : "xcorr_depthwise", pipeline_, set,
              std::bit_cast<PushConstants>(push_), grid_);
 }
 
 }  // namespace
 
-std::unique_ptr<CrossCorrelation> make_xcorr(VulkanDevice& device, const reference::XCorrPlan& plan) {
-  return std::make_unique<VulkanXCorr>(device, plan);
+std::unique_ptr<CrossCorrelation> make(VulkanDevice& device, const CrossCorrelation::Spec& spec) {
+  return std::make_unique<VulkanXCorr>(device, spec);
 }
 
 }  // namespace aquavis::vk
