@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "aquavis/ops/background_model.hpp"
 #include "aquavis/reference/background.hpp"
 #include "background_constants.h"
 #include "cl_device.hpp"
@@ -26,24 +27,21 @@ namespace {
 
 class ClBackgroundModel final : public BackgroundModel {
  public:
-  ClBackgroundModel(ClDevice& device, const BackgroundParams& params, const ImageDesc& frame);
-  void enqueue(Stream& stream, const DeviceImage& frame, DeviceImage& mask) override;
+  ClBackgroundModel(ClDevice& device, const Spec& spec);
   void enqueue_read_state(Stream& stream, reference::BackgroundState& state) override;
-  void write_state(Stream& stream, const reference::BackgroundState& state) override;
-  void set_learning_rate(float rate) override;
   long long frames_learned() const override { return frames_; }
   void restart_learning() override { frames_ = 0; }
-  ImageDesc frame_desc() const override { return frame_; }
+
+ protected:
+  void record(Stream& stream, const DeviceImage& frame, DeviceImage& mask) override;
+  void record_write_state(Stream& stream, const reference::BackgroundState& state) override;
+  void apply_learning_rate(float) override {}  // the next record() reads params()
 
  private:
-  ImageDesc mask_desc() const { return {frame_.width, frame_.height, 1, PixelFormat::u8}; }
   std::size_t plane_bytes() const { return stride_ * sizeof(float); }
   MemHandle buffer(std::size_t bytes);
 
   ClDevice& device_;
-  BackgroundParams params_;
-  ImageDesc frame_;
-  int components_ = 1;
   std::size_t pixels_ = 0;
   std::size_t stride_ = 0;  // floats from one state plane to the next on the device
   long long frames_ = 0;
@@ -53,20 +51,12 @@ class ClBackgroundModel final : public BackgroundModel {
   MemHandle weight_, variance_, mean_;
 };
 
-ClBackgroundModel::ClBackgroundModel(ClDevice& device, const BackgroundParams& params, const ImageDesc& frame)
-    : device_(device), params_(params), frame_(frame) {
-  validate(params_);
-  if (frame.width < 1 || frame.height < 1)
-    throw Error(ErrorKind::invalid_argument, "background model: zero-sized frame (" + to_string(frame) + ")");
-  if (frame.channels != 1 && frame.channels != 3)
-    throw Error(ErrorKind::invalid_argument, "background model takes 1 or 3 channels, got " + std::to_string(frame.channels));
-  if (frame.format != PixelFormat::u8)
-    throw Error(ErrorKind::invalid_argument, "background frames must be 8-bit, got " + to_string(frame));
-  const bool gmm = params_.method == BackgroundMethod::gmm;
-  components_ = gmm ? params_.components : 1;
+ClBackgroundModel::ClBackgroundModel(ClDevice& device, const Spec& spec) : BackgroundModel(spec), device_(device) {
+  const ImageDesc& frame = frame_desc();
+  const bool gmm = params().method == BackgroundMethod::gmm;
   pixels_ = frame.pixels();
   stride_ = round_up(pixels_, 1024) + 16;
-  const std::size_t mean_floats = std::size_t(components_) * std::size_t(frame.channels) * stride_;
+  const std::size_t mean_floats = std::size_t(components()) * std::size_t(frame.channels) * stride_;
   if (mean_floats > std::size_t(INT_MAX) || mean_floats * sizeof(float) > device.max_allocation())
     throw Error(ErrorKind::invalid_argument, "background model of " + to_string(frame) + " needs " +
                                                  std::to_string(mean_floats * sizeof(float)) +
@@ -78,7 +68,7 @@ ClBackgroundModel::ClBackgroundModel(ClDevice& device, const BackgroundParams& p
   // colour level; background.cl's top comment), one pixel per work-item on GPUs.
   vec_ = device.tuning().vec;
   const std::string options = "-DAQV_BG_METHOD=" + std::to_string(gmm ? AQV_BG_METHOD_GMM : AQV_BG_METHOD_GBM) +
-                              " -DAQV_BG_COMPONENTS=" + std::to_string(components_) +
+                              " -DAQV_BG_COMPONENTS=" + std::to_string(components()) +
                               " -DAQV_BG_CHANNELS=" + std::to_string(frame.channels) + " -DAQV_VEC=" + std::to_string(vec_);
   kernel_ = device.kernel(device.program("background", options), "background_update");
   std::size_t max_local = 0;
@@ -87,7 +77,7 @@ ClBackgroundModel::ClBackgroundModel(ClDevice& device, const BackgroundParams& p
   const Tuning& t = device.tuning();
   local_ = std::max<std::size_t>(1, std::min(t.pixel_local[0] * t.pixel_local[1], std::max<std::size_t>(1, max_local)));
 
-  const std::size_t planes = std::size_t(components_);
+  const std::size_t planes = std::size_t(components());
   weight_ = buffer(planes * plane_bytes());
   variance_ = buffer(planes * plane_bytes());
   mean_ = buffer(planes * std::size_t(frame.channels) * plane_bytes());
@@ -96,7 +86,7 @@ ClBackgroundModel::ClBackgroundModel(ClDevice& device, const BackgroundParams& p
   cl_int err = CL_SUCCESS;
   QueueHandle queue(clCreateCommandQueue(device.context(), device.device_id(), 0, &err));
   AQV_CL_CHECK_CODE("clCreateCommandQueue", err);
-  const float zero = 0.0f, var0 = reference::background_constants(params_, frame.channels, 1).var0;
+  const float zero = 0.0f, var0 = reference::background_constants(params(), frame.channels, 1).var0;
   AQV_CL_CHECK(clEnqueueFillBuffer(queue.get(), weight_.get(), &zero, sizeof zero, 0, planes * plane_bytes(), 0, nullptr, nullptr));
   AQV_CL_CHECK(clEnqueueFillBuffer(queue.get(), variance_.get(), &var0, sizeof var0, 0, planes * plane_bytes(), 0, nullptr, nullptr));
   AQV_CL_CHECK(clEnqueueFillBuffer(queue.get(), mean_.get(), &zero, sizeof zero, 0,
@@ -111,23 +101,11 @@ MemHandle ClBackgroundModel::buffer(std::size_t bytes) {
   return mem;
 }
 
-void ClBackgroundModel::set_learning_rate(float rate) {
-  BackgroundParams p = params_;
-  p.learning_rate = rate;
-  validate(p);
-  params_ = p;
-}
-
-void ClBackgroundModel::enqueue(Stream& stream, const DeviceImage& frame, DeviceImage& mask) {
-  const ImageDesc want_mask = mask_desc();
-  if (!(frame.desc() == frame_) || !(mask.desc() == want_mask))
-    throw Error(ErrorKind::invalid_argument, "background images are " + to_string(frame.desc()) + " -> " +
-                                                 to_string(mask.desc()) + ", the model expects " + to_string(frame_) +
-                                                 " -> " + to_string(want_mask));
+void ClBackgroundModel::record(Stream& stream, const DeviceImage& frame, DeviceImage& mask) {
   ClStream& s = device_.stream_of(stream);
   const cl_mem in = device_.image_of(frame, "background frame").mem();
   const cl_mem out = device_.image_of(mask, "background mask").mem();
-  const reference::BackgroundConstants k = reference::background_constants(params_, frame_.channels, frames_ + 1);
+  const reference::BackgroundConstants k = reference::background_constants(params(), frame_desc().channels, frames_ + 1);
   const cl_uint n = static_cast<cl_uint>(pixels_);
   const cl_uint stride = static_cast<cl_uint>(stride_);
   set_args(kernel_, "background_update", in, out, weight_.get(), variance_.get(), mean_.get(), n, stride, k.alpha,
@@ -143,7 +121,7 @@ void ClBackgroundModel::enqueue(Stream& stream, const DeviceImage& frame, Device
 
 void ClBackgroundModel::enqueue_read_state(Stream& stream, reference::BackgroundState& state) {
   ClStream& s = device_.stream_of(stream);
-  reference::shape_background_state(state, frame_, components_, frames_);
+  reference::shape_background_state(state, frame_desc(), components(), frames_);
   auto read = [&](const char* step, const MemHandle& mem, std::vector<float>& dst) {
     cl_event event = nullptr;
     const std::size_t origin[3] = {0, 0, 0}, region[3] = {pixels_ * sizeof(float), dst.size() / pixels_, 1};
@@ -156,9 +134,8 @@ void ClBackgroundModel::enqueue_read_state(Stream& stream, reference::Background
   read("background_read_mean", mean_, state.mean);
 }
 
-void ClBackgroundModel::write_state(Stream& stream, const reference::BackgroundState& state) {
+void ClBackgroundModel::record_write_state(Stream& stream, const reference::BackgroundState& state) {
   ClStream& s = device_.stream_of(stream);
-  reference::check_background_state_fits(state, frame_, components_);
   // Copied now into staging memory the stream keeps until the writes complete: the caller may reuse `state`.
   auto write = [&](const char* step, const MemHandle& mem, const std::vector<float>& src) {
     auto staging = std::make_shared<std::vector<float>>(src);
@@ -177,9 +154,8 @@ void ClBackgroundModel::write_state(Stream& stream, const reference::BackgroundS
 
 }  // namespace
 
-std::unique_ptr<BackgroundModel> create_background_model(ClDevice& device, const BackgroundParams& params,
-                                                         const ImageDesc& frame) {
-  return std::make_unique<ClBackgroundModel>(device, params, frame);
+std::unique_ptr<BackgroundModel> make(ClDevice& device, const BackgroundModel::Spec& spec) {
+  return std::make_unique<ClBackgroundModel>(device, spec);
 }
 
 }  // namespace aquavis::opencl

@@ -218,8 +218,9 @@ std::unique_ptr<Stream> ClDevice::create_stream() {
   return std::make_unique<ClStream>(*this, std::move(queue));
 }
 
-std::unique_ptr<DeviceImage> ClDevice::create_image(const ImageDesc& desc) {
-  check_view(ConstImageView{reinterpret_cast<const std::uint8_t*>(1), desc, desc.row_bytes()}, "device image");
+const OpTable& ClDevice::op_table() const { return opencl::op_table(); }
+
+std::unique_ptr<DeviceImage> ClDevice::new_image(const ImageDesc& desc) {
   const std::size_t bytes = round_up(desc.bytes(), 4);
   if (bytes > max_allocation())
     throw Error(ErrorKind::invalid_argument, "device image " + to_string(desc) + " needs " + std::to_string(bytes) +
@@ -246,10 +247,7 @@ const ClImage& ClDevice::image_of(const DeviceImage& image, const char* what) co
   return *i;
 }
 
-void ClDevice::upload(Stream& stream, ConstImageView src, DeviceImage& dst) {
-  check_view(src, "upload source");
-  if (!(src.desc == dst.desc()))
-    throw Error(ErrorKind::invalid_argument, "upload of " + to_string(src.desc) + " into " + to_string(dst.desc()));
+void ClDevice::record_upload(Stream& stream, ConstImageView src, DeviceImage& dst) {
   ClStream& s = stream_of(stream);
   auto& image = const_cast<ClImage&>(image_of(dst, "upload target"));
   // Copy the caller's rows now, tightly packed, into staging memory the stream keeps until completion.
@@ -262,10 +260,7 @@ void ClDevice::upload(Stream& stream, ConstImageView src, DeviceImage& dst) {
   s.keep_alive(std::move(staging));
 }
 
-void ClDevice::download(Stream& stream, const DeviceImage& src, ImageView dst) {
-  check_view(dst, "download target");
-  if (!(dst.desc == src.desc()))
-    throw Error(ErrorKind::invalid_argument, "download of " + to_string(src.desc()) + " into " + to_string(dst.desc));
+void ClDevice::record_download(Stream& stream, const DeviceImage& src, ImageView dst) {
   ClStream& s = stream_of(stream);
   const ClImage& image = image_of(src, "download source");
   // Straight into the caller's memory (which must stay alive until wait()); padded rows via a rect read.
@@ -290,9 +285,7 @@ const ClTensor& ClDevice::tensor_of(const DeviceTensor& tensor, const char* what
   return *t;
 }
 
-std::unique_ptr<DeviceTensor> ClDevice::create_tensor(const reference::TensorShape& shape) {
-  if (shape.count < 1 || shape.channels < 1 || shape.height < 1 || shape.width < 1)
-    throw Error(ErrorKind::invalid_argument, "tensor shape " + to_string(shape) + " has an empty dimension");
+std::unique_ptr<DeviceTensor> ClDevice::new_tensor(const reference::TensorShape& shape) {
   const long long elements = shape.elements();
   const std::size_t floats = std::size_t(elements) + kTensorSlack;
   if (elements > (1LL << 40) || floats * sizeof(float) > max_allocation())
@@ -308,10 +301,9 @@ std::unique_ptr<DeviceTensor> ClDevice::create_tensor(const reference::TensorSha
   return std::make_unique<ClTensor>(*this, shape, std::move(mem));
 }
 
-void ClDevice::upload_tensor(Stream& stream, const float* src, DeviceTensor& dst) {
+void ClDevice::record_upload_tensor(Stream& stream, const float* src, DeviceTensor& dst) {
   ClStream& s = stream_of(stream);
   auto& tensor = const_cast<ClTensor&>(tensor_of(dst, "tensor upload target"));
-  if (!src) throw Error(ErrorKind::invalid_argument, "tensor upload from a null pointer");
   // Copy the caller's floats now into staging memory the stream keeps until completion.
   auto staging = tensor.upload_staging();
   std::copy(src, src + tensor.elements(), staging->begin());
@@ -322,43 +314,14 @@ void ClDevice::upload_tensor(Stream& stream, const float* src, DeviceTensor& dst
   s.keep_alive(std::move(staging));
 }
 
-void ClDevice::download_tensor(Stream& stream, const DeviceTensor& src, float* dst) {
+void ClDevice::record_download_tensor(Stream& stream, const DeviceTensor& src, float* dst) {
   ClStream& s = stream_of(stream);
   const ClTensor& tensor = tensor_of(src, "tensor download source");
-  if (!dst) throw Error(ErrorKind::invalid_argument, "tensor download into a null pointer");
   // Straight into the caller's memory, which must stay alive until wait().
   cl_event event = nullptr;
   AQV_CL_CHECK(
       clEnqueueReadBuffer(s.queue(), tensor.mem(), CL_FALSE, 0, tensor.elements() * sizeof(float), dst, 0, nullptr, &event));
   s.record("download_tensor", event);
-}
-
-std::unique_ptr<CrossCorrelation> ClDevice::create_xcorr(const reference::XCorrPlan& plan) {
-  return opencl::create_xcorr(*this, plan);
-}
-
-std::unique_ptr<SiamFeatures> ClDevice::create_siam_features(const ImageDesc& frame, int cells, int max_crops) {
-  return opencl::create_siam_features(*this, frame, cells, max_crops);
-}
-
-std::unique_ptr<Msrcr> ClDevice::create_msrcr(const MsrcrParams& params, const ImageDesc& input) {
-  return opencl::create_msrcr(*this, params, input);
-}
-
-std::unique_ptr<BackgroundModel> ClDevice::create_background_model(const BackgroundParams& params, const ImageDesc& frame) {
-  return opencl::create_background_model(*this, params, frame);
-}
-
-std::unique_ptr<MaskRegions> ClDevice::create_mask_regions(const RegionParams& params, const ImageDesc& mask) {
-  return opencl::create_mask_regions(*this, params, mask);
-}
-
-std::unique_ptr<Downscale> ClDevice::create_downscale(const ImageDesc& input, int factor) {
-  return opencl::create_downscale(*this, input, factor);
-}
-
-std::unique_ptr<FctScorer> ClDevice::create_fct_scorer(const reference::fct::FrameSetup& setup, int channels) {
-  return opencl::create_fct_scorer(*this, setup, channels);
 }
 
 cl_program ClDevice::program(const std::string& name, const std::string& options) {

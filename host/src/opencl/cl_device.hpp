@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "aquavis/device.hpp"
+#include "aquavis/op_table.hpp"
 #include "cl_common.hpp"
 #include "cl_program_cache.hpp"
 
@@ -116,19 +117,7 @@ class ClDevice final : public Device {
   ClDevice(cl_platform_id platform, cl_device_id device, DeviceInfo info);
   const DeviceInfo& info() const override { return info_; }
   std::unique_ptr<Stream> create_stream() override;
-  std::unique_ptr<DeviceImage> create_image(const ImageDesc& desc) override;
-  void upload(Stream& stream, ConstImageView src, DeviceImage& dst) override;
-  void download(Stream& stream, const DeviceImage& src, ImageView dst) override;
-  std::unique_ptr<Msrcr> create_msrcr(const MsrcrParams& params, const ImageDesc& input) override;
-  std::unique_ptr<BackgroundModel> create_background_model(const BackgroundParams& params, const ImageDesc& frame) override;
-  std::unique_ptr<MaskRegions> create_mask_regions(const RegionParams& params, const ImageDesc& mask) override;
-  std::unique_ptr<Downscale> create_downscale(const ImageDesc& input, int factor) override;
-  std::unique_ptr<FctScorer> create_fct_scorer(const reference::fct::FrameSetup& setup, int channels) override;
-  std::unique_ptr<DeviceTensor> create_tensor(const reference::TensorShape& shape) override;
-  void upload_tensor(Stream& stream, const float* src, DeviceTensor& dst) override;
-  void download_tensor(Stream& stream, const DeviceTensor& src, float* dst) override;
-  std::unique_ptr<CrossCorrelation> create_xcorr(const reference::XCorrPlan& plan) override;
-  std::unique_ptr<SiamFeatures> create_siam_features(const ImageDesc& frame, int cells, int max_crops) override;
+  const OpTable& op_table() const override;
 
   cl_context context() const { return context_.get(); }
   cl_device_id device_id() const { return device_; }
@@ -143,6 +132,14 @@ class ClDevice final : public Device {
   const ClTensor& tensor_of(const DeviceTensor& tensor, const char* what) const;
   std::size_t max_allocation() const { return std::size_t(info_.max_allocation_bytes); }
 
+ protected:
+  std::unique_ptr<DeviceImage> new_image(const ImageDesc& desc) override;
+  void record_upload(Stream& stream, ConstImageView src, DeviceImage& dst) override;
+  void record_download(Stream& stream, const DeviceImage& src, ImageView dst) override;
+  std::unique_ptr<DeviceTensor> new_tensor(const reference::TensorShape& shape) override;
+  void record_upload_tensor(Stream& stream, const float* src, DeviceTensor& dst) override;
+  void record_download_tensor(Stream& stream, const DeviceTensor& src, float* dst) override;
+
  private:
   DeviceInfo info_;
   cl_device_id device_;
@@ -153,16 +150,7 @@ class ClDevice final : public Device {
   std::map<std::pair<cl_program, std::string>, KernelHandle> kernels_;
 };
 
-std::unique_ptr<Msrcr> create_msrcr(ClDevice& device, const MsrcrParams& params, const ImageDesc& input);
-std::unique_ptr<BackgroundModel> create_background_model(ClDevice& device, const BackgroundParams& params,
-                                                         const ImageDesc& frame);
-// cl_regions.cpp and cl_downscale.cpp.
-std::unique_ptr<MaskRegions> create_mask_regions(ClDevice& device, const RegionParams& params, const ImageDesc& mask);
-std::unique_ptr<Downscale> create_downscale(ClDevice& device, const ImageDesc& input, int factor);
-// cl_fct.cpp.
-std::unique_ptr<FctScorer> create_fct_scorer(ClDevice& device, const reference::fct::FrameSetup& setup, int channels);
-// cl_xcorr.cpp and cl_siam_features.cpp.
-std::unique_ptr<CrossCorrelation> create_xcorr(ClDevice& device, const reference::XCorrPlan& plan);
-std::unique_ptr<SiamFeatures> create_siam_features(ClDevice& device, const ImageDesc& frame, int cells, int max_crops);
+// The op makers, one per family (cl_ops.cpp; each defined in its family's cl_<family>.cpp).
+const OpTable& op_table();
 
 }  // namespace aquavis::opencl

@@ -1,11 +1,11 @@
 // Area-mean downscaling on OpenCL (the reduced-frame detection mode): kernels/opencl/downscale.cl,
 // specialised per factor and channel count so that its block loops have constant trip counts. One
 // dispatch, "downscale_area", one work-item per output pixel in the tuning's per-pixel work-groups; the
-// sizes and the factor are checked by reference::downscaled_desc, as on every backend.
+// sizes, the factor and the channels are checked by the family (host/src/ops/downscale.cpp).
 #include <algorithm>
 #include <string>
 
-#include "aquavis/reference/downscale.hpp"
+#include "aquavis/ops/downscale.hpp"
 #include "cl_device.hpp"
 
 namespace aquavis::opencl {
@@ -13,23 +13,20 @@ namespace {
 
 class ClDownscale final : public Downscale {
  public:
-  ClDownscale(ClDevice& device, const ImageDesc& input, int factor);
-  void enqueue(Stream& stream, const DeviceImage& src, DeviceImage& dst) override;
-  ImageDesc input_desc() const override { return input_; }
-  ImageDesc output_desc() const override { return output_; }
+  ClDownscale(ClDevice& device, const Spec& spec);
+
+ protected:
+  void record(Stream& stream, const DeviceImage& src, DeviceImage& dst) override;
 
  private:
   ClDevice& device_;
-  ImageDesc input_, output_;
   cl_kernel kernel_ = nullptr;
   std::size_t local_[2] = {1, 1};
 };
 
-ClDownscale::ClDownscale(ClDevice& device, const ImageDesc& input, int factor)
-    : device_(device), input_(input), output_(reference::downscaled_desc(input, factor)) {
-  if (input.channels < 1 || input.channels > 4)
-    throw Error(ErrorKind::invalid_argument, "downscaling takes 1 to 4 channels, got " + to_string(input));
-  const std::string options = "-DAQV_DS_FACTOR=" + std::to_string(factor) + " -DAQV_DS_CHANNELS=" + std::to_string(input.channels);
+ClDownscale::ClDownscale(ClDevice& device, const Spec& spec) : Downscale(spec), device_(device) {
+  const std::string options =
+      "-DAQV_DS_FACTOR=" + std::to_string(factor()) + " -DAQV_DS_CHANNELS=" + std::to_string(input_desc().channels);
   kernel_ = device.kernel(device.program("downscale", options), "downscale_area");
   std::size_t max_local = 0;
   AQV_CL_CHECK(clGetKernelWorkGroupInfo(kernel_, device.device_id(), CL_KERNEL_WORK_GROUP_SIZE, sizeof max_local, &max_local,
@@ -43,15 +40,12 @@ ClDownscale::ClDownscale(ClDevice& device, const ImageDesc& input, int factor)
   }
 }
 
-void ClDownscale::enqueue(Stream& stream, const DeviceImage& src, DeviceImage& dst) {
-  if (!(src.desc() == input_) || !(dst.desc() == output_))
-    throw Error(ErrorKind::invalid_argument, "downscale planned for " + to_string(input_) + " -> " + to_string(output_) +
-                                                 " got " + to_string(src.desc()) + " -> " + to_string(dst.desc()));
+void ClDownscale::record(Stream& stream, const DeviceImage& src, DeviceImage& dst) {
   ClStream& s = device_.stream_of(stream);
   const cl_mem in = device_.image_of(src, "downscale input").mem();
   const cl_mem out = device_.image_of(dst, "downscale output").mem();
-  const cl_uint in_w = static_cast<cl_uint>(input_.width), out_w = static_cast<cl_uint>(output_.width),
-                out_h = static_cast<cl_uint>(output_.height);
+  const cl_uint in_w = static_cast<cl_uint>(input_desc().width), out_w = static_cast<cl_uint>(output_desc().width),
+                out_h = static_cast<cl_uint>(output_desc().height);
   set_args(kernel_, "downscale_area", in, out, in_w, out_w, out_h);
   const std::size_t global[2] = {round_up(std::size_t(out_w), local_[0]), round_up(std::size_t(out_h), local_[1])};
   cl_event event = nullptr;
@@ -62,8 +56,8 @@ void ClDownscale::enqueue(Stream& stream, const DeviceImage& src, DeviceImage& d
 
 }  // namespace
 
-std::unique_ptr<Downscale> create_downscale(ClDevice& device, const ImageDesc& input, int factor) {
-  return std::make_unique<ClDownscale>(device, input, factor);
+std::unique_ptr<Downscale> make(ClDevice& device, const Downscale::Spec& spec) {
+  return std::make_unique<ClDownscale>(device, spec);
 }
 
 }  // namespace aquavis::opencl

@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "aquavis/ops/fct_scorer.hpp"
 #include "aquavis/reference/fct.hpp"
 #include "cl_device.hpp"
 #include "fct_constants.h"
@@ -46,14 +47,13 @@ struct Layout {
   std::size_t coarse = 0, fine = 0, valid = 0, features = 0, total = 0;
 };
 
-std::string position_text(fct::Position p) { return "(" + std::to_string(p.x) + ", " + std::to_string(p.y) + ")"; }
-
 class ClFctScorer final : public FctScorer {
  public:
-  ClFctScorer(ClDevice& device, const fct::FrameSetup& setup, int channels);
-  void enqueue(Stream& stream, const DeviceImage& frame, const fct::ScoreTerms& terms, const fct::FrameInput& input) override;
+  ClFctScorer(ClDevice& device, const Spec& spec);
   fct::FrameResult collect() override;
-  const fct::FrameSetup& setup() const override { return setup_; }
+
+ protected:
+  void record(Stream& stream, const DeviceImage& frame, const fct::ScoreTerms& terms, const fct::FrameInput& input) override;
 
  private:
   MemHandle buffer(std::size_t bytes, cl_mem_flags flags = CL_MEM_READ_WRITE) const;
@@ -66,8 +66,6 @@ class ClFctScorer final : public FctScorer {
               std::size_t scores_word, std::size_t out_word, float offset, const char* score_step, const char* argmax_step);
 
   ClDevice& device_;
-  fct::FrameSetup setup_;
-  ImageDesc desc_;
   cl_uint features_ = 0, stride_ = 0;
   std::size_t fine_first_ = 0, positives_first_ = 0;  // in the offsets buffer, after the coarse offsets
 
@@ -88,22 +86,10 @@ class ClFctScorer final : public FctScorer {
   std::size_t last_negatives_ = 0;
 };
 
-ClFctScorer::ClFctScorer(ClDevice& device, const fct::FrameSetup& setup, int channels)
-    : device_(device), setup_(setup), desc_{setup.frame_width, setup.frame_height, channels, PixelFormat::u8} {
-  if (channels != 1 && channels != 3)
-    throw Error(ErrorKind::invalid_argument, "FCT frames have 1 or 3 channels, got " + std::to_string(channels));
-  const fct::FeatureBank& bank = setup_.bank;
-  const int w = setup_.frame_width, h = setup_.frame_height;
-  if (w < 1 || h < 1 || bank.box_w < 1 || bank.box_h < 1 || bank.box_w > w || bank.box_h > h)
-    throw Error(ErrorKind::invalid_argument, "FCT: a " + std::to_string(bank.box_w) + "x" + std::to_string(bank.box_h) +
-                                                 " box in a " + std::to_string(w) + "x" + std::to_string(h) +
-                                                 " frame is not a valid setup");
-  if (bank.count < 1 || bank.count > AQV_FCT_MAX_FEATURES ||
-      bank.words.size() != std::size_t(bank.count) * AQV_FCT_FEATURE_WORDS)
-    throw Error(ErrorKind::invalid_argument, "FCT: the feature bank must hold 1 to " + std::to_string(AQV_FCT_MAX_FEATURES) +
-                                                 " features of " + std::to_string(AQV_FCT_FEATURE_WORDS) + " words, got " +
-                                                 std::to_string(bank.count) + " and " + std::to_string(bank.words.size()) +
-                                                 " words");
+ClFctScorer::ClFctScorer(ClDevice& device, const Spec& spec) : FctScorer(spec), device_(device) {
+  const int channels = spec.channels;
+  const fct::FeatureBank& bank = setup().bank;
+  const int w = setup().frame_width, h = setup().frame_height;
   // The kernels read the integral image without bounds checks: every rectangle must lie inside the box.
   for (int i = 0; i < bank.count; ++i) {
     const std::int32_t* f = bank.feature(i);
@@ -115,11 +101,11 @@ ClFctScorer::ClFctScorer(ClDevice& device, const fct::FrameSetup& setup, int cha
     }
     if (!ok) throw Error(ErrorKind::invalid_argument, "FCT: feature " + std::to_string(i) + " of the bank is malformed");
   }
-  if (setup_.coarse.empty() || setup_.fine.empty() || setup_.positives.empty())
+  if (setup().coarse.empty() || setup().fine.empty() || setup().positives.empty())
     throw Error(ErrorKind::invalid_argument, "FCT: the coarse, fine and positive offset lists must not be empty");
   const std::size_t ii_words = (std::size_t(w) + 1) * (std::size_t(h) + 1);
   if (ii_words >= std::size_t(UINT_MAX) || ii_words * sizeof(cl_uint) > device.max_allocation())
-    throw Error(ErrorKind::invalid_argument, "FCT on OpenCL: the integral image of a " + to_string(desc_) + " frame (" +
+    throw Error(ErrorKind::invalid_argument, "FCT on OpenCL: the integral image of a " + to_string(frame_desc()) + " frame (" +
                                                  std::to_string(ii_words * sizeof(cl_uint)) +
                                                  " bytes) is larger than the device '" + device.info().name + "' allows");
   features_ = static_cast<cl_uint>(bank.count);
@@ -163,10 +149,10 @@ ClFctScorer::ClFctScorer(ClDevice& device, const fct::FrameSetup& setup, int cha
                                      bank.words.size() * sizeof(cl_int), const_cast<std::int32_t*>(bank.words.data()), &err));
     AQV_CL_CHECK_CODE("clCreateBuffer(fct bank)", err);
     std::vector<cl_int> offsets;
-    for (const auto* list : {&setup_.coarse, &setup_.fine, &setup_.positives})
+    for (const auto* list : {&setup().coarse, &setup().fine, &setup().positives})
       for (const fct::Offset& o : *list) offsets.insert(offsets.end(), {o.dx, o.dy});
-    fine_first_ = setup_.coarse.size();
-    positives_first_ = fine_first_ + setup_.fine.size();
+    fine_first_ = setup().coarse.size();
+    positives_first_ = fine_first_ + setup().fine.size();
     offsets_ = MemHandle(clCreateBuffer(device.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
                                         offsets.size() * sizeof(cl_int), offsets.data(), &err));
     AQV_CL_CHECK_CODE("clCreateBuffer(fct offsets)", err);
@@ -191,10 +177,10 @@ std::size_t ClFctScorer::max_local(cl_kernel kernel) const {
 Layout ClFctScorer::layout() const {
   Layout l;
   l.coarse = kHeaderWords;
-  l.fine = l.coarse + setup_.coarse.size();
-  l.valid = l.fine + setup_.fine.size();
-  l.features = l.valid + setup_.positives.size() + negative_capacity_;
-  l.total = l.features + (setup_.positives.size() + negative_capacity_) * features_;
+  l.fine = l.coarse + setup().coarse.size();
+  l.valid = l.fine + setup().fine.size();
+  l.features = l.valid + setup().positives.size() + negative_capacity_;
+  l.total = l.features + (setup().positives.size() + negative_capacity_) * features_;
   return l;
 }
 
@@ -224,8 +210,8 @@ void ClFctScorer::search(ClStream& s, const std::vector<fct::Offset>& offsets, s
                          int base_word, std::size_t scores_word, std::size_t out_word, float offset, const char* score_step,
                          const char* argmax_step) {
   const cl_mem ii = ii_.get(), bank = bank_.get(), terms = terms_.get(), offs = offsets_.get(), results = results_.get();
-  const cl_int box_w = setup_.bank.box_w, box_h = setup_.bank.box_h, frame_w = setup_.frame_width,
-               frame_h = setup_.frame_height;
+  const cl_int box_w = setup().bank.box_w, box_h = setup().bank.box_h, frame_w = setup().frame_width,
+               frame_h = setup().frame_height;
   const cl_uint first_u = static_cast<cl_uint>(first), count = static_cast<cl_uint>(offsets.size()),
                 scores_u = static_cast<cl_uint>(scores_word), out_u = static_cast<cl_uint>(out_word);
   const cl_int bx = base.x, by = base.y, bw = base_word;
@@ -237,20 +223,9 @@ void ClFctScorer::search(ClStream& s, const std::vector<fct::Offset>& offsets, s
   launch(s, k_argmax_, 1, &argmax_local_, &argmax_local_, argmax_step);
 }
 
-void ClFctScorer::enqueue(Stream& stream, const DeviceImage& frame, const fct::ScoreTerms& terms, const fct::FrameInput& input) {
-  if (!(frame.desc() == desc_))
-    throw Error(ErrorKind::invalid_argument, "FCT planned for " + to_string(desc_) + " frames got " + to_string(frame.desc()));
-  const fct::FeatureBank& bank = setup_.bank;
-  if (!fct::fits(input.start, bank.box_w, bank.box_h, setup_.frame_width, setup_.frame_height))
-    throw Error(ErrorKind::invalid_argument, "FCT: the start position " + position_text(input.start) + " must keep the " +
-                                                 std::to_string(bank.box_w) + "x" + std::to_string(bank.box_h) +
-                                                 " box inside the " + std::to_string(setup_.frame_width) + "x" +
-                                                 std::to_string(setup_.frame_height) + " frame");
+void ClFctScorer::record(Stream& stream, const DeviceImage& frame, const fct::ScoreTerms& terms, const fct::FrameInput& input) {
+  const fct::FeatureBank& bank = setup().bank;
   const std::size_t term_words = std::size_t(features_) * AQV_FCT_TERM_WORDS;
-  if (input.search && terms.words.size() != term_words)
-    throw Error(ErrorKind::invalid_argument, "FCT: a search needs the classifier terms of all " + std::to_string(features_) +
-                                                 " features (" + std::to_string(term_words) + " floats), got " +
-                                                 std::to_string(terms.words.size()));
   ClStream& s = device_.stream_of(stream);
   const cl_mem frame_mem = device_.image_of(frame, "FCT frame").mem();
   const std::size_t n_neg = input.negatives.size();
@@ -282,7 +257,7 @@ void ClFctScorer::enqueue(Stream& stream, const DeviceImage& frame, const fct::S
 
   // The integral image.
   const cl_mem ii = ii_.get(), results = results_.get();
-  const cl_uint w = static_cast<cl_uint>(setup_.frame_width), h = static_cast<cl_uint>(setup_.frame_height);
+  const cl_uint w = static_cast<cl_uint>(setup().frame_width), h = static_cast<cl_uint>(setup().frame_height);
   set_args(k_rows_, "fct_integral_rows", frame_mem, ii, w, h);
   const std::size_t rows_global = gpu_shapes_ ? std::size_t(h) * rows_local_ : round_up(h, rows_local_);
   launch(s, k_rows_, 1, &rows_global, &rows_local_, "fct_integral_rows");
@@ -292,17 +267,17 @@ void ClFctScorer::enqueue(Stream& stream, const DeviceImage& frame, const fct::S
 
   // The search: coarse around the start, fine around the coarse best (read on the device).
   if (input.search) {
-    search(s, setup_.coarse, 0, input.start, -1, l.coarse, kCoarseRecord, terms.offset, "fct_score_coarse",
+    search(s, setup().coarse, 0, input.start, -1, l.coarse, kCoarseRecord, terms.offset, "fct_score_coarse",
            "fct_argmax_coarse");
-    search(s, setup_.fine, fine_first_, input.start, int(kCoarseRecord), l.fine, kFineRecord, terms.offset,
+    search(s, setup().fine, fine_first_, input.start, int(kCoarseRecord), l.fine, kFineRecord, terms.offset,
            "fct_score_fine", "fct_argmax_fine");
   }
 
   // The training features at the best position (the start without a search).
-  const std::size_t n_pos = setup_.positives.size(), samples = n_pos + n_neg;
+  const std::size_t n_pos = setup().positives.size(), samples = n_pos + n_neg;
   {
     const cl_mem bank_mem = bank_.get(), offs = offsets_.get(), negs = negatives_.get();
-    const cl_int box_w = bank.box_w, box_h = bank.box_h, frame_w = setup_.frame_width, frame_h = setup_.frame_height;
+    const cl_int box_w = bank.box_w, box_h = bank.box_h, frame_w = setup().frame_width, frame_h = setup().frame_height;
     const cl_int bx = input.start.x, by = input.start.y, bw = input.search ? cl_int(kFineRecord) : -1;
     const cl_uint first_pos = static_cast<cl_uint>(positives_first_), n_pos_u = static_cast<cl_uint>(n_pos),
                   n_neg_u = static_cast<cl_uint>(n_neg), valid_u = static_cast<cl_uint>(l.valid),
@@ -349,10 +324,10 @@ fct::FrameResult ClFctScorer::collect() {
     r.coarse_score = as_float(words[kCoarseRecord + 2]);
     r.best = {words[kFineRecord], words[kFineRecord + 1]};
     r.score = as_float(words[kFineRecord + 2]);
-    r.coarse_scores = floats(l.coarse, setup_.coarse.size());
-    r.fine_scores = floats(l.fine, setup_.fine.size());
+    r.coarse_scores = floats(l.coarse, setup().coarse.size());
+    r.fine_scores = floats(l.fine, setup().fine.size());
   }
-  const std::size_t m = features_, n_pos = setup_.positives.size();
+  const std::size_t m = features_, n_pos = setup().positives.size();
   auto flags = [&](std::size_t at, std::size_t n) {
     std::vector<std::uint8_t> out(n);
     for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<std::uint8_t>(words[at + i]);
@@ -367,8 +342,8 @@ fct::FrameResult ClFctScorer::collect() {
 
 }  // namespace
 
-std::unique_ptr<FctScorer> create_fct_scorer(ClDevice& device, const reference::fct::FrameSetup& setup, int channels) {
-  return std::make_unique<ClFctScorer>(device, setup, channels);
+std::unique_ptr<FctScorer> make(ClDevice& device, const FctScorer::Spec& spec) {
+  return std::make_unique<ClFctScorer>(device, spec);
 }
 
 }  // namespace aquavis::opencl

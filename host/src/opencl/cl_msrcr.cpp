@@ -16,6 +16,7 @@
 #include <climits>
 #include <string>
 
+#include "aquavis/ops/msrcr.hpp"
 #include "aquavis/reference/msrcr.hpp"
 #include "cl_device.hpp"
 #include "msrcr_constants.h"
@@ -27,12 +28,14 @@ cl_int as_int(std::size_t v) { return static_cast<cl_int>(v); }
 
 class ClMsrcr final : public Msrcr {
  public:
-  ClMsrcr(ClDevice& device, const MsrcrParams& params, const ImageDesc& input);
-  void enqueue(Stream& stream, const DeviceImage& src, DeviceImage& dst) override;
+  ClMsrcr(ClDevice& device, const Spec& spec);
   void enqueue_read_intermediates(Stream& stream, std::vector<float>& blurred, std::vector<float>& retinex,
                                   std::vector<std::uint32_t>& bounds) override;
   ImageDesc input_desc() const override { return plan_.input_desc(); }
   ImageDesc output_desc() const override { return plan_.output_desc(); }
+
+ protected:
+  void record(Stream& stream, const DeviceImage& src, DeviceImage& dst) override;
 
  private:
   MemHandle buffer(std::size_t bytes, cl_mem_flags flags = CL_MEM_READ_WRITE, const void* data = nullptr);
@@ -55,11 +58,10 @@ class ClMsrcr final : public Msrcr {
       balance_div_;
 };
 
-ClMsrcr::ClMsrcr(ClDevice& device, const MsrcrParams& params, const ImageDesc& input)
-    : device_(device), plan_(reference::plan_msrcr(params, input.width, input.height, input.channels)),
+ClMsrcr::ClMsrcr(ClDevice& device, const Spec& spec)
+    : device_(device), plan_(reference::plan_msrcr(spec.params, spec.input.width, spec.input.height, spec.input.channels)),
       tuning_(device.tuning()) {
-  if (input.format != PixelFormat::u8)
-    throw Error(ErrorKind::invalid_argument, "MSRCR input must be 8-bit, got " + to_string(input));
+  const ImageDesc& input = spec.input;
   balance_ = plan_.params.output == MsrcrOutput::balance;
   const int S = plan_.scales(), C = plan_.out_channels, P = plan_.params.box_passes;
   if (S < 1 || S > AQV_MSRCR_MAX_SCALES)
@@ -173,8 +175,7 @@ void ClMsrcr::launch_pixels(ClStream& stream, cl_kernel kernel, const char* step
   launch(stream, kernel, step, 2, global, tuning_.pixel_local);
 }
 
-void ClMsrcr::enqueue(Stream& stream, const DeviceImage& src, DeviceImage& dst) {
-  check_images(src, dst);
+void ClMsrcr::record(Stream& stream, const DeviceImage& src, DeviceImage& dst) {
   ClStream& s = device_.stream_of(stream);
   const cl_mem input = device_.image_of(src, "MSRCR input").mem();
   const cl_mem output = device_.image_of(dst, "MSRCR output").mem();
@@ -281,8 +282,6 @@ void ClMsrcr::enqueue_read_intermediates(Stream& stream, std::vector<float>& blu
 
 }  // namespace
 
-std::unique_ptr<Msrcr> create_msrcr(ClDevice& device, const MsrcrParams& params, const ImageDesc& input) {
-  return std::make_unique<ClMsrcr>(device, params, input);
-}
+std::unique_ptr<Msrcr> make(ClDevice& device, const Msrcr::Spec& spec) { return std::make_unique<ClMsrcr>(device, spec); }
 
 }  // namespace aquavis::opencl

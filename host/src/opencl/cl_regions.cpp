@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "aquavis/ops/mask_regions.hpp"  // before region_records.hpp, which uses RegionList without it
 #include "../core/region_records.hpp"
 #include "cl_device.hpp"
 #include "region_constants.h"
@@ -29,10 +30,11 @@ namespace {
 
 class ClMaskRegions final : public MaskRegions {
  public:
-  ClMaskRegions(ClDevice& device, const RegionParams& params, const ImageDesc& mask);
-  void enqueue(Stream& stream, DeviceImage& mask, const DeviceImage* roi) override;
+  ClMaskRegions(ClDevice& device, const Spec& spec);
   RegionList collect(Stream& stream) override;
-  ImageDesc mask_desc() const override { return desc_; }
+
+ protected:
+  void record(Stream& stream, DeviceImage& mask, const DeviceImage* roi) override;
 
  private:
   MemHandle buffer(std::size_t bytes) const;
@@ -43,8 +45,6 @@ class ClMaskRegions final : public MaskRegions {
   void enqueue_compact_and_read(ClStream& stream);
 
   ClDevice& device_;
-  RegionParams params_;
-  ImageDesc desc_;
   std::size_t pixels_ = 0;
   std::size_t segment_ = 1;  // AQV_SEG
   std::size_t local_[2] = {1, 1};
@@ -58,11 +58,8 @@ class ClMaskRegions final : public MaskRegions {
   bool enqueued_ = false;
 };
 
-ClMaskRegions::ClMaskRegions(ClDevice& device, const RegionParams& params, const ImageDesc& mask)
-    : device_(device), params_(params), desc_(mask) {
-  validate(params_);
-  if (mask.channels != 1 || mask.format != PixelFormat::u8 || mask.width < 1 || mask.height < 1)
-    throw Error(ErrorKind::invalid_argument, "mask regions take a non-empty one-channel 8-bit mask, got " + to_string(mask));
+ClMaskRegions::ClMaskRegions(ClDevice& device, const Spec& spec) : MaskRegions(spec), device_(device) {
+  const ImageDesc& mask = mask_desc();
   pixels_ = mask.pixels();
   // Labels are 32-bit pixel indices with UINT_MAX for the background; statistics are one record per pixel.
   if (pixels_ >= std::size_t(UINT_MAX))
@@ -102,7 +99,7 @@ ClMaskRegions::ClMaskRegions(ClDevice& device, const RegionParams& params, const
     else local_[0] = std::max<std::size_t>(1, local_[0] / 2);
   }
 
-  if (!params_.morphology.empty()) scratch_ = buffer(round_up(pixels_, 4));
+  if (!params().morphology.empty()) scratch_ = buffer(round_up(pixels_, 4));
   labels_ = buffer(pixels_ * sizeof(cl_uint));
   stats_ = buffer(stats_bytes);
   allocate_results(AQV_REGION_INITIAL_CAPACITY);
@@ -139,8 +136,8 @@ std::size_t ClMaskRegions::max_local(cl_kernel kernel) const {
 }
 
 void ClMaskRegions::launch(ClStream& stream, cl_kernel kernel, const char* step) {
-  const std::size_t segments = (std::size_t(desc_.width) + segment_ - 1) / segment_;
-  const std::size_t global[2] = {round_up(segments, local_[0]), round_up(std::size_t(desc_.height), local_[1])};
+  const std::size_t segments = (std::size_t(mask_desc().width) + segment_ - 1) / segment_;
+  const std::size_t global[2] = {round_up(segments, local_[0]), round_up(std::size_t(mask_desc().height), local_[1])};
   cl_event event = nullptr;
   const cl_int rc = clEnqueueNDRangeKernel(stream.queue(), kernel, 2, nullptr, global, local_, 0, nullptr, &event);
   if (rc != CL_SUCCESS) throw_cl_error(("clEnqueueNDRangeKernel(" + std::string(step) + ")").c_str(), rc, __FILE__, __LINE__);
@@ -156,10 +153,10 @@ void ClMaskRegions::enqueue_clear(ClStream& stream) {
 }
 
 void ClMaskRegions::enqueue_compact_and_read(ClStream& stream) {
-  const cl_uint w = static_cast<cl_uint>(desc_.width), h = static_cast<cl_uint>(desc_.height);
+  const cl_uint w = static_cast<cl_uint>(mask_desc().width), h = static_cast<cl_uint>(mask_desc().height);
   const cl_uint capacity = static_cast<cl_uint>(capacity_);
   // Areas are below 2^32 - 1, so a larger min_area keeps nothing, as UINT_MAX does.
-  const cl_uint min_area = static_cast<cl_uint>(std::min<std::int64_t>(params_.min_area, UINT_MAX));
+  const cl_uint min_area = static_cast<cl_uint>(std::min<std::int64_t>(params().min_area, UINT_MAX));
   const cl_mem labels = labels_.get(), stats = stats_.get(), results = results_.get();
   set_args(k_compact_, "regions_compact", labels, stats, results, capacity, min_area, w, h);
   launch(stream, k_compact_, "regions_compact");
@@ -170,18 +167,14 @@ void ClMaskRegions::enqueue_compact_and_read(ClStream& stream) {
   stream.keep_alive(host_results_);
 }
 
-void ClMaskRegions::enqueue(Stream& stream, DeviceImage& mask, const DeviceImage* roi) {
-  if (!(mask.desc() == desc_) || (roi && !(roi->desc() == desc_)))
-    throw Error(ErrorKind::invalid_argument, "mask regions planned for " + to_string(desc_) + " got a mask of " +
-                                                 to_string(mask.desc()) +
-                                                 (roi ? " and a region of interest of " + to_string(roi->desc()) : std::string()));
+void ClMaskRegions::record(Stream& stream, DeviceImage& mask, const DeviceImage* roi) {
   ClStream& s = device_.stream_of(stream);
   const cl_mem mask_mem = device_.image_of(mask, "region mask").mem();
   const cl_mem roi_mem = roi ? device_.image_of(*roi, "region of interest").mem() : nullptr;
-  const cl_uint w = static_cast<cl_uint>(desc_.width), h = static_cast<cl_uint>(desc_.height);
+  const cl_uint w = static_cast<cl_uint>(mask_desc().width), h = static_cast<cl_uint>(mask_desc().height);
 
   // Region of interest and morphology: pass k reads the mask when k is even, the scratch buffer when odd.
-  const std::string& passes = params_.morphology;
+  const std::string& passes = params().morphology;
   if (passes.empty() && roi) {
     set_args(k_roi_, "regions_roi", mask_mem, roi_mem, w, h);
     launch(s, k_roi_, "regions_roi");
@@ -242,8 +235,8 @@ RegionList ClMaskRegions::collect(Stream& stream) {
 
 }  // namespace
 
-std::unique_ptr<MaskRegions> create_mask_regions(ClDevice& device, const RegionParams& params, const ImageDesc& mask) {
-  return std::make_unique<ClMaskRegions>(device, params, mask);
+std::unique_ptr<MaskRegions> make(ClDevice& device, const MaskRegions::Spec& spec) {
+  return std::make_unique<ClMaskRegions>(device, spec);
 }
 
 }  // namespace aquavis::opencl

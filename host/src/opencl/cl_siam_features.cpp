@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "../core/backends.hpp"
+#include "aquavis/ops/siam_features.hpp"
 #include "cl_device.hpp"
 
 namespace aquavis::opencl {
@@ -19,17 +19,14 @@ namespace {
 
 class ClSiamFeatures final : public SiamFeatures {
  public:
-  ClSiamFeatures(ClDevice& device, const ImageDesc& frame, int cells, int max_crops);
-  void enqueue(Stream& stream, const DeviceImage& frame, const std::vector<reference::siam::CropWindow>& crops,
-               reference::siam::FillColour fill, DeviceTensor& out) override;
-  ImageDesc frame_desc() const override { return frame_; }
-  int cells() const override { return cells_; }
-  int max_crops() const override { return max_crops_; }
+  ClSiamFeatures(ClDevice& device, const Spec& spec);
+
+ protected:
+  void record(Stream& stream, const DeviceImage& frame, const std::vector<reference::siam::CropWindow>& crops,
+              reference::siam::FillColour fill, DeviceTensor& out) override;
 
  private:
   ClDevice& device_;
-  ImageDesc frame_;
-  int cells_, max_crops_;
   bool per_sample_ = false;
   cl_kernel kernel_ = nullptr;
   std::size_t local_[3] = {1, 1, 1};
@@ -37,9 +34,9 @@ class ClSiamFeatures final : public SiamFeatures {
   std::shared_ptr<std::vector<cl_int>> staging_;
 };
 
-ClSiamFeatures::ClSiamFeatures(ClDevice& device, const ImageDesc& frame, int cells, int max_crops)
-    : device_(device), frame_(frame), cells_(cells), max_crops_(max_crops) {
-  validate_siam_features_plan(frame, cells, max_crops);
+ClSiamFeatures::ClSiamFeatures(ClDevice& device, const Spec& spec) : SiamFeatures(spec), device_(device) {
+  const ImageDesc& frame = spec.frame;
+  const int cells = spec.cells, max_crops = spec.max_crops;
   per_sample_ = device.tuning().vec == 1;
   const std::string options = "-DAQV_SIAM_FRAME_CHANNELS=" + std::to_string(frame.channels);
   kernel_ = device.kernel(device.program("siam_features", options), per_sample_ ? "siam_cells_wg" : "siam_cells");
@@ -60,14 +57,13 @@ ClSiamFeatures::ClSiamFeatures(ClDevice& device, const ImageDesc& frame, int cel
   AQV_CL_CHECK_CODE("clCreateBuffer(siam crops)", err);
 }
 
-void ClSiamFeatures::enqueue(Stream& stream, const DeviceImage& frame, const std::vector<reference::siam::CropWindow>& crops,
-                             reference::siam::FillColour fill, DeviceTensor& out) {
-  check_call(frame, crops.size(), out);
+void ClSiamFeatures::record(Stream& stream, const DeviceImage& frame, const std::vector<reference::siam::CropWindow>& crops,
+                            reference::siam::FillColour fill, DeviceTensor& out) {
   ClStream& s = device_.stream_of(stream);
   const cl_mem frame_mem = device_.image_of(frame, "siam frame").mem();
   const cl_mem out_mem = device_.tensor_of(out, "siam features output").mem();
 
-  if (!staging_ || staging_.use_count() > 1) staging_ = std::make_shared<std::vector<cl_int>>(std::size_t(max_crops_) * 4);
+  if (!staging_ || staging_.use_count() > 1) staging_ = std::make_shared<std::vector<cl_int>>(std::size_t(max_crops()) * 4);
   for (std::size_t i = 0; i < crops.size(); ++i) {
     const reference::siam::CropWindow& c = crops[i];
     cl_int* word = staging_->data() + 4 * i;
@@ -83,12 +79,13 @@ void ClSiamFeatures::enqueue(Stream& stream, const DeviceImage& frame, const std
   s.keep_alive(staging_);
 
   const cl_mem crops_mem = crops_.get();
-  const cl_int width = frame_.width, height = frame_.height;
-  const cl_uint count = static_cast<cl_uint>(crops.size()), cells = static_cast<cl_uint>(cells_);
-  const cl_int fill_b = fill[0], fill_g = frame_.channels == 3 ? fill[1] : 0, fill_r = frame_.channels == 3 ? fill[2] : 0;
+  const cl_int width = frame_desc().width, height = frame_desc().height;
+  const cl_uint count = static_cast<cl_uint>(crops.size()), cells_u = static_cast<cl_uint>(cells());
+  const bool colour = frame_desc().channels == 3;
+  const cl_int fill_b = fill[0], fill_g = colour ? fill[1] : 0, fill_r = colour ? fill[2] : 0;
   const char* name = per_sample_ ? "siam_cells_wg" : "siam_cells";
-  set_args(kernel_, name, frame_mem, width, height, crops_mem, count, fill_b, fill_g, fill_r, cells, out_mem);
-  const std::size_t c = std::size_t(cells_);
+  set_args(kernel_, name, frame_mem, width, height, crops_mem, count, fill_b, fill_g, fill_r, cells_u, out_mem);
+  const std::size_t c = std::size_t(cells());
   const std::size_t global[3] = {per_sample_ ? c * local_[0] : round_up(c, local_[0]),
                                  per_sample_ ? c * local_[1] : round_up(c, local_[1]), crops.size()};
   const cl_int rc = clEnqueueNDRangeKernel(s.queue(), kernel_, 3, nullptr, global, local_, 0, nullptr, &event);
@@ -98,8 +95,8 @@ void ClSiamFeatures::enqueue(Stream& stream, const DeviceImage& frame, const std
 
 }  // namespace
 
-std::unique_ptr<SiamFeatures> create_siam_features(ClDevice& device, const ImageDesc& frame, int cells, int max_crops) {
-  return std::make_unique<ClSiamFeatures>(device, frame, cells, max_crops);
+std::unique_ptr<SiamFeatures> make(ClDevice& device, const SiamFeatures::Spec& spec) {
+  return std::make_unique<ClSiamFeatures>(device, spec);
 }
 
 }  // namespace aquavis::opencl

@@ -6,10 +6,11 @@
 // - GPUs (vec = 1, e.g. AQUAVIS_OPENCL_TUNING=vec=1,...): "xcorr_tiled", a tile x tile work-group per
 //   output tile, the search tile and the template kernels staged in local memory per channel; up-channel
 //   groups take kTiledPlanes kernels at once so that each search tile serves all of them.
-// Plans are checked by reference::validate, as on every backend.
+// Plans and tensor shapes are checked by the family (host/src/ops/cross_correlation.cpp).
 #include <algorithm>
 #include <string>
 
+#include "aquavis/ops/cross_correlation.hpp"
 #include "cl_device.hpp"
 
 namespace aquavis::opencl {
@@ -29,9 +30,10 @@ enum class Shape { flat, tiled };
 
 class ClXCorr final : public CrossCorrelation {
  public:
-  ClXCorr(ClDevice& device, const reference::XCorrPlan& plan);
-  void enqueue(Stream& stream, const DeviceTensor& templ, const DeviceTensor& search, DeviceTensor& out) override;
-  const reference::XCorrPlan& plan() const override { return plan_; }
+  ClXCorr(ClDevice& device, const Spec& spec);
+
+ protected:
+  void record(Stream& stream, const DeviceTensor& templ, const DeviceTensor& search, DeviceTensor& out) override;
 
  private:
   void plan_tiled(std::size_t max_local);
@@ -39,7 +41,6 @@ class ClXCorr final : public CrossCorrelation {
   void plan_groups(std::size_t extent0, std::size_t extent1, std::size_t item_terms, std::size_t max_local);
 
   ClDevice& device_;
-  reference::XCorrPlan plan_;
   Shape shape_ = Shape::flat;
   std::string name_;
   cl_kernel kernel_ = nullptr;
@@ -49,11 +50,10 @@ class ClXCorr final : public CrossCorrelation {
   cl_uint plane_groups_ = 0;  // plane groups per map
 };
 
-ClXCorr::ClXCorr(ClDevice& device, const reference::XCorrPlan& plan) : device_(device), plan_(plan) {
-  reference::validate(plan_);
+ClXCorr::ClXCorr(ClDevice& device, const Spec& spec) : CrossCorrelation(spec), device_(device) {
   const Tuning& t = device.tuning();
-  const bool up = plan_.mode == reference::XCorrMode::up_channel;
-  const reference::TensorShape os = plan_.output_shape();
+  const bool up = plan().mode == reference::XCorrMode::up_channel;
+  const reference::TensorShape os = plan().output_shape();
   const std::size_t vec = std::size_t(t.vec), unroll = std::size_t(t.unroll);
   shape_ = t.vec == 1 ? Shape::tiled : Shape::flat;
   name_ = shape_ == Shape::tiled ? "xcorr_tiled" : up ? "xcorr_flat_up" : "xcorr_flat_dw";
@@ -65,36 +65,36 @@ ClXCorr::ClXCorr(ClDevice& device, const reference::XCorrPlan& plan) : device_(d
   AQV_CL_CHECK(clGetKernelWorkGroupInfo(kernel_, device.device_id(), CL_KERNEL_WORK_GROUP_SIZE, sizeof max_local, &max_local,
                                         nullptr));
   max_local = std::max<std::size_t>(1, max_local);
-  const std::size_t kernel_cells = std::size_t(plan_.template_height) * std::size_t(plan_.template_width);
+  const std::size_t kernel_cells = std::size_t(plan().template_height) * std::size_t(plan().template_width);
   if (shape_ == Shape::tiled) {
     plan_tiled(max_local);
     return;
   }
   const std::size_t block = vec * unroll, per_item = up ? kFlatKernels : 1;
-  const std::size_t wide = std::size_t(os.height - 1) * std::size_t(plan_.search_width) + std::size_t(os.width);
+  const std::size_t wide = std::size_t(os.height - 1) * std::size_t(plan().search_width) + std::size_t(os.width);
   blocks_ = static_cast<cl_uint>((wide + block - 1) / block);
   plane_groups_ = static_cast<cl_uint>((std::size_t(os.channels) + per_item - 1) / per_item);
   plan_groups(blocks_, std::size_t(os.count) * plane_groups_,
-              std::size_t(up ? plan_.channels : 1) * kernel_cells * per_item * unroll, max_local);
+              std::size_t(up ? plan().channels : 1) * kernel_cells * per_item * unroll, max_local);
 }
 
 void ClXCorr::plan_tiled(std::size_t max_local) {
-  const reference::TensorShape os = plan_.output_shape();
-  const bool up = plan_.mode == reference::XCorrMode::up_channel;
+  const reference::TensorShape os = plan().output_shape();
+  const bool up = plan().mode == reference::XCorrMode::up_channel;
   // Tiles no larger than the output, within the kernel's work-group limit and the local memory.
   std::size_t tx = std::size_t(device_.tuning().tile), ty = tx;
   while (tx > 1 && tx / 2 >= std::size_t(os.width)) tx /= 2;
   while (ty > 1 && ty / 2 >= std::size_t(os.height)) ty /= 2;
   const auto local_mem = device_value<cl_ulong>(device_.device_id(), CL_DEVICE_LOCAL_MEM_SIZE);
   const std::size_t per_group = up ? kTiledPlanes : 1;
-  weight_bytes_ = per_group * std::size_t(plan_.template_height * plan_.template_width) * sizeof(float);
+  weight_bytes_ = per_group * std::size_t(plan().template_height * plan().template_width) * sizeof(float);
   auto tile_bytes = [&] {
-    return (tx + std::size_t(plan_.template_width) - 1) * (ty + std::size_t(plan_.template_height) - 1) * sizeof(float);
+    return (tx + std::size_t(plan().template_width) - 1) * (ty + std::size_t(plan().template_height) - 1) * sizeof(float);
   };
   while (tx * ty > max_local || tile_bytes() + weight_bytes_ > local_mem) {
     if (tx == 1 && ty == 1)
-      throw Error(ErrorKind::invalid_argument, "cross-correlation of a " + std::to_string(plan_.template_width) + "x" +
-                                                   std::to_string(plan_.template_height) +
+      throw Error(ErrorKind::invalid_argument, "cross-correlation of a " + std::to_string(plan().template_width) + "x" +
+                                                   std::to_string(plan().template_height) +
                                                    " template does not fit the local memory of '" + device_.info().name + "'");
     if (tx >= ty) tx /= 2;
     else ty /= 2;
@@ -120,20 +120,19 @@ void ClXCorr::plan_groups(std::size_t extent0, std::size_t extent1, std::size_t 
   global_[1] = round_up(extent1, local_[1]);
 }
 
-void ClXCorr::enqueue(Stream& stream, const DeviceTensor& templ, const DeviceTensor& search, DeviceTensor& out) {
-  check_tensors(templ, search, out);
+void ClXCorr::record(Stream& stream, const DeviceTensor& templ, const DeviceTensor& search, DeviceTensor& out) {
   ClStream& s = device_.stream_of(stream);
   const cl_mem t = device_.tensor_of(templ, "cross-correlation template").mem();
   const cl_mem sm = device_.tensor_of(search, "cross-correlation search map").mem();
   const cl_mem o = device_.tensor_of(out, "cross-correlation output").mem();
-  const reference::TensorShape ts = plan_.template_shape(), os = plan_.output_shape();
-  const cl_uint channels = static_cast<cl_uint>(plan_.channels), planes = static_cast<cl_uint>(os.channels),
-                maps = static_cast<cl_uint>(os.count), th = static_cast<cl_uint>(plan_.template_height),
-                tw = static_cast<cl_uint>(plan_.template_width), sh = static_cast<cl_uint>(plan_.search_height),
-                sw = static_cast<cl_uint>(plan_.search_width), oh = static_cast<cl_uint>(os.height),
+  const reference::TensorShape ts = plan().template_shape(), os = plan().output_shape();
+  const cl_uint channels = static_cast<cl_uint>(plan().channels), planes = static_cast<cl_uint>(os.channels),
+                maps = static_cast<cl_uint>(os.count), th = static_cast<cl_uint>(plan().template_height),
+                tw = static_cast<cl_uint>(plan().template_width), sh = static_cast<cl_uint>(plan().search_height),
+                sw = static_cast<cl_uint>(plan().search_width), oh = static_cast<cl_uint>(os.height),
                 ow = static_cast<cl_uint>(os.width),
-                templ_map = plan_.shared_template ? 0u : static_cast<cl_uint>(ts.channels * th * tw),
-                up = plan_.mode == reference::XCorrMode::up_channel ? 1u : 0u;
+                templ_map = plan().shared_template ? 0u : static_cast<cl_uint>(ts.channels * th * tw),
+                up = plan().mode == reference::XCorrMode::up_channel ? 1u : 0u;
   const char* name = name_.c_str();
   cl_uint dims = 2;
   if (shape_ == Shape::tiled) {
@@ -155,8 +154,8 @@ void ClXCorr::enqueue(Stream& stream, const DeviceTensor& templ, const DeviceTen
 
 }  // namespace
 
-std::unique_ptr<CrossCorrelation> create_xcorr(ClDevice& device, const reference::XCorrPlan& plan) {
-  return std::make_unique<ClXCorr>(device, plan);
+std::unique_ptr<CrossCorrelation> make(ClDevice& device, const CrossCorrelation::Spec& spec) {
+  return std::make_unique<ClXCorr>(device, spec);
 }
 
 }  // namespace aquavis::opencl
