@@ -47,7 +47,7 @@ class ClBackgroundModel final : public BackgroundModel {
   long long frames_ = 0;
   int vec_ = 1;
   std::size_t local_ = 64;
-  cl_kernel kernel_ = nullptr;
+  KernelHandle kernel_;
   MemHandle weight_, variance_, mean_;
 };
 
@@ -70,12 +70,9 @@ ClBackgroundModel::ClBackgroundModel(ClDevice& device, const Spec& spec) : Backg
   const std::string options = "-DAQV_BG_METHOD=" + std::to_string(gmm ? AQV_BG_METHOD_GMM : AQV_BG_METHOD_GBM) +
                               " -DAQV_BG_COMPONENTS=" + std::to_string(components()) +
                               " -DAQV_BG_CHANNELS=" + std::to_string(frame.channels) + " -DAQV_VEC=" + std::to_string(vec_);
-  kernel_ = device.kernel(device.program("background", options), "background_update");
-  std::size_t max_local = 0;
-  AQV_CL_CHECK(clGetKernelWorkGroupInfo(kernel_, device.device_id(), CL_KERNEL_WORK_GROUP_SIZE, sizeof max_local, &max_local,
-                                        nullptr));
+  kernel_ = device.create_kernel(device.program("background", options), "background_update");
   const Tuning& t = device.tuning();
-  local_ = std::max<std::size_t>(1, std::min(t.pixel_local[0] * t.pixel_local[1], std::max<std::size_t>(1, max_local)));
+  local_ = std::max<std::size_t>(1, std::min(t.pixel_local[0] * t.pixel_local[1], device.max_work_group(kernel_.get())));
 
   const std::size_t planes = std::size_t(components());
   weight_ = buffer(planes * plane_bytes());
@@ -108,14 +105,11 @@ void ClBackgroundModel::record(Stream& stream, const DeviceImage& frame, DeviceI
   const reference::BackgroundConstants k = reference::background_constants(params(), frame_desc().channels, frames_ + 1);
   const cl_uint n = static_cast<cl_uint>(pixels_);
   const cl_uint stride = static_cast<cl_uint>(stride_);
-  set_args(kernel_, "background_update", in, out, weight_.get(), variance_.get(), mean_.get(), n, stride, k.alpha,
+  set_args(kernel_.get(), "background_update", in, out, weight_.get(), variance_.get(), mean_.get(), n, stride, k.alpha,
            k.match2, k.ratio, k.var0, k.var_min, k.weight0, k.foreground_factor);
   const std::size_t items = (pixels_ + std::size_t(vec_) - 1) / std::size_t(vec_);
   const std::size_t global = round_up(items, local_);
-  cl_event event = nullptr;
-  const cl_int rc = clEnqueueNDRangeKernel(s.queue(), kernel_, 1, nullptr, &global, &local_, 0, nullptr, &event);
-  if (rc != CL_SUCCESS) throw_cl_error("clEnqueueNDRangeKernel(background_update)", rc, __FILE__, __LINE__);
-  s.record("background_update", event);
+  s.dispatch("background_update", kernel_.get(), 1, &global, &local_);
   if (k.alpha > 0.0f) ++frames_;
 }
 

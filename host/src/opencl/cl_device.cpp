@@ -60,6 +60,14 @@ ClStream::~ClStream() {
 
 void ClStream::record(std::string name, cl_event event) { recording_.steps.emplace_back(std::move(name), EventHandle(event)); }
 
+void ClStream::dispatch(const char* name, cl_kernel kernel, cl_uint dims, const std::size_t* global,
+                        const std::size_t* local) {
+  cl_event event = nullptr;
+  const cl_int rc = clEnqueueNDRangeKernel(queue_.get(), kernel, dims, nullptr, global, local, 0, nullptr, &event);
+  if (rc != CL_SUCCESS) throw_cl_error(("clEnqueueNDRangeKernel(" + std::string(name) + ")").c_str(), rc, __FILE__, __LINE__);
+  record(name, event);
+}
+
 void ClStream::keep_alive(std::shared_ptr<void> object) { recording_.keep.push_back(std::move(object)); }
 
 void ClStream::submit() {
@@ -327,6 +335,8 @@ void ClDevice::record_download_tensor(Stream& stream, const DeviceTensor& src, f
 cl_program ClDevice::program(const std::string& name, const std::string& options) {
   const std::string full = "-cl-std=CL1.2 " + options;
   const std::string key = name + '\n' + full;
+  // Held while building, so that two threads asking for one program build it once.
+  std::lock_guard<std::mutex> lock(programs_mutex_);
   if (auto it = programs_.find(key); it != programs_.end()) return it->second.get();
   const std::string_view source = kernels::opencl_source(name);
   if (source.empty()) throw Error(ErrorKind::device, "no embedded OpenCL kernel source named '" + name + "'");
@@ -334,13 +344,24 @@ cl_program ClDevice::program(const std::string& name, const std::string& options
   return programs_.emplace(key, std::move(program)).first->second.get();
 }
 
-cl_kernel ClDevice::kernel(cl_program program, const std::string& name) {
-  const auto key = std::make_pair(program, name);
-  if (auto it = kernels_.find(key); it != kernels_.end()) return it->second.get();
+KernelHandle ClDevice::create_kernel(cl_program program, const char* name) const {
   cl_int err = CL_SUCCESS;
-  KernelHandle kernel(clCreateKernel(program, name.c_str(), &err));
-  if (err != CL_SUCCESS) throw_cl_error(("clCreateKernel(\"" + name + "\")").c_str(), err, __FILE__, __LINE__);
-  return kernels_.emplace(key, std::move(kernel)).first->second.get();
+  KernelHandle kernel(clCreateKernel(program, name, &err));
+  if (err != CL_SUCCESS) throw_cl_error(("clCreateKernel(\"" + std::string(name) + "\")").c_str(), err, __FILE__, __LINE__);
+  return kernel;
+}
+
+std::size_t ClDevice::max_work_group(cl_kernel kernel) const {
+  std::size_t max = 0;
+  AQV_CL_CHECK(clGetKernelWorkGroupInfo(kernel, device_, CL_KERNEL_WORK_GROUP_SIZE, sizeof max, &max, nullptr));
+  return std::max<std::size_t>(1, max);
+}
+
+void fit_work_group(std::size_t (&local)[2], std::size_t limit) {
+  while (local[0] * local[1] > limit && (local[0] > 1 || local[1] > 1)) {
+    if (local[1] > 1) local[1] /= 2;
+    else local[0] /= 2;
+  }
 }
 
 }  // namespace opencl

@@ -89,6 +89,9 @@ class ClStream final : public Stream {
   cl_command_queue queue() const { return queue_.get(); }
   // Records the event of a command just enqueued on queue() under a step name; adopts the reference.
   void record(std::string name, cl_event event);
+  // Enqueues `kernel` (its arguments set) over `global` work-items in work-groups of `local` (null: the
+  // driver's choice) and records it under the step name `name`, which a failure names.
+  void dispatch(const char* name, cl_kernel kernel, cl_uint dims, const std::size_t* global, const std::size_t* local);
   // Keeps `object` alive until the commands recorded so far have completed.
   void keep_alive(std::shared_ptr<void> object);
 
@@ -122,10 +125,14 @@ class ClDevice final : public Device {
   cl_context context() const { return context_.get(); }
   cl_device_id device_id() const { return device_; }
   const Tuning& tuning() const { return tuning_; }
-  // The program of kernels/opencl/<name>.cl built with `options` (cached per device and on disk).
+  // The program of kernels/opencl/<name>.cl built with `options` (cached per device and on disk; the
+  // cache is shared by threads). The program lives as long as the device.
   cl_program program(const std::string& name, const std::string& options);
-  // The kernel `name` of `program`, created on first use and kept with the device.
-  cl_kernel kernel(cl_program program, const std::string& name);
+  // A new kernel object `name` of `program`, for one op: an op owns its kernels, since the arguments set
+  // on a cl_kernel are shared by everyone who holds it.
+  KernelHandle create_kernel(cl_program program, const char* name) const;
+  // CL_KERNEL_WORK_GROUP_SIZE of `kernel` on this device (at least 1): the largest work-group it runs in.
+  std::size_t max_work_group(cl_kernel kernel) const;
 
   ClStream& stream_of(Stream& stream) const;  // throws Error(invalid_argument) for another device's stream
   const ClImage& image_of(const DeviceImage& image, const char* what) const;
@@ -146,9 +153,13 @@ class ClDevice final : public Device {
   ContextHandle context_;
   ProgramTarget target_;
   Tuning tuning_;
+  std::mutex programs_mutex_;  // guards programs_ (ops are created on any thread)
   std::map<std::string, ProgramHandle> programs_;
-  std::map<std::pair<cl_program, std::string>, KernelHandle> kernels_;
 };
+
+// Halves local[1], then local[0], until local[0] x local[1] work-items fit `limit` (a 2-D work-group
+// shaped by the tuning, fitted to the kernels' max_work_group).
+void fit_work_group(std::size_t (&local)[2], std::size_t limit);
 
 // The op makers, one per family (cl_ops.cpp; each defined in its family's cl_<family>.cpp).
 const OpTable& op_table();

@@ -20,24 +20,17 @@ class ClDownscale final : public Downscale {
 
  private:
   ClDevice& device_;
-  cl_kernel kernel_ = nullptr;
+  KernelHandle kernel_;
   std::size_t local_[2] = {1, 1};
 };
 
 ClDownscale::ClDownscale(ClDevice& device, const Spec& spec) : Downscale(spec), device_(device) {
   const std::string options =
       "-DAQV_DS_FACTOR=" + std::to_string(factor()) + " -DAQV_DS_CHANNELS=" + std::to_string(input_desc().channels);
-  kernel_ = device.kernel(device.program("downscale", options), "downscale_area");
-  std::size_t max_local = 0;
-  AQV_CL_CHECK(clGetKernelWorkGroupInfo(kernel_, device.device_id(), CL_KERNEL_WORK_GROUP_SIZE, sizeof max_local, &max_local,
-                                        nullptr));
-  max_local = std::max<std::size_t>(1, max_local);
+  kernel_ = device.create_kernel(device.program("downscale", options), "downscale_area");
   local_[0] = device.tuning().pixel_local[0];
   local_[1] = device.tuning().pixel_local[1];
-  while (local_[0] * local_[1] > max_local) {
-    if (local_[1] > 1) local_[1] /= 2;
-    else local_[0] = std::max<std::size_t>(1, local_[0] / 2);
-  }
+  fit_work_group(local_, device.max_work_group(kernel_.get()));
 }
 
 void ClDownscale::record(Stream& stream, const DeviceImage& src, DeviceImage& dst) {
@@ -46,12 +39,9 @@ void ClDownscale::record(Stream& stream, const DeviceImage& src, DeviceImage& ds
   const cl_mem out = device_.image_of(dst, "downscale output").mem();
   const cl_uint in_w = static_cast<cl_uint>(input_desc().width), out_w = static_cast<cl_uint>(output_desc().width),
                 out_h = static_cast<cl_uint>(output_desc().height);
-  set_args(kernel_, "downscale_area", in, out, in_w, out_w, out_h);
+  set_args(kernel_.get(), "downscale_area", in, out, in_w, out_w, out_h);
   const std::size_t global[2] = {round_up(std::size_t(out_w), local_[0]), round_up(std::size_t(out_h), local_[1])};
-  cl_event event = nullptr;
-  const cl_int rc = clEnqueueNDRangeKernel(s.queue(), kernel_, 2, nullptr, global, local_, 0, nullptr, &event);
-  if (rc != CL_SUCCESS) throw_cl_error("clEnqueueNDRangeKernel(downscale_area)", rc, __FILE__, __LINE__);
-  s.record("downscale_area", event);
+  s.dispatch("downscale_area", kernel_.get(), 2, global, local_);
 }
 
 }  // namespace

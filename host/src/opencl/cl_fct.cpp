@@ -57,11 +57,8 @@ class ClFctScorer final : public FctScorer {
 
  private:
   MemHandle buffer(std::size_t bytes, cl_mem_flags flags = CL_MEM_READ_WRITE) const;
-  std::size_t max_local(cl_kernel kernel) const;
   Layout layout() const;
   void allocate_negatives(std::size_t capacity);
-  void launch(ClStream& s, cl_kernel kernel, cl_uint dims, const std::size_t* global, const std::size_t* local,
-              const char* step);
   void search(ClStream& s, const std::vector<fct::Offset>& offsets, std::size_t first, fct::Position base, int base_word,
               std::size_t scores_word, std::size_t out_word, float offset, const char* score_step, const char* argmax_step);
 
@@ -70,7 +67,7 @@ class ClFctScorer final : public FctScorer {
   std::size_t fine_first_ = 0, positives_first_ = 0;  // in the offsets buffer, after the coarse offsets
 
   bool gpu_shapes_ = false;
-  cl_kernel k_rows_ = nullptr, k_cols_ = nullptr, k_score_ = nullptr, k_argmax_ = nullptr, k_features_ = nullptr;
+  KernelHandle k_rows_, k_cols_, k_score_, k_argmax_, k_features_;
   std::size_t rows_local_ = 1, cols_local_ = 1, cols_lanes_ = 1, score_local_ = 1, argmax_local_ = 1;
   std::size_t features_local_[2] = {1, 1};
   cl_uint per_item_ = 1;  // features per work-item of fct_features
@@ -116,12 +113,14 @@ ClFctScorer::ClFctScorer(ClDevice& device, const Spec& spec) : FctScorer(spec), 
   cols_lanes_ = std::size_t(t.vec);
   const std::string options = "-DAQV_FCT_CHANNELS=" + std::to_string(channels) + " -DAQV_VEC=" + std::to_string(t.vec);
   cl_program program = device.program("fct", options);
-  k_rows_ = device.kernel(program, gpu_shapes_ ? "fct_integral_rows_wg" : "fct_integral_rows");
-  k_cols_ = device.kernel(program, "fct_integral_cols");
-  k_score_ = device.kernel(program, gpu_shapes_ ? "fct_score_wg" : "fct_score");
-  k_argmax_ = device.kernel(program, "fct_argmax");
-  k_features_ = device.kernel(program, "fct_features");
-  auto fit = [&](std::size_t want, cl_kernel kernel) { return std::max<std::size_t>(1, std::min(want, max_local(kernel))); };
+  k_rows_ = device.create_kernel(program, gpu_shapes_ ? "fct_integral_rows_wg" : "fct_integral_rows");
+  k_cols_ = device.create_kernel(program, "fct_integral_cols");
+  k_score_ = device.create_kernel(program, gpu_shapes_ ? "fct_score_wg" : "fct_score");
+  k_argmax_ = device.create_kernel(program, "fct_argmax");
+  k_features_ = device.create_kernel(program, "fct_features");
+  auto fit = [&](std::size_t want, const KernelHandle& kernel) {
+    return std::max<std::size_t>(1, std::min(want, device.max_work_group(kernel.get())));
+  };
   cols_local_ = fit(t.box_local, k_cols_);
   if (gpu_shapes_) {
     // Work-group kernels: local arrays of kChunk entries.
@@ -168,12 +167,6 @@ MemHandle ClFctScorer::buffer(std::size_t bytes, cl_mem_flags flags) const {
   return mem;
 }
 
-std::size_t ClFctScorer::max_local(cl_kernel kernel) const {
-  std::size_t max = 0;
-  AQV_CL_CHECK(clGetKernelWorkGroupInfo(kernel, device_.device_id(), CL_KERNEL_WORK_GROUP_SIZE, sizeof max, &max, nullptr));
-  return max;
-}
-
 Layout ClFctScorer::layout() const {
   Layout l;
   l.coarse = kHeaderWords;
@@ -198,14 +191,6 @@ void ClFctScorer::allocate_negatives(std::size_t capacity) {
   host_ = std::make_shared<std::vector<cl_int>>(l.total, 0);
 }
 
-void ClFctScorer::launch(ClStream& s, cl_kernel kernel, cl_uint dims, const std::size_t* global, const std::size_t* local,
-                         const char* step) {
-  cl_event event = nullptr;
-  const cl_int rc = clEnqueueNDRangeKernel(s.queue(), kernel, dims, nullptr, global, local, 0, nullptr, &event);
-  if (rc != CL_SUCCESS) throw_cl_error(("clEnqueueNDRangeKernel(" + std::string(step) + ")").c_str(), rc, __FILE__, __LINE__);
-  s.record(step, event);
-}
-
 void ClFctScorer::search(ClStream& s, const std::vector<fct::Offset>& offsets, std::size_t first, fct::Position base,
                          int base_word, std::size_t scores_word, std::size_t out_word, float offset, const char* score_step,
                          const char* argmax_step) {
@@ -215,12 +200,12 @@ void ClFctScorer::search(ClStream& s, const std::vector<fct::Offset>& offsets, s
   const cl_uint first_u = static_cast<cl_uint>(first), count = static_cast<cl_uint>(offsets.size()),
                 scores_u = static_cast<cl_uint>(scores_word), out_u = static_cast<cl_uint>(out_word);
   const cl_int bx = base.x, by = base.y, bw = base_word;
-  set_args(k_score_, score_step, ii, stride_, bank, features_, terms, offset, box_w, box_h, frame_w, frame_h, offs, first_u,
+  set_args(k_score_.get(), score_step, ii, stride_, bank, features_, terms, offset, box_w, box_h, frame_w, frame_h, offs, first_u,
            count, bx, by, bw, results, scores_u);
   const std::size_t global = gpu_shapes_ ? offsets.size() * score_local_ : round_up(offsets.size(), score_local_);
-  launch(s, k_score_, 1, &global, &score_local_, score_step);
-  set_args(k_argmax_, argmax_step, results, scores_u, offs, first_u, count, bx, by, bw, box_w, box_h, frame_w, frame_h, out_u);
-  launch(s, k_argmax_, 1, &argmax_local_, &argmax_local_, argmax_step);
+  s.dispatch(score_step, k_score_.get(), 1, &global, &score_local_);
+  set_args(k_argmax_.get(), argmax_step, results, scores_u, offs, first_u, count, bx, by, bw, box_w, box_h, frame_w, frame_h, out_u);
+  s.dispatch(argmax_step, k_argmax_.get(), 1, &argmax_local_, &argmax_local_);
 }
 
 void ClFctScorer::record(Stream& stream, const DeviceImage& frame, const fct::ScoreTerms& terms, const fct::FrameInput& input) {
@@ -258,12 +243,12 @@ void ClFctScorer::record(Stream& stream, const DeviceImage& frame, const fct::Sc
   // The integral image.
   const cl_mem ii = ii_.get(), results = results_.get();
   const cl_uint w = static_cast<cl_uint>(setup().frame_width), h = static_cast<cl_uint>(setup().frame_height);
-  set_args(k_rows_, "fct_integral_rows", frame_mem, ii, w, h);
+  set_args(k_rows_.get(), "fct_integral_rows", frame_mem, ii, w, h);
   const std::size_t rows_global = gpu_shapes_ ? std::size_t(h) * rows_local_ : round_up(h, rows_local_);
-  launch(s, k_rows_, 1, &rows_global, &rows_local_, "fct_integral_rows");
-  set_args(k_cols_, "fct_integral_cols", ii, w, h);
+  s.dispatch("fct_integral_rows", k_rows_.get(), 1, &rows_global, &rows_local_);
+  set_args(k_cols_.get(), "fct_integral_cols", ii, w, h);
   const std::size_t cols_global = round_up((std::size_t(w) + 1 + cols_lanes_ - 1) / cols_lanes_, cols_local_);
-  launch(s, k_cols_, 1, &cols_global, &cols_local_, "fct_integral_cols");
+  s.dispatch("fct_integral_cols", k_cols_.get(), 1, &cols_global, &cols_local_);
 
   // The search: coarse around the start, fine around the coarse best (read on the device).
   if (input.search) {
@@ -282,11 +267,11 @@ void ClFctScorer::record(Stream& stream, const DeviceImage& frame, const fct::Sc
     const cl_uint first_pos = static_cast<cl_uint>(positives_first_), n_pos_u = static_cast<cl_uint>(n_pos),
                   n_neg_u = static_cast<cl_uint>(n_neg), valid_u = static_cast<cl_uint>(l.valid),
                   features_u = static_cast<cl_uint>(l.features);
-    set_args(k_features_, "fct_features", ii, stride_, bank_mem, features_, per_item_, box_w, box_h, frame_w, frame_h, offs,
+    set_args(k_features_.get(), "fct_features", ii, stride_, bank_mem, features_, per_item_, box_w, box_h, frame_w, frame_h, offs,
              first_pos, n_pos_u, negs, n_neg_u, bx, by, bw, results, valid_u, features_u);
     const std::size_t items = (std::size_t(features_) + per_item_ - 1) / per_item_;
     const std::size_t global[2] = {round_up(items, features_local_[0]), round_up(samples, features_local_[1])};
-    launch(s, k_features_, 2, global, features_local_, "fct_features");
+    s.dispatch("fct_features", k_features_.get(), 2, global, features_local_);
   }
 
   // One download: from the records (searches) or the valid flags on, to the last sample's features.

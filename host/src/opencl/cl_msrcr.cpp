@@ -39,10 +39,7 @@ class ClMsrcr final : public Msrcr {
 
  private:
   MemHandle buffer(std::size_t bytes, cl_mem_flags flags = CL_MEM_READ_WRITE, const void* data = nullptr);
-  std::size_t max_local(cl_kernel kernel) const;
-  void launch(ClStream& stream, cl_kernel kernel, const char* step, cl_uint dims, const std::size_t* global,
-              const std::size_t* local);
-  void launch_pixels(ClStream& stream, cl_kernel kernel, const char* step);  // one work-item per lane group
+  void dispatch_pixels(ClStream& stream, cl_kernel kernel, const char* step);  // one work-item per lane group
 
   ClDevice& device_;
   reference::MsrcrPlan plan_;
@@ -52,8 +49,7 @@ class ClMsrcr final : public Msrcr {
   std::size_t plane_ = 0;                // float plane stride of the blur buffers
   std::size_t rplane_ = 0;               // float plane stride of the retinex buffer (cols_p_ * height)
   std::size_t hist_copies_ = 1;
-  cl_kernel k_load_ = nullptr, k_box_ = nullptr, k_transpose_ = nullptr, k_combine_ = nullptr, k_histogram_ = nullptr,
-            k_bounds_ = nullptr, k_output_ = nullptr;
+  KernelHandle k_load_, k_box_, k_transpose_, k_combine_, k_histogram_, k_bounds_, k_output_;
   MemHandle tables_, radii_, weights_, intensity_, ping0_, ping1_, half_, blurred_, retinex_, histogram_, bounds_,
       balance_div_;
 };
@@ -91,27 +87,23 @@ ClMsrcr::ClMsrcr(ClDevice& device, const Spec& spec)
       " -DAQV_BOUNDS_WG=" + std::to_string(tuning_.bounds_wg) + " -DAQV_OUTPUT_MODE=" +
       std::to_string(balance_ ? AQV_MSRCR_OUTPUT_BALANCE : AQV_MSRCR_OUTPUT_GAIN_OFFSET);
   cl_program program = device.program("msrcr", options);
-  k_load_ = device.kernel(program, "msrcr_load");
-  k_box_ = device.kernel(program, "box_passes");
-  k_transpose_ = device.kernel(program, "box_transpose");
-  k_combine_ = device.kernel(program, "msrcr_combine");
-  k_histogram_ = device.kernel(program, "msrcr_histogram");
-  k_bounds_ = device.kernel(program, "msrcr_bounds");
-  k_output_ = device.kernel(program, "msrcr_output");
+  k_load_ = device.create_kernel(program, "msrcr_load");
+  k_box_ = device.create_kernel(program, "box_passes");
+  k_transpose_ = device.create_kernel(program, "box_transpose");
+  k_combine_ = device.create_kernel(program, "msrcr_combine");
+  k_histogram_ = device.create_kernel(program, "msrcr_histogram");
+  k_bounds_ = device.create_kernel(program, "msrcr_bounds");
+  k_output_ = device.create_kernel(program, "msrcr_output");
+  auto max_wg = [&](const KernelHandle& kernel) { return device.max_work_group(kernel.get()); };
   const std::size_t tile_items = std::size_t(tuning_.tile) * std::size_t(tuning_.tile);
-  if ((!tuning_.fused_transpose && max_local(k_transpose_) < tile_items) ||
-      (balance_ && max_local(k_bounds_) < std::size_t(tuning_.bounds_wg)))
+  if ((!tuning_.fused_transpose && max_wg(k_transpose_) < tile_items) ||
+      (balance_ && max_wg(k_bounds_) < std::size_t(tuning_.bounds_wg)))
     throw Error(ErrorKind::device, "OpenCL device '" + device.info().name +
                                        "' cannot run the MSRCR kernels' fixed work-groups (" + std::to_string(tile_items) +
                                        " and " + std::to_string(tuning_.bounds_wg) + " work-items)");
   // Fit the flexible work-groups under every kernel's own limit.
-  std::size_t limit = std::min({max_local(k_load_), max_local(k_combine_), max_local(k_histogram_), max_local(k_output_)});
-  while (tuning_.pixel_local[0] * tuning_.pixel_local[1] > limit) {
-    if (tuning_.pixel_local[1] > 1) tuning_.pixel_local[1] /= 2;
-    else tuning_.pixel_local[0] = std::max<std::size_t>(1, tuning_.pixel_local[0] / 2);
-    if (tuning_.pixel_local[0] == 1 && tuning_.pixel_local[1] == 1) break;
-  }
-  tuning_.box_local = std::min(tuning_.box_local, floor_pow2(std::max<std::size_t>(1, max_local(k_box_))));
+  fit_work_group(tuning_.pixel_local, std::min({max_wg(k_load_), max_wg(k_combine_), max_wg(k_histogram_), max_wg(k_output_)}));
+  tuning_.box_local = std::min(tuning_.box_local, floor_pow2(max_wg(k_box_)));
 
   // Constants, uploaded once: the value tables and the per-(pass, scale) box constants.
   const auto& tab = plan_.tables;
@@ -153,26 +145,11 @@ MemHandle ClMsrcr::buffer(std::size_t bytes, cl_mem_flags flags, const void* dat
   return mem;
 }
 
-std::size_t ClMsrcr::max_local(cl_kernel kernel) const {
-  std::size_t max = 0;
-  AQV_CL_CHECK(clGetKernelWorkGroupInfo(kernel, device_.device_id(), CL_KERNEL_WORK_GROUP_SIZE, sizeof max, &max, nullptr));
-  return max;
-}
-
-void ClMsrcr::launch(ClStream& stream, cl_kernel kernel, const char* step, cl_uint dims, const std::size_t* global,
-                     const std::size_t* local) {
-  cl_event event = nullptr;
-  const cl_int rc = clEnqueueNDRangeKernel(stream.queue(), kernel, dims, nullptr, global, local, 0, nullptr, &event);
-  if (rc != CL_SUCCESS)
-    throw_cl_error(("clEnqueueNDRangeKernel(" + std::string(step) + ")").c_str(), rc, __FILE__, __LINE__);
-  stream.record(step, event);
-}
-
-void ClMsrcr::launch_pixels(ClStream& stream, cl_kernel kernel, const char* step) {
+void ClMsrcr::dispatch_pixels(ClStream& stream, cl_kernel kernel, const char* step) {
   const std::size_t groups = (std::size_t(plan_.width) + std::size_t(tuning_.vec) - 1) / std::size_t(tuning_.vec);
   const std::size_t global[2] = {round_up(groups, tuning_.pixel_local[0]),
                                  round_up(std::size_t(plan_.height), tuning_.pixel_local[1])};
-  launch(stream, kernel, step, 2, global, tuning_.pixel_local);
+  stream.dispatch(step, kernel, 2, global, tuning_.pixel_local);
 }
 
 void ClMsrcr::record(Stream& stream, const DeviceImage& src, DeviceImage& dst) {
@@ -187,11 +164,11 @@ void ClMsrcr::record(Stream& stream, const DeviceImage& src, DeviceImage& dst) {
   const cl_mem ping0 = ping0_.get(), ping1 = ping1_.get(), radii = radii_.get(), weights = weights_.get();
   const bool fused = tuning_.fused_transpose;
 
-  set_args(k_load_, "msrcr_load", input, intensity, W, H, CP, PL);
+  set_args(k_load_.get(), "msrcr_load", input, intensity, W, H, CP, PL);
   {
     const std::size_t groups = cols_p_ / vec;
     const std::size_t global[2] = {round_up(groups, tuning_.pixel_local[0]), round_up(h, tuning_.pixel_local[1])};
-    launch(s, k_load_, "msrcr_load", 2, global, tuning_.pixel_local);
+    s.dispatch("msrcr_load", k_load_.get(), 2, global, tuning_.pixel_local);
   }
   // Columns: intensity -> half (transposed when fused, else in place and transposed into blurred).
   // Rows: the transposed planes -> blurred (transposed back when fused, else via half).
@@ -199,16 +176,16 @@ void ClMsrcr::record(Stream& stream, const DeviceImage& src, DeviceImage& dst) {
                  std::size_t stride, std::size_t dst_stride) {
     const std::size_t unroll = std::size_t(tuning_.unroll);
     const std::size_t groups = (stride / vec + unroll - 1) / unroll;
-    set_args(k_box_, "box_passes", from, src_div, ping0, ping1, to, radii, weights, as_int(groups), as_int(cols),
+    set_args(k_box_.get(), "box_passes", from, src_div, ping0, ping1, to, radii, weights, as_int(groups), as_int(cols),
              as_int(rows), as_int(stride), as_int(dst_stride), PL, NP);
     const std::size_t global[2] = {round_up(groups, tuning_.box_local), planes}, local[2] = {tuning_.box_local, 1};
-    launch(s, k_box_, step, 2, global, local);
+    s.dispatch(step, k_box_.get(), 2, global, local);
   };
   auto transpose = [&](cl_mem from, cl_mem to, cl_int in_cols, cl_int in_rows, cl_int in_stride, cl_int out_stride) {
-    set_args(k_transpose_, "box_transpose", from, to, in_cols, in_rows, in_stride, out_stride, PL);
+    set_args(k_transpose_.get(), "box_transpose", from, to, in_cols, in_rows, in_stride, out_stride, PL);
     const std::size_t global[3] = {round_up(std::size_t(out_stride), T), round_up(std::size_t(in_cols), T), planes};
     const std::size_t local[3] = {T, T, 1};
-    launch(s, k_transpose_, "box_transpose", 3, global, local);
+    s.dispatch("box_transpose", k_transpose_.get(), 3, global, local);
   };
   if (fused) {
     box("box_columns", intensity, S, half, w, h, cols_p_, rows_p_);
@@ -219,9 +196,9 @@ void ClMsrcr::record(Stream& stream, const DeviceImage& src, DeviceImage& dst) {
     box("box_rows", blurred, one, half, h, w, rows_p_, rows_p_);
     transpose(half, blurred, H, W, RP, CP);
   }
-  set_args(k_combine_, "msrcr_combine", input, blurred, tables_.get(), retinex_.get(), W, H, CP, PL, RPL,
+  set_args(k_combine_.get(), "msrcr_combine", input, blurred, tables_.get(), retinex_.get(), W, H, CP, PL, RPL,
            plan_.inv_scales);
-  launch_pixels(s, k_combine_, "msrcr_combine");
+  dispatch_pixels(s, k_combine_.get(), "msrcr_combine");
   if (balance_) {
     const cl_uint zero = 0;
     cl_event event = nullptr;
@@ -229,22 +206,22 @@ void ClMsrcr::record(Stream& stream, const DeviceImage& src, DeviceImage& dst) {
                                      hist_copies_ * std::size_t(plan_.out_channels) * AQV_MSRCR_HIST_BINS * sizeof(cl_uint),
                                      0, nullptr, &event));
     s.record("msrcr_histogram_clear", event);
-    set_args(k_histogram_, "msrcr_histogram", retinex_.get(), histogram_.get(), W, H, CP, RPL);
+    set_args(k_histogram_.get(), "msrcr_histogram", retinex_.get(), histogram_.get(), W, H, CP, RPL);
     if (tuning_.hist_parts > 0) {
       const std::size_t global[2] = {std::size_t(tuning_.hist_parts), std::size_t(plan_.out_channels)}, local[2] = {1, 1};
-      launch(s, k_histogram_, "msrcr_histogram", 2, global, local);
+      s.dispatch("msrcr_histogram", k_histogram_.get(), 2, global, local);
     } else {
-      launch_pixels(s, k_histogram_, "msrcr_histogram");
+      dispatch_pixels(s, k_histogram_.get(), "msrcr_histogram");
     }
     const cl_uint rank_lo = plan_.rank_lo, rank_hi = plan_.rank_hi;
-    set_args(k_bounds_, "msrcr_bounds", histogram_.get(), bounds_.get(), balance_div_.get(), rank_lo, rank_hi);
+    set_args(k_bounds_.get(), "msrcr_bounds", histogram_.get(), bounds_.get(), balance_div_.get(), rank_lo, rank_hi);
     const std::size_t global = std::size_t(tuning_.bounds_wg) * std::size_t(plan_.out_channels);
     const std::size_t local = std::size_t(tuning_.bounds_wg);
-    launch(s, k_bounds_, "msrcr_bounds", 1, &global, &local);
+    s.dispatch("msrcr_bounds", k_bounds_.get(), 1, &global, &local);
   }
-  set_args(k_output_, "msrcr_output", retinex_.get(), bounds_.get(), balance_div_.get(), output, W, H, CP, RPL,
+  set_args(k_output_.get(), "msrcr_output", retinex_.get(), bounds_.get(), balance_div_.get(), output, W, H, CP, RPL,
            plan_.params.gain, plan_.params.offset);
-  launch_pixels(s, k_output_, "msrcr_output");
+  dispatch_pixels(s, k_output_.get(), "msrcr_output");
 }
 
 void ClMsrcr::enqueue_read_intermediates(Stream& stream, std::vector<float>& blurred, std::vector<float>& retinex,

@@ -16,8 +16,10 @@
 // reads only the labels and statistics, which stay until the next enqueue.
 #include <algorithm>
 #include <climits>
+#include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "aquavis/ops/mask_regions.hpp"  // before region_records.hpp, which uses RegionList without it
@@ -39,8 +41,7 @@ class ClMaskRegions final : public MaskRegions {
  private:
   MemHandle buffer(std::size_t bytes) const;
   void allocate_results(std::size_t capacity);
-  std::size_t max_local(cl_kernel kernel) const;
-  void launch(ClStream& stream, cl_kernel kernel, const char* step);  // one work-item per row segment
+  void dispatch_segments(ClStream& stream, cl_kernel kernel, const char* step);  // one work-item per row segment
   void enqueue_clear(ClStream& stream);
   void enqueue_compact_and_read(ClStream& stream);
 
@@ -48,8 +49,7 @@ class ClMaskRegions final : public MaskRegions {
   std::size_t pixels_ = 0;
   std::size_t segment_ = 1;  // AQV_SEG
   std::size_t local_[2] = {1, 1};
-  cl_kernel k_roi_ = nullptr, k_erode_ = nullptr, k_dilate_ = nullptr, k_erode_roi_ = nullptr, k_dilate_roi_ = nullptr,
-            k_init_ = nullptr, k_merge_ = nullptr, k_stats_ = nullptr, k_compact_ = nullptr;
+  KernelHandle k_roi_, k_erode_, k_dilate_, k_erode_roi_, k_dilate_roi_, k_init_, k_merge_, k_stats_, k_compact_;
   MemHandle scratch_, labels_, stats_;
   // Counters (AQV_REGION_COUNTER_WORDS) then `capacity_` records: one buffer, one download per frame.
   MemHandle results_;
@@ -78,26 +78,18 @@ ClMaskRegions::ClMaskRegions(ClDevice& device, const Spec& spec) : MaskRegions(s
   const std::string options = "-DAQV_VEC=" + std::to_string(t.vec) + " -DAQV_SEG=" + std::to_string(segment_) +
                               " -DAQV_RUN=" + std::to_string(run);
   cl_program program = device.program("regions", options);
-  k_roi_ = device.kernel(program, "regions_roi");
-  k_erode_ = device.kernel(program, "regions_erode");
-  k_dilate_ = device.kernel(program, "regions_dilate");
-  k_erode_roi_ = device.kernel(program, "regions_erode_roi");
-  k_dilate_roi_ = device.kernel(program, "regions_dilate_roi");
-  k_init_ = device.kernel(program, "regions_init");
-  k_merge_ = device.kernel(program, "regions_merge");
-  k_stats_ = device.kernel(program, "regions_stats");
-  k_compact_ = device.kernel(program, "regions_compact");
+  std::size_t limit = SIZE_MAX;
+  for (auto [kernel, name] : {std::pair{&k_roi_, "regions_roi"}, {&k_erode_, "regions_erode"}, {&k_dilate_, "regions_dilate"},
+                              {&k_erode_roi_, "regions_erode_roi"}, {&k_dilate_roi_, "regions_dilate_roi"},
+                              {&k_init_, "regions_init"}, {&k_merge_, "regions_merge"}, {&k_stats_, "regions_stats"},
+                              {&k_compact_, "regions_compact"}}) {
+    *kernel = device.create_kernel(program, name);
+    limit = std::min(limit, device.max_work_group(kernel->get()));
+  }
   // One work-group shape for every kernel, under each kernel's own limit.
-  const std::size_t limit =
-      std::max<std::size_t>(1, std::min({max_local(k_roi_), max_local(k_erode_), max_local(k_dilate_), max_local(k_erode_roi_),
-                                         max_local(k_dilate_roi_), max_local(k_init_), max_local(k_merge_),
-                                         max_local(k_stats_), max_local(k_compact_)}));
   local_[0] = t.pixel_local[0];
   local_[1] = t.pixel_local[1];
-  while (local_[0] * local_[1] > limit) {
-    if (local_[1] > 1) local_[1] /= 2;
-    else local_[0] = std::max<std::size_t>(1, local_[0] / 2);
-  }
+  fit_work_group(local_, limit);
 
   if (!params().morphology.empty()) scratch_ = buffer(round_up(pixels_, 4));
   labels_ = buffer(pixels_ * sizeof(cl_uint));
@@ -129,19 +121,10 @@ void ClMaskRegions::allocate_results(std::size_t capacity) {
   capacity_ = capacity;
 }
 
-std::size_t ClMaskRegions::max_local(cl_kernel kernel) const {
-  std::size_t max = 0;
-  AQV_CL_CHECK(clGetKernelWorkGroupInfo(kernel, device_.device_id(), CL_KERNEL_WORK_GROUP_SIZE, sizeof max, &max, nullptr));
-  return max;
-}
-
-void ClMaskRegions::launch(ClStream& stream, cl_kernel kernel, const char* step) {
+void ClMaskRegions::dispatch_segments(ClStream& stream, cl_kernel kernel, const char* step) {
   const std::size_t segments = (std::size_t(mask_desc().width) + segment_ - 1) / segment_;
   const std::size_t global[2] = {round_up(segments, local_[0]), round_up(std::size_t(mask_desc().height), local_[1])};
-  cl_event event = nullptr;
-  const cl_int rc = clEnqueueNDRangeKernel(stream.queue(), kernel, 2, nullptr, global, local_, 0, nullptr, &event);
-  if (rc != CL_SUCCESS) throw_cl_error(("clEnqueueNDRangeKernel(" + std::string(step) + ")").c_str(), rc, __FILE__, __LINE__);
-  stream.record(step, event);
+  stream.dispatch(step, kernel, 2, global, local_);
 }
 
 void ClMaskRegions::enqueue_clear(ClStream& stream) {
@@ -158,8 +141,8 @@ void ClMaskRegions::enqueue_compact_and_read(ClStream& stream) {
   // Areas are below 2^32 - 1, so a larger min_area keeps nothing, as UINT_MAX does.
   const cl_uint min_area = static_cast<cl_uint>(std::min<std::int64_t>(params().min_area, UINT_MAX));
   const cl_mem labels = labels_.get(), stats = stats_.get(), results = results_.get();
-  set_args(k_compact_, "regions_compact", labels, stats, results, capacity, min_area, w, h);
-  launch(stream, k_compact_, "regions_compact");
+  set_args(k_compact_.get(), "regions_compact", labels, stats, results, capacity, min_area, w, h);
+  dispatch_segments(stream, k_compact_.get(), "regions_compact");
   cl_event event = nullptr;
   AQV_CL_CHECK(clEnqueueReadBuffer(stream.queue(), results, CL_FALSE, 0, host_results_->size() * sizeof(cl_uint),
                                    host_results_->data(), 0, nullptr, &event));
@@ -176,8 +159,8 @@ void ClMaskRegions::record(Stream& stream, DeviceImage& mask, const DeviceImage*
   // Region of interest and morphology: pass k reads the mask when k is even, the scratch buffer when odd.
   const std::string& passes = params().morphology;
   if (passes.empty() && roi) {
-    set_args(k_roi_, "regions_roi", mask_mem, roi_mem, w, h);
-    launch(s, k_roi_, "regions_roi");
+    set_args(k_roi_.get(), "regions_roi", mask_mem, roi_mem, w, h);
+    dispatch_segments(s, k_roi_.get(), "regions_roi");
   }
   for (std::size_t k = 0; k < passes.size(); ++k) {
     const bool erode = passes[k] == 'e';
@@ -185,13 +168,13 @@ void ClMaskRegions::record(Stream& stream, DeviceImage& mask, const DeviceImage*
     const cl_mem dst = k % 2 == 0 ? scratch_.get() : mask_mem;
     const char* step = erode ? "regions_erode" : "regions_dilate";
     if (k == 0 && roi) {
-      cl_kernel kernel = erode ? k_erode_roi_ : k_dilate_roi_;
+      cl_kernel kernel = (erode ? k_erode_roi_ : k_dilate_roi_).get();
       set_args(kernel, erode ? "regions_erode_roi" : "regions_dilate_roi", src, roi_mem, dst, w, h);
-      launch(s, kernel, step);
+      dispatch_segments(s, kernel, step);
     } else {
-      cl_kernel kernel = erode ? k_erode_ : k_dilate_;
+      cl_kernel kernel = (erode ? k_erode_ : k_dilate_).get();
       set_args(kernel, step, src, dst, w, h);
-      launch(s, kernel, step);
+      dispatch_segments(s, kernel, step);
     }
   }
   if (passes.size() % 2 == 1) {
@@ -202,12 +185,12 @@ void ClMaskRegions::record(Stream& stream, DeviceImage& mask, const DeviceImage*
 
   const cl_mem labels = labels_.get(), stats = stats_.get(), results = results_.get();
   enqueue_clear(s);
-  set_args(k_init_, "regions_init", mask_mem, labels, stats, results, w, h);
-  launch(s, k_init_, "regions_init");
-  set_args(k_merge_, "regions_merge", mask_mem, labels, w, h);
-  launch(s, k_merge_, "regions_merge");
-  set_args(k_stats_, "regions_stats", mask_mem, labels, stats, w, h);
-  launch(s, k_stats_, "regions_stats");
+  set_args(k_init_.get(), "regions_init", mask_mem, labels, stats, results, w, h);
+  dispatch_segments(s, k_init_.get(), "regions_init");
+  set_args(k_merge_.get(), "regions_merge", mask_mem, labels, w, h);
+  dispatch_segments(s, k_merge_.get(), "regions_merge");
+  set_args(k_stats_.get(), "regions_stats", mask_mem, labels, stats, w, h);
+  dispatch_segments(s, k_stats_.get(), "regions_stats");
   enqueue_compact_and_read(s);
   enqueued_ = true;
 }

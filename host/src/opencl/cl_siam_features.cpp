@@ -28,7 +28,7 @@ class ClSiamFeatures final : public SiamFeatures {
  private:
   ClDevice& device_;
   bool per_sample_ = false;
-  cl_kernel kernel_ = nullptr;
+  KernelHandle kernel_;
   std::size_t local_[3] = {1, 1, 1};
   MemHandle crops_;
   std::shared_ptr<std::vector<cl_int>> staging_;
@@ -39,11 +39,8 @@ ClSiamFeatures::ClSiamFeatures(ClDevice& device, const Spec& spec) : SiamFeature
   const int cells = spec.cells, max_crops = spec.max_crops;
   per_sample_ = device.tuning().vec == 1;
   const std::string options = "-DAQV_SIAM_FRAME_CHANNELS=" + std::to_string(frame.channels);
-  kernel_ = device.kernel(device.program("siam_features", options), per_sample_ ? "siam_cells_wg" : "siam_cells");
-  std::size_t max_local = 0;
-  AQV_CL_CHECK(clGetKernelWorkGroupInfo(kernel_, device.device_id(), CL_KERNEL_WORK_GROUP_SIZE, sizeof max_local, &max_local,
-                                        nullptr));
-  max_local = std::max<std::size_t>(1, max_local);
+  kernel_ = device.create_kernel(device.program("siam_features", options), per_sample_ ? "siam_cells_wg" : "siam_cells");
+  const std::size_t max_local = device.max_work_group(kernel_.get());
   if (per_sample_) {
     local_[0] = std::min<std::size_t>(AQV_SIAM_CELL, max_local);
     local_[1] = std::max<std::size_t>(1, std::min<std::size_t>(AQV_SIAM_CELL, max_local / local_[0]));
@@ -84,13 +81,11 @@ void ClSiamFeatures::record(Stream& stream, const DeviceImage& frame, const std:
   const bool colour = frame_desc().channels == 3;
   const cl_int fill_b = fill[0], fill_g = colour ? fill[1] : 0, fill_r = colour ? fill[2] : 0;
   const char* name = per_sample_ ? "siam_cells_wg" : "siam_cells";
-  set_args(kernel_, name, frame_mem, width, height, crops_mem, count, fill_b, fill_g, fill_r, cells_u, out_mem);
+  set_args(kernel_.get(), name, frame_mem, width, height, crops_mem, count, fill_b, fill_g, fill_r, cells_u, out_mem);
   const std::size_t c = std::size_t(cells());
   const std::size_t global[3] = {per_sample_ ? c * local_[0] : round_up(c, local_[0]),
                                  per_sample_ ? c * local_[1] : round_up(c, local_[1]), crops.size()};
-  const cl_int rc = clEnqueueNDRangeKernel(s.queue(), kernel_, 3, nullptr, global, local_, 0, nullptr, &event);
-  if (rc != CL_SUCCESS) throw_cl_error(("clEnqueueNDRangeKernel(" + std::string(name) + ")").c_str(), rc, __FILE__, __LINE__);
-  s.record(name, event);
+  s.dispatch(name, kernel_.get(), 3, global, local_);
 }
 
 }  // namespace

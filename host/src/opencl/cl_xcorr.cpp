@@ -43,7 +43,7 @@ class ClXCorr final : public CrossCorrelation {
   ClDevice& device_;
   Shape shape_ = Shape::flat;
   std::string name_;
-  cl_kernel kernel_ = nullptr;
+  KernelHandle kernel_;
   std::size_t global_[3] = {1, 1, 1}, local_[3] = {1, 1, 1};
   std::size_t tile_bytes_ = 0, weight_bytes_ = 0;  // tiled: local memory arguments
   cl_uint blocks_ = 0;        // flat: wide blocks per plane
@@ -60,11 +60,8 @@ ClXCorr::ClXCorr(ClDevice& device, const Spec& spec) : CrossCorrelation(spec), d
   const std::string options = "-DAQV_VEC=" + std::to_string(t.vec) + " -DAQV_XCORR_UNROLL=" + std::to_string(t.unroll) +
                               " -DAQV_XCORR_KERNELS=" + std::to_string(kFlatKernels) +
                               " -DAQV_XCORR_PLANES=" + std::to_string(kTiledPlanes);
-  kernel_ = device.kernel(device.program("xcorr", options), name_);
-  std::size_t max_local = 0;
-  AQV_CL_CHECK(clGetKernelWorkGroupInfo(kernel_, device.device_id(), CL_KERNEL_WORK_GROUP_SIZE, sizeof max_local, &max_local,
-                                        nullptr));
-  max_local = std::max<std::size_t>(1, max_local);
+  kernel_ = device.create_kernel(device.program("xcorr", options), name_.c_str());
+  const std::size_t max_local = device.max_work_group(kernel_.get());
   const std::size_t kernel_cells = std::size_t(plan().template_height) * std::size_t(plan().template_width);
   if (shape_ == Shape::tiled) {
     plan_tiled(max_local);
@@ -134,22 +131,20 @@ void ClXCorr::record(Stream& stream, const DeviceTensor& templ, const DeviceTens
                 templ_map = plan().shared_template ? 0u : static_cast<cl_uint>(ts.channels * th * tw),
                 up = plan().mode == reference::XCorrMode::up_channel ? 1u : 0u;
   const char* name = name_.c_str();
+  const cl_kernel kernel = kernel_.get();
   cl_uint dims = 2;
   if (shape_ == Shape::tiled) {
-    set_args(kernel_, name, t, sm, o);
-    AQV_CL_CHECK(clSetKernelArg(kernel_, 3, tile_bytes_, nullptr));  // local memory: size only
-    AQV_CL_CHECK(clSetKernelArg(kernel_, 4, weight_bytes_, nullptr));
+    set_args(kernel, name, t, sm, o);
+    AQV_CL_CHECK(clSetKernelArg(kernel, 3, tile_bytes_, nullptr));  // local memory: size only
+    AQV_CL_CHECK(clSetKernelArg(kernel, 4, weight_bytes_, nullptr));
     const cl_uint rest[] = {channels, planes, th, tw, sh, sw, oh, ow, templ_map, up, plane_groups_};
     for (cl_uint i = 0; i < cl_uint(std::size(rest)); ++i)
-      AQV_CL_CHECK(clSetKernelArg(kernel_, 5 + i, sizeof(cl_uint), &rest[i]));
+      AQV_CL_CHECK(clSetKernelArg(kernel, 5 + i, sizeof(cl_uint), &rest[i]));
     dims = 3;
   } else {
-    set_args(kernel_, name, t, sm, o, channels, planes, maps, th, tw, sh, sw, oh, ow, templ_map, blocks_, plane_groups_);
+    set_args(kernel, name, t, sm, o, channels, planes, maps, th, tw, sh, sw, oh, ow, templ_map, blocks_, plane_groups_);
   }
-  cl_event event = nullptr;
-  const cl_int rc = clEnqueueNDRangeKernel(s.queue(), kernel_, dims, nullptr, global_, local_, 0, nullptr, &event);
-  if (rc != CL_SUCCESS) throw_cl_error(("clEnqueueNDRangeKernel(" + name_ + ")").c_str(), rc, __FILE__, __LINE__);
-  s.record(name_, event);
+  s.dispatch(name, kernel, dims, global_, local_);
 }
 
 }  // namespace
