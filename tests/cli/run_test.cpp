@@ -230,7 +230,7 @@ TEST_F(Run, AnImageSequenceSkipsACorruptFrameAndUsesItsFrameRate) {
   ASSERT_EQ(lines.size(), 24u);
   EXPECT_NEAR(lines[13]["t"].get<double>(), 1.3, 1e-9);  // 000014.png
   EXPECT_NEAR(lines[14]["t"].get<double>(), 1.5, 1e-9);  // 000016.png: the corrupt file keeps its slot in time
-  EXPECT_EQ(lines[14]["frame"], 15);                     // frame numbers count the frames processed
+  EXPECT_EQ(lines[14]["frame"], 16);                     // frame numbers are positions in the input, as t
 }
 
 TEST_F(Run, AFrameSizeChangeRestartsThePipelineWithAWarning) {

@@ -17,10 +17,10 @@
 #include "cli_common.hpp"
 #include "detect_options.hpp"
 #include "enhance_options.hpp"
+#include "frame_loop.hpp"
 #include "key_options.hpp"
 #include "run_outputs.hpp"
 #include "run_summary.hpp"
-#include "stop_signals.hpp"
 #include "track_options.hpp"
 
 namespace aquavis::cli {
@@ -129,20 +129,34 @@ struct RunCommand {
     };
     std::unique_ptr<Pipeline> pipeline = start_pipeline();
 
-    const std::optional<int> total = frames > 0 && source->frame_count() ? std::min(*source->frame_count(), frames)
-                                     : frames > 0                         ? std::optional<int>(frames)
-                                                                          : source->frame_count();
-    Progress progress(total, !quiet);
     RunStats stats;
     SceneScore score;
-    RunEnd end{describe(dev->info()), "", "end of input", 0};
-    int exit_code = exit_ok;
     std::optional<ImageDesc> size;
-    const StopSignals stop;
     const auto started = std::chrono::steady_clock::now();
-    auto report = [&] {
-      progress.done();
-      out.close();
+    FrameHandlers handlers;
+    handlers.on_frame = [&](const FrameSlot& slot) {
+      if (!slot.frame) return;  // a corrupt file: no line; the next line's frame number and t keep its slot
+      const io::Frame& frame = *slot.frame;
+      if (size && !(frame.image.desc == *size)) {
+        if (!detect.roi_file.empty())
+          throw Error(ErrorKind::invalid_argument, "frame " + std::to_string(slot.number) + " is " + to_string(frame.image.desc) +
+                                                       " but the input was " + to_string(*size) + " and --roi is for that size");
+        spdlog::warn("frame {} is {} but the input was {} until now: restarting the pipeline at the new size (detect mode)", slot.number,
+                     to_string(frame.image.desc), to_string(*size));
+        ++stats.size_changes;
+        pipeline = start_pipeline();
+      }
+      size = frame.image.desc;
+      const PipelineFrame r = pipeline->process(frame.image.view(), frame.t);
+      stats.add(r, pipeline->mode(), pp.enhance);
+      if (scene) score.add(r, scene->scene().target_box(frame.index));
+      out.write(slot.number, frame, r, *pipeline);
+    };
+    handlers.status = [&] { return std::string(pipeline->mode() == PipelineMode::track ? "mode track" : "mode detect"); };
+    handlers.close = [&] { out.close(); };
+    handlers.report = [&](const LoopResult& result) {
+      stats.corrupt = result.corrupt_note();
+      RunEnd end{describe(dev->info()), "", result.reason(), 0};
       end.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
       end.input = (scene ? std::string("the synthetic scene") : std::string(io::to_string(source->kind())) + " " + input) + ", t from " +
                   std::string(io::to_string(source->time_base())) +
@@ -153,57 +167,7 @@ struct RunCommand {
                   << score.detection_frames << " detection frames; tracked on " << score.tracked << " frames, mean IoU "
                   << (score.tracked ? score.iou_sum / score.tracked : 0.0) << "\n";
     };
-    try {
-      for (int position = 1;; ++position) {  // position: 1-based, corrupt files included
-        if (const int sig = stop.received()) {
-          end.reason = "interrupted by " + StopSignals::name(sig);
-          exit_code = 128 + sig;
-          spdlog::warn("{}: stopping after {} frames", StopSignals::name(sig), stats.frames());
-          break;
-        }
-        if (frames > 0 && stats.frames() >= frames) break;
-        std::optional<io::Frame> frame;
-        try {
-          frame = source->next();
-        } catch (const io::InputLost& e) {
-          spdlog::error("input lost: {}", e.what());
-          end.reason = "input lost";
-          exit_code = exit_input_lost;
-          break;
-        } catch (const Error& e) {
-          if (e.kind() != ErrorKind::io || source->kind() != io::MediaKind::folder) throw;
-          spdlog::warn("skipping frame {}: {}", position, e.what());
-          ++stats.corrupt_frames;
-          continue;
-        }
-        if (!frame) break;
-        if (size && !(frame->image.desc == *size)) {
-          if (!detect.roi_file.empty())
-            throw Error(ErrorKind::invalid_argument, "frame " + std::to_string(position) + " is " + to_string(frame->image.desc) +
-                                                         " but the input was " + to_string(*size) + " and --roi is for that size");
-          spdlog::warn("frame {} is {} but the input was {} until now: restarting the pipeline at the new size (detect mode)", position,
-                       to_string(frame->image.desc), to_string(*size));
-          ++stats.size_changes;
-          pipeline = start_pipeline();
-        }
-        size = frame->image.desc;
-        const PipelineFrame r = pipeline->process(frame->image.view(), frame->t);
-        stats.add(r, pipeline->mode(), pp.enhance);
-        if (scene) score.add(r, scene->scene().target_box(frame->index));
-        out.write(stats.frames(), *frame, r, *pipeline);
-        progress.tick(pipeline->mode() == PipelineMode::track ? "mode track" : "mode detect");
-      }
-    } catch (...) {
-      end.reason = "stopped by the error below";
-      report();
-      throw;
-    }
-    if (stats.frames() == 0 && exit_code == exit_ok) {
-      progress.done();
-      throw Error(ErrorKind::io, (input.empty() ? std::string("the synthetic scene") : input) + ": no decodable frames");
-    }
-    report();
-    if (exit_code != exit_ok) throw ExitStatus{exit_code};
+    run_frame_loop(*source, {input.empty() ? std::string("the synthetic scene") : input, frames, !quiet}, handlers);
   }
 };
 

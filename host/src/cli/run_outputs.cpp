@@ -24,11 +24,8 @@ HostImage fit(const HostImage& img, const ImageDesc& size) {
 
 }  // namespace
 
-RunOutputs::RunOutputs(const RunOutputPaths& paths, double fps) : paths_(paths) {
-  if (!paths.json.empty()) {
-    json_.open(paths.json, std::ios::out | std::ios::trunc);
-    if (!json_) throw Error(ErrorKind::io, paths.json + ": cannot write the JSON lines");
-  }
+RunOutputs::RunOutputs(const RunOutputPaths& paths, double fps) {
+  if (!paths.json.empty()) json_ = LineFile(paths.json, "the JSON lines");
   if (!paths.video.empty()) {
     video_is_file_ = io::is_video_file(paths.video);
     video_ = io::open_sink(paths.video, video_is_file_ ? io::MediaKind::video : io::MediaKind::folder, fps);
@@ -45,11 +42,7 @@ RunOutputs::~RunOutputs() {
 }
 
 void RunOutputs::write(int frame_number, const io::Frame& frame, const PipelineFrame& r, const Pipeline& pipeline) {
-  if (json_.is_open()) {
-    // One write and a flush per line: a run that stops in any way leaves complete lines only.
-    json_ << frame_json(frame_number, frame.t, r).dump() + "\n" << std::flush;
-    if (!json_) throw Error(ErrorKind::io, paths_.json + ": cannot write (disk full?) after " + std::to_string(frame_number - 1) + " lines");
-  }
+  if (json_.is_open()) json_.write(frame_json(frame_number, frame.t, r).dump());
   if (video_) {
     HostImage img = annotate(frame.image, r, frame_number);
     if (video_is_file_) {
@@ -67,9 +60,9 @@ void RunOutputs::write(int frame_number, const io::Frame& frame, const PipelineF
 }
 
 void RunOutputs::close() {
-  if (json_.is_open()) json_.close();
   for (auto* sink : {video_.get(), masks_.get(), enhanced_.get()})
     if (sink) sink->close();
+  json_.close();
 }
 
 }  // namespace aquavis::cli

@@ -1,14 +1,15 @@
 // The files `aquavis run` writes as it goes: JSON lines (flushed per frame), the annotated video or
 // frames, the foreground masks, the enhanced frames. All are opened before the first frame, so a bad
-// path fails before any work, and closed on every exit path (the destructor closes too).
+// path fails before any work, and closed on every exit path (the destructor closes too). A write that
+// fails (disk full) is an Error(io), also when it shows only as the files are closed.
 #pragma once
-#include <fstream>
 #include <memory>
 #include <optional>
 #include <string>
 
 #include "aquavis/io.hpp"
 #include "aquavis/pipeline.hpp"
+#include "frame_loop.hpp"
 
 namespace aquavis::cli {
 
@@ -26,13 +27,12 @@ class RunOutputs {
   ~RunOutputs();
   RunOutputs(const RunOutputs&) = delete;
   RunOutputs& operator=(const RunOutputs&) = delete;
-  // Throws Error(io) naming the file that cannot be written.
+  // `frame_number`: 1-based position in the input. Throws Error(io) naming the file that cannot be written.
   void write(int frame_number, const io::Frame& frame, const PipelineFrame& r, const Pipeline& pipeline);
-  void close();  // safe to call twice
+  void close();  // throws Error(io) when the JSON lines could not be written; safe to call twice
 
  private:
-  RunOutputPaths paths_;
-  std::ofstream json_;
+  LineFile json_;
   std::unique_ptr<io::FrameSink> video_, masks_, enhanced_;
   bool video_is_file_ = false;
   std::optional<ImageDesc> video_size_;  // a video file keeps its first frame size

@@ -29,7 +29,7 @@ void RunStats::print(std::ostream& out, const RunEnd& end) const {
     out << "run: " << name << " ms p50 " << percentile(*v, 0.5) << " p95 " << percentile(*v, 0.95) << " p99 " << percentile(*v, 0.99)
         << " (" << v->size() << " frames)\n";
   out << "run: input " << end.input << "; ended: " << end.reason << "\n";
-  if (corrupt_frames > 0) out << "run: " << corrupt_frames << " corrupt frame(s) skipped\n";
+  if (!corrupt.empty()) out << "run: " << corrupt << "\n";
   if (size_changes > 0) out << "run: " << size_changes << " frame size change(s): the pipeline restarted in detect mode\n";
   out << std::flush;
 }

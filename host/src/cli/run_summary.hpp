@@ -23,7 +23,7 @@ class RunStats {
   int frames() const { return int(total_ms_.size()); }
   void print(std::ostream& out, const RunEnd& end) const;
 
-  int corrupt_frames = 0;  // skipped files of an image sequence
+  std::string corrupt;     // skipped files of an image sequence: LoopResult::corrupt_note()
   int size_changes = 0;    // pipeline restarts at a new frame size
 
  private:
