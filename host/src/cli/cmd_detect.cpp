@@ -2,7 +2,6 @@
 #include <spdlog/spdlog.h>
 
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "aquavis/detector.hpp"
@@ -10,6 +9,7 @@
 #include "aquavis/io.hpp"
 #include "cli_common.hpp"
 #include "detect_options.hpp"
+#include "frame_loop.hpp"
 
 namespace aquavis::cli {
 namespace {
@@ -27,11 +27,7 @@ struct DetectCommand {
   void run() const {
     const DetectorParams params = detect.resolved();
     auto source = io::open_source(input);
-    std::ofstream boxes_out;
-    if (!boxes.empty()) {
-      boxes_out.open(boxes);
-      if (!boxes_out) throw Error(ErrorKind::io, boxes + ": cannot write");
-    }
+    LineFile boxes_out = boxes.empty() ? LineFile() : LineFile(boxes);
     if (!masks.empty()) {
       std::error_code ec;
       std::filesystem::create_directories(masks, ec);
@@ -42,27 +38,19 @@ struct DetectCommand {
     Detector detector(*dev, params);
     detect.apply_roi(detector);
     int global_changes = 0;
-    Progress progress(source->frame_count(), !quiet);
-    int frames = 0, corrupt = 0;
-    for (int n = 1;; ++n) {
-      std::optional<io::Frame> frame;
-      try {
-        frame = source->next();
-      } catch (const Error& e) {
-        if (e.kind() != ErrorKind::io || source->kind() != io::MediaKind::folder) throw;
-        spdlog::warn("skipping frame {}: {}", n, e.what());
-        ++corrupt;
-        continue;
-      }
-      if (!frame) break;
-      const Detection d = detector.detect(frame->image.view());
-      ++frames;
+    FrameHandlers handlers;
+    // A corrupt frame gets no mask and no line; the lines' frame numbers keep the slot.
+    handlers.on_frame = [&](const FrameSlot& slot) {
+      if (!slot.frame) return;
+      const io::Frame& frame = *slot.frame;
+      const int n = slot.number;
+      const Detection d = detector.detect(frame.image.view());
       global_changes += d.global_change;
       if (mask_sink) {
         // in000123.jpg -> in000123.png; video frames -> frame000123.png (1-based)
         std::string name = source->kind() == io::MediaKind::video ? "frame" + std::string(6 - std::min<std::size_t>(6, std::to_string(n).size()), '0') + std::to_string(n)
-                                                                  : std::filesystem::path(frame->name).stem().string();
-        mask_sink->write(io::Frame{d.scale == 1 ? d.mask : full_frame_mask(d, frame->image.desc), name + ".png", n});
+                                                                  : std::filesystem::path(frame.name).stem().string();
+        mask_sink->write(io::Frame{d.scale == 1 ? d.mask : full_frame_mask(d, frame.image.desc), name + ".png", n});
       }
       if (boxes_out.is_open()) {
         nlohmann::json line{{"frame", n},
@@ -72,14 +60,20 @@ struct DetectCommand {
                             {"global_change", d.global_change}};
         for (const auto& r : d.regions) line["regions"].push_back(region_json(r));
         if (d.target) line["target"] = region_json(*d.target);
-        boxes_out << line.dump() << "\n" << std::flush;
+        boxes_out.write(line.dump());
       }
-      progress.tick();
-    }
-    progress.done();
-    if (frames == 0) throw Error(ErrorKind::io, input + ": no decodable frames");
-    spdlog::info("detect: {} frames{}{}", frames, corrupt ? ", " + std::to_string(corrupt) + " corrupt frames skipped" : "",
-                 global_changes ? ", " + std::to_string(global_changes) + " global changes (model re-learnt)" : "");
+    };
+    handlers.close = [&] {
+      if (mask_sink) mask_sink->close();
+      boxes_out.close();
+    };
+    handlers.report = [&](const LoopResult& result) {
+      const std::string corrupt = result.corrupt_note();
+      spdlog::info("detect: {} frames{}{}{}", result.frames, corrupt.empty() ? "" : ", " + corrupt,
+                   global_changes ? ", " + std::to_string(global_changes) + " global changes (model re-learnt)" : "",
+                   result.end == LoopEnd::end_of_input ? "" : "; ended: " + result.reason());
+    };
+    run_frame_loop(*source, {input, 0, !quiet}, handlers);
   }
 };
 
