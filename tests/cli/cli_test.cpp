@@ -276,6 +276,51 @@ TEST_F(Cli, TrackWritesABoxPerFrameStartingWithTheInitialBox) {
   EXPECT_NE(last.find("\"score\""), std::string::npos) << last;
 }
 
+// Keeps the first third of a file: a truncated image, as a copy cut short leaves it.
+void cut_to_a_third(const fs::path& p) {
+  std::string bytes;
+  {
+    std::ifstream in(p, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  std::ofstream(p, std::ios::binary | std::ios::trunc) << bytes.substr(0, bytes.size() / 3);
+}
+
+TEST_F(Cli, TrackKeepsARowForACorruptFrameRepeatingTheLastBox) {
+  write_tracking_sequence(dir / "seq", 20);
+  cut_to_a_third(dir / "seq/img/0008.png");
+  const auto r = run("track " + (dir / "seq").string() + " --init 12,30,16,16 --backend cpu -q --boxes " + (dir / "boxes.txt").string() +
+                     " --json " + (dir / "track.jsonl").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("skipping frame 8"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("0008.png"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("1 corrupt frame(s) skipped (frame 8)"), std::string::npos) << r.output;
+  std::ifstream boxes(dir / "boxes.txt");
+  std::vector<std::string> rows;
+  for (std::string line; std::getline(boxes, line);) rows.push_back(line);
+  ASSERT_EQ(rows.size(), 20u) << "one row per frame, the corrupt one included";
+  EXPECT_EQ(rows[7], rows[6]) << "the corrupt frame's row repeats the last box";
+  double x = 0, y = 0, w = 0, h = 0;
+  ASSERT_EQ(std::sscanf(rows[19].c_str(), "%lf,%lf,%lf,%lf", &x, &y, &w, &h), 4) << rows[19];
+  EXPECT_NEAR(x, 50, 1.5) << "the last row is the last frame's box: " << rows[19];
+  std::ifstream json(dir / "track.jsonl");
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(json, line);) lines.push_back(line);
+  ASSERT_EQ(lines.size(), 20u);
+  EXPECT_NE(lines[7].find("\"frame\":8"), std::string::npos) << lines[7];
+  EXPECT_NE(lines[7].find("\"corrupt\":true"), std::string::npos) << lines[7];
+  EXPECT_EQ(lines[8].find("corrupt"), std::string::npos) << lines[8];
+  EXPECT_NE(lines[19].find("\"frame\":20"), std::string::npos) << lines[19];
+}
+
+TEST_F(Cli, TrackNeedsItsFirstFrame) {
+  write_tracking_sequence(dir / "seq", 5);
+  cut_to_a_third(dir / "seq/img/0001.png");
+  const auto r = run("track " + (dir / "seq").string() + " --init 12,30,16,16 --backend cpu -q --boxes " + (dir / "boxes.txt").string());
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("the first frame cannot be decoded"), std::string::npos) << r.output;
+}
+
 TEST_F(Cli, BadTrackInputsAreClearErrors) {
   write_tracking_sequence(dir / "seq", 3);
   const std::string base = "track " + (dir / "seq").string() + " --backend cpu -q";

@@ -2,13 +2,14 @@
 #include <spdlog/spdlog.h>
 
 #include <cmath>
-#include <fstream>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "aquavis/error.hpp"
 #include "aquavis/io.hpp"
 #include "cli_common.hpp"
+#include "frame_loop.hpp"
 #include "track_options.hpp"
 
 namespace aquavis::cli {
@@ -46,44 +47,47 @@ struct TrackCommand {
     const Box initial = parse_box(init);
     track.check();  // bad options fail before any file is touched
     auto source = io::open_source(input);
-    auto open = [](const std::string& path) {
-      std::ofstream out;
-      if (path.empty()) return out;
-      out.open(path);
-      if (!out) throw Error(ErrorKind::io, path + ": cannot write");
-      return out;
-    };
-    std::ofstream boxes_out = open(boxes), json_out = open(json);
+    LineFile boxes_out = boxes.empty() ? LineFile() : LineFile(boxes), json_out = json.empty() ? LineFile() : LineFile(json);
     auto dev = device.open();
     auto tracker = track.make(*dev);
-    Progress progress(source->frame_count(), !quiet);
-    int frames = 0, lost_frames = 0;
-    for (int n = 1;; ++n) {
-      std::optional<io::Frame> frame;
-      try {
-        frame = source->next();
-      } catch (const Error& e) {
-        if (e.kind() != ErrorKind::io || source->kind() != io::MediaKind::folder || n == 1) throw;
-        // A corrupt frame: the tracker cannot see it; its row repeats the last box, marked in the JSON.
-        spdlog::warn("skipping frame {}: {}", n, e.what());
-        continue;
-      }
-      if (!frame) break;
-      const TrackResult r = n == 1 ? tracker->init(frame->image.view(), initial) : tracker->update(frame->image.view());
-      ++frames;
-      lost_frames += r.state == TrackState::lost;
-      if (boxes_out.is_open()) boxes_out << csv(n == 1 ? initial : r.box) << "\n" << std::flush;
+    int lost_frames = 0;
+    std::optional<TrackResult> last;  // the last frame's result, with the box written for it
+    auto write = [&](int n, const TrackResult& r, bool corrupt) {
+      if (boxes_out.is_open()) boxes_out.write(csv(r.box));
       if (json_out.is_open()) {
-        const Box& b = n == 1 ? initial : r.box;
-        json_out << nlohmann::json{{"frame", n}, {"box", {b.x, b.y, b.w, b.h}}, {"state", std::string(to_string(r.state))},
-                                   {"score", r.score}}.dump()
-                 << "\n" << std::flush;
+        nlohmann::json line{{"frame", n}, {"box", {r.box.x, r.box.y, r.box.w, r.box.h}}, {"state", std::string(to_string(r.state))},
+                            {"score", r.score}};
+        if (corrupt) line["corrupt"] = true;
+        json_out.write(line.dump());
       }
-      progress.tick();
-    }
-    progress.done();
-    if (frames == 0) throw Error(ErrorKind::io, input + ": no decodable frames");
-    spdlog::info("track: {} frames{}", frames, lost_frames ? ", target lost for the last " + std::to_string(lost_frames) : "");
+    };
+    FrameHandlers handlers;
+    handlers.on_frame = [&](const FrameSlot& slot) {
+      if (!slot.frame) {
+        // A corrupt frame: the tracker cannot see it; its row repeats the last box (so every later row
+        // stays on its frame), marked in the JSON. The first frame is the one --init is a box on.
+        if (!last) throw Error(ErrorKind::io, input + ": the first frame cannot be decoded, and --init is its box");
+        write(slot.number, *last, true);
+        return;
+      }
+      const bool first = !last;
+      TrackResult r = first ? tracker->init(slot.frame->image.view(), initial) : tracker->update(slot.frame->image.view());
+      if (first) r.box = initial;  // the first row is the initial box as given
+      lost_frames += r.state == TrackState::lost;
+      write(slot.number, r, false);
+      last = r;
+    };
+    handlers.close = [&] {
+      boxes_out.close();
+      json_out.close();
+    };
+    handlers.report = [&](const LoopResult& result) {
+      const std::string corrupt = result.corrupt_note();
+      spdlog::info("track: {} frames{}{}{}", result.frames, lost_frames ? ", target lost for the last " + std::to_string(lost_frames) : "",
+                   corrupt.empty() ? "" : ", " + corrupt + ": their rows repeat the last box",
+                   result.end == LoopEnd::end_of_input ? "" : "; ended: " + result.reason());
+    };
+    run_frame_loop(*source, {input, 0, !quiet}, handlers);
   }
 };
 
