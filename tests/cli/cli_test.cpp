@@ -321,6 +321,20 @@ TEST_F(Cli, TrackNeedsItsFirstFrame) {
   EXPECT_NE(r.output.find("the first frame cannot be decoded"), std::string::npos) << r.output;
 }
 
+TEST_F(Cli, EnhanceSkipsACorruptFileOfAFolder) {
+  fs::create_directories(dir / "in");
+  write_png("in/a.png", 20, 10);
+  cut_to_a_third(write_png("in/b.png", 20, 10));
+  write_png("in/c.png", 20, 10);
+  const auto r = run("enhance " + (dir / "in").string() + " -o " + (dir / "out").string() + " --backend cpu -q");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("skipping frame 2"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("enhanced 2 frame(s)"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(dir / "out/a.png"));
+  EXPECT_FALSE(fs::exists(dir / "out/b.png"));
+  EXPECT_TRUE(fs::exists(dir / "out/c.png"));
+}
+
 TEST_F(Cli, BadTrackInputsAreClearErrors) {
   write_tracking_sequence(dir / "seq", 3);
   const std::string base = "track " + (dir / "seq").string() + " --backend cpu -q";

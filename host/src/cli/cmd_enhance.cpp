@@ -6,6 +6,7 @@
 #include "aquavis/io.hpp"
 #include "cli_common.hpp"
 #include "enhance_options.hpp"
+#include "frame_loop.hpp"
 
 namespace aquavis::cli {
 namespace {
@@ -19,29 +20,36 @@ struct EnhanceCommand {
   void run() const {
     const MsrcrParams params = msrcr.params();
     auto source = io::open_source(input);
-    auto first = source->next();  // read before anything is created: a bad input writes nothing
-    if (!first) throw Error(ErrorKind::io, input + ": no frames");
-    auto sink = io::open_sink(output, source->kind(), source->fps());
-    auto dev = device.open();
-    FrameEnhancer enhancer(*dev, params);
-    Progress progress(source->frame_count(), !quiet && source->frame_count().value_or(100) > 3);
-    try {
-      for (std::optional<io::Frame> frame = std::move(first); frame; frame = source->next()) {
-        io::Frame out{enhancer.enhance(frame->image.view()), frame->name, frame->index};
-        sink->write(out);
-        progress.tick();
+    // The output and the device are opened at the first decodable frame: a bad input writes nothing.
+    std::unique_ptr<io::FrameSink> sink;
+    std::unique_ptr<Device> dev;
+    std::unique_ptr<FrameEnhancer> enhancer;
+    FrameHandlers handlers;
+    handlers.on_frame = [&](const FrameSlot& slot) {
+      if (!slot.frame) return;  // a corrupt file of a folder: no output file for it
+      if (!sink) {
+        sink = io::open_sink(output, source->kind(), source->fps());
+        dev = device.open();
+        enhancer = std::make_unique<FrameEnhancer>(*dev, params);
       }
-      sink->close();
-    } catch (const Error&) {
-      progress.done();
-      sink->close();
-      if (sink->frames_written() > 0)
-        spdlog::error("wrote {} complete frame(s) to {} before the error below; the rest is not written",
-                      sink->frames_written(), output);
-      throw;
-    }
-    progress.done();
-    spdlog::info("enhanced {} frame(s) into {}", sink->frames_written(), output);
+      sink->write(io::Frame{enhancer->enhance(slot.frame->image.view()), slot.frame->name, slot.frame->index});
+    };
+    handlers.close = [&] {
+      if (sink) sink->close();
+    };
+    handlers.report = [&](const LoopResult& result) {
+      const int written = sink ? sink->frames_written() : 0;
+      const std::string corrupt = result.corrupt_note();
+      if (result.end == LoopEnd::error || result.end == LoopEnd::input_lost) {
+        if (written > 0)
+          spdlog::error("wrote {} complete frame(s) to {} before {}; the rest is not written", written, output,
+                        result.end == LoopEnd::error ? "the error below" : "the input was lost");
+        return;
+      }
+      spdlog::info("enhanced {} frame(s) into {}{}{}", written, output, corrupt.empty() ? "" : ", " + corrupt,
+                   result.end == LoopEnd::end_of_input ? "" : "; ended: " + result.reason());
+    };
+    run_frame_loop(*source, {input, 0, !quiet && source->frame_count().value_or(100) > 3}, handlers);
   }
 };
 
