@@ -335,6 +335,22 @@ TEST_F(Cli, EnhanceSkipsACorruptFileOfAFolder) {
   EXPECT_TRUE(fs::exists(dir / "out/c.png"));
 }
 
+TEST_F(Cli, AnOutputThatCannotBeWrittenIsAnIoErrorNotAShortFile) {
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full here";
+  write_tracking_sequence(dir / "seq", 4);
+  const std::string seq = (dir / "seq").string();
+  auto r = run("detect " + seq + " --backend cpu -q --boxes /dev/full");
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("/dev/full: cannot write"), std::string::npos) << r.output;
+  r = run("track " + seq + " --init 12,30,16,16 --backend cpu -q --json /dev/full");
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("/dev/full: cannot write"), std::string::npos) << r.output;
+  r = run("run " + seq + " --backend cpu -q --json /dev/full");
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("/dev/full: cannot write"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("ended: stopped by the error below"), std::string::npos) << "the summary is printed: " << r.output;
+}
+
 TEST_F(Cli, BadTrackInputsAreClearErrors) {
   write_tracking_sequence(dir / "seq", 3);
   const std::string base = "track " + (dir / "seq").string() + " --backend cpu -q";
