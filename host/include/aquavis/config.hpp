@@ -2,6 +2,7 @@
 // wake, track, guidance), each with its default, range and meaning; `aquavis config --dump` prints them.
 // Every key is optional: a file sets the keys it names over a base (the defaults), the rest keep theirs.
 // One table in config.cpp holds the keys; the YAML files, the dump and the command line all go through it.
+// Their ranges and help come from aquavis/param_ranges.hpp, the same ranges that validate() checks.
 #pragma once
 #include <filesystem>
 #include <string>
@@ -20,6 +21,8 @@ struct ConfigKeyInfo {
 
 // Every key, in the order of the dump.
 std::vector<ConfigKeyInfo> config_keys();
+// One key; throws Error(invalid_argument) for an unknown key.
+ConfigKeyInfo config_key(std::string_view key);
 
 // Reads a YAML file over `base` and validates the result as a whole (validate(PipelineParams)).
 // Throws Error(io) when the file cannot be read, and Error(invalid_argument) "FILE:LINE: KEY: what is

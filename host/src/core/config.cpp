@@ -1,6 +1,7 @@
 // The one table of configuration keys (aquavis/config.hpp), and its YAML reader and writer. A key is its
-// dotted path, how to reach its field in PipelineParams, its range or names, and its help; the reader,
-// the dump, the command line's overrides and the docs' key list are all made from it.
+// dotted path, how to reach its field in PipelineParams, and for a key of named values its names; its
+// range and help come from its spec (aquavis/param_ranges.hpp, which validate() checks against too).
+// The reader, the dump, the command line's overrides and help, and the docs' key list are all made from it.
 #include "aquavis/config.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -16,16 +17,10 @@
 #include <type_traits>
 
 #include "aquavis/error.hpp"
-#include "background_constants.h"
-#include "fct_constants.h"
-#include "msrcr_constants.h"
-#include "region_constants.h"
-#include "siam_constants.h"
+#include "aquavis/param_ranges.hpp"
 
 namespace aquavis {
 namespace {
-
-constexpr double inf = std::numeric_limits<double>::infinity();
 
 // What is wrong with a value; the caller adds where it came from (origin, line, key).
 struct BadValue {
@@ -49,37 +44,6 @@ std::string number_text(T v) {
   }
 }
 
-struct Range {
-  double lo = -inf, hi = inf;
-  bool lo_open = false, hi_open = false;
-
-  bool contains(double v) const {
-    return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
-  }
-  std::string text() const {
-    if (lo == -inf && hi == inf) return "any finite number";
-    // (appends, not "literal" + string: GCC 12 reports a false -Wrestrict on the latter)
-    std::string out;
-    if (hi == inf) return out.append(lo_open ? "> " : ">= ").append(number_text(lo));
-    if (lo == -inf) return out.append(hi_open ? "< " : "<= ").append(number_text(hi));
-    return out.append(lo_open ? "(" : "[").append(number_text(lo)).append(", ").append(number_text(hi)).append(hi_open ? ")" : "]");
-  }
-  // "is out of range (must be in [3, 5])", "... (must be > 0)"
-  std::string violated_by(const std::string& value) const {
-    const bool interval = lo != -inf && hi != inf;
-    return value + " is out of range (must be " + (interval ? "in " : "") + text() + ")";
-  }
-};
-
-Range at_least(double lo) { return {lo, inf, false, false}; }
-Range above(double lo) { return {lo, inf, true, false}; }
-Range at_most(double hi) { return {-inf, hi, false, false}; }
-Range closed(double lo, double hi) { return {lo, hi, false, false}; }
-Range half_open(double lo, double hi) { return {lo, hi, false, true}; }  // [lo, hi)
-Range open_closed(double lo, double hi) { return {lo, hi, true, false}; }  // (lo, hi]
-Range open_range(double lo, double hi) { return {lo, hi, true, true}; }
-Range any_number() { return {}; }
-
 const std::string& scalar(const Value& v) {
   if (v.list) throw BadValue{"expected one value, got a list"};
   return v.items.front();
@@ -87,7 +51,7 @@ const std::string& scalar(const Value& v) {
 
 // Integers are read as 64-bit, then checked against the key's range and the field's type.
 template <class T>
-T parse_number(const std::string& text, const Range& range) {
+T parse_number(const std::string& text, const ParamRange& range) {
   std::string_view s = text;
   if (!s.empty() && s.front() == '+') s.remove_prefix(1);
   const char* end = s.data() + s.size();
@@ -149,28 +113,34 @@ struct Key {
 template <class Get>
 using FieldOf = std::remove_cvref_t<decltype(std::declval<Get>()(std::declval<PipelineParams&>()))>;
 
-Key section(std::string path, std::string help) { return Key{std::move(path), std::move(help), "", {}, false, nullptr, nullptr}; }
+// The builders take a key's help and range from its spec (param_ranges.cpp); the table below adds how to
+// reach its field and, for keys of named values, the names.
+Key section(std::string path) {
+  std::string help = param_spec(path).help;
+  return Key{std::move(path), std::move(help), "", {}, false, nullptr, nullptr};
+}
 
 template <class Get>
-Key number(std::string path, Get get, Range range, std::string help) {
+Key number(std::string path, Get get) {
   using T = FieldOf<Get>;
-  Key k{std::move(path), std::move(help), range.text(), {}, false, nullptr, nullptr};
+  const ParamRange range = param_range(path);
+  Key k{path, param_spec(path).help, range.text(), {}, false, nullptr, nullptr};
   k.set = [get, range](PipelineParams& p, const Value& v) { get(p) = parse_number<T>(scalar(v), range); };
   k.get = [get](const PipelineParams& p) { return number_text(get(p)); };
   return k;
 }
 
 template <class Get>
-Key flag(std::string path, Get get, std::string help) {
-  Key k{std::move(path), std::move(help), "true | false", {}, false, nullptr, nullptr};
+Key flag(std::string path, Get get) {
+  Key k{path, param_spec(path).help, "true | false", {}, false, nullptr, nullptr};
   k.set = [get](PipelineParams& p, const Value& v) { get(p) = parse_bool(scalar(v)); };
   k.get = [get](const PipelineParams& p) { return number_text(bool(get(p))); };
   return k;
 }
 
 template <class Get, class E = FieldOf<Get>>
-Key named(std::string path, Get get, std::vector<std::pair<std::string, E>> names, std::string help) {
-  Key k{std::move(path), std::move(help), "", {}, false, nullptr, nullptr};
+Key named(std::string path, Get get, std::vector<std::pair<std::string, E>> names) {
+  Key k{path, param_spec(path).help, "", {}, false, nullptr, nullptr};
   for (const auto& n : names) k.choices.push_back(n.first);
   for (const auto& c : k.choices) k.range += (k.range.empty() ? "" : " | ") + c;
   k.set = [get, names, range = k.range](PipelineParams& p, const Value& v) {
@@ -194,8 +164,9 @@ void any_text(std::string_view) {}
 
 // A text checked by `check`, which throws Error naming what is wrong.
 template <class Get>
-Key text(std::string path, Get get, void (*check)(std::string_view), std::string range, std::string help) {
-  Key k{std::move(path), std::move(help), std::move(range), {}, false, nullptr, nullptr};
+Key text(std::string path, Get get, void (*check)(std::string_view)) {
+  const ParamSpec& spec = param_spec(path);
+  Key k{path, spec.help, spec.values, {}, false, nullptr, nullptr};
   k.set = [get, check](PipelineParams& p, const Value& v) {
     const std::string& t = scalar(v);
     try {
@@ -210,9 +181,12 @@ Key text(std::string path, Get get, void (*check)(std::string_view), std::string
 }
 
 template <class Get>
-Key number_list(std::string path, Get get, Range item, std::size_t max_items, std::string help) {
+Key number_list(std::string path, Get get) {
   using T = typename FieldOf<Get>::value_type;
-  Key k{std::move(path), std::move(help), "1 to " + std::to_string(max_items) + " values, each " + item.text(), {}, true, nullptr, nullptr};
+  const ParamSpec& spec = param_spec(path);
+  const ParamRange item = param_range(path);
+  const std::size_t max_items = spec.max_items;
+  Key k{path, spec.help, "1 to " + std::to_string(max_items) + " values, each " + item.text(), {}, true, nullptr, nullptr};
   k.set = [get, item, max_items](PipelineParams& p, const Value& v) {
     if (v.items.empty() || v.items.size() > max_items)
       throw BadValue{"takes 1 to " + std::to_string(max_items) + " values, got " + std::to_string(v.items.size())};
@@ -230,160 +204,105 @@ Key number_list(std::string path, Get get, Range item, std::size_t max_items, st
 
 #define AQV_FIELD(member) [](auto& p) -> auto& { return p.member; }
 
-// The table. Sections come before their keys; the dump keeps this order. DetectorParams::download_mask
+// The table: each key's field and kind (ranges and help: param_ranges.cpp). Sections come before their
+// keys; the dump keeps this order. DetectorParams::download_mask
 // is not a key: the outputs decide it (the command line sets it when masks are written).
 const std::vector<Key>& table() {
   static const std::vector<Key> keys{
-      section("enhance", "Underwater enhancement of every frame (MSRCR: multi-scale retinex with colour restoration)."),
-      flag("enhance.enabled", AQV_FIELD(enhance), "Enhance the frames; false feeds the raw frames to detection and tracking."),
-      section("enhance.msrcr", "MSRCR parameters."),
-      number_list("enhance.msrcr.sigmas", AQV_FIELD(msrcr.sigmas), open_closed(0, 10000), AQV_MSRCR_MAX_SCALES,
-                  "Gaussian scales of the retinex (px; the spherical robot's values at 320x240)."),
-      number("enhance.msrcr.low_clip_percent", AQV_FIELD(msrcr.low_clip_percent), half_open(0, 100),
-             "Colour balance (output balance): percent of pixels saturated to black (low + high < 100)."),
-      number("enhance.msrcr.high_clip_percent", AQV_FIELD(msrcr.high_clip_percent), half_open(0, 100),
-             "Colour balance (output balance): percent of pixels saturated to white."),
-      number("enhance.msrcr.alpha", AQV_FIELD(msrcr.alpha), closed(1, 1000),
-             "Colour restoration: CRF_c = ln(alpha * I_c) - ln(sum_k I_k)."),
-      named("enhance.msrcr.output", AQV_FIELD(msrcr.output),
-            {{"balance", MsrcrOutput::balance}, {"gain", MsrcrOutput::gain_offset}},
-            "How the retinex values become pixels: simplest colour balance, or gain * v + offset."),
-      number("enhance.msrcr.gain", AQV_FIELD(msrcr.gain), any_number(), "Gain of output gain."),
-      number("enhance.msrcr.offset", AQV_FIELD(msrcr.offset), any_number(), "Offset of output gain (grey levels)."),
-      flag("enhance.msrcr.gray", AQV_FIELD(msrcr.gray), "Grey-only MSR (the FPGA core's path): no colour restoration, one channel out."),
-      number("enhance.msrcr.sigma_reference_width", AQV_FIELD(msrcr.sigma_reference_width), at_least(0),
-             "When > 0, the sigmas are multiplied by frame width / this width (px); 0: used as given."),
-      number("enhance.msrcr.box_passes", AQV_FIELD(msrcr.box_passes), closed(1, AQV_MSRCR_MAX_BOX_PASSES),
-             "Extended-box passes per direction approximating each Gaussian."),
+      section("enhance"),
+      flag("enhance.enabled", AQV_FIELD(enhance)),
+      section("enhance.msrcr"),
+      number_list("enhance.msrcr.sigmas", AQV_FIELD(msrcr.sigmas)),
+      number("enhance.msrcr.low_clip_percent", AQV_FIELD(msrcr.low_clip_percent)),
+      number("enhance.msrcr.high_clip_percent", AQV_FIELD(msrcr.high_clip_percent)),
+      number("enhance.msrcr.alpha", AQV_FIELD(msrcr.alpha)),
+      named("enhance.msrcr.output", AQV_FIELD(msrcr.output), {{"balance", MsrcrOutput::balance}, {"gain", MsrcrOutput::gain_offset}}),
+      number("enhance.msrcr.gain", AQV_FIELD(msrcr.gain)),
+      number("enhance.msrcr.offset", AQV_FIELD(msrcr.offset)),
+      flag("enhance.msrcr.gray", AQV_FIELD(msrcr.gray)),
+      number("enhance.msrcr.sigma_reference_width", AQV_FIELD(msrcr.sigma_reference_width)),
+      number("enhance.msrcr.box_passes", AQV_FIELD(msrcr.box_passes)),
 
-      section("detect", "Moving-target detection: background model, 3x3 morphology, connected regions. It looks for the "
-                        "target in detect mode (the idle mode) and keeps running in track mode to verify the track."),
-      number("detect.every", AQV_FIELD(detect_every), at_least(1),
-             "Idle mode: run the detector on every n-th frame (the others report no regions)."),
-      number("detect.downscale", AQV_FIELD(detect.downscale), closed(1, AQV_DOWNSCALE_MAX_FACTOR),
-             "Idle mode: detect on the frame reduced by this integer factor (area mean); regions are mapped back to full size."),
+      section("detect"),
+      number("detect.every", AQV_FIELD(detect_every)),
+      number("detect.downscale", AQV_FIELD(detect.downscale)),
       named("detect.target", AQV_FIELD(detect.target),
             {{"largest", TargetRule::largest}, {"nearest-center", TargetRule::nearest_center},
-             {"nearest-previous", TargetRule::nearest_previous}},
-            "Which region is the target: the largest, the one nearest the image centre, the one nearest the previous target."),
-      number("detect.global_change_fraction", AQV_FIELD(detect.global_change_fraction), open_closed(0, 1),
-             "Global-change guard: above this share of foreground pixels the frame reports no regions and the model "
-             "re-learns; 1 = off."),
-      section("detect.background", "The per-pixel background model."),
+             {"nearest-previous", TargetRule::nearest_previous}}),
+      number("detect.global_change_fraction", AQV_FIELD(detect.global_change_fraction)),
+      section("detect.background"),
       named("detect.background.method", AQV_FIELD(detect.background.method),
-            {{"gmm", BackgroundMethod::gmm}, {"gbm", BackgroundMethod::gbm}},
-            "gmm: adaptive Gaussian mixture (KaewTraKulPong & Bowden); gbm: one Gaussian per pixel."),
-      number("detect.background.components", AQV_FIELD(detect.background.components), closed(3, AQV_GMM_MAX_COMPONENTS),
-             "K: Gaussian components per pixel (gmm)."),
-      number("detect.background.match_sigmas", AQV_FIELD(detect.background.match_sigmas), open_closed(0, 10),
-             "A pixel matches a component within this many standard deviations."),
-      number("detect.background.background_ratio", AQV_FIELD(detect.background.background_ratio), open_range(0, 1),
-             "T: the background is the first components whose weights pass this share."),
-      number("detect.background.history", AQV_FIELD(detect.background.history), at_least(1),
-             "Warm start: learning rate 1 / min(n, history) (frames)."),
-      number("detect.background.learning_rate", AQV_FIELD(detect.background.learning_rate), at_most(1),
-             "< 0: the warm-start rule; 0: frozen model; > 0: this fixed rate per frame."),
-      number("detect.background.initial_sigma", AQV_FIELD(detect.background.initial_sigma), open_closed(0, 255),
-             "Standard deviation of a new component (grey levels)."),
-      number("detect.background.min_sigma", AQV_FIELD(detect.background.min_sigma), open_closed(0, 255),
-             "Floor of a component's standard deviation (grey levels; <= initial_sigma)."),
-      number("detect.background.initial_weight", AQV_FIELD(detect.background.initial_weight), open_range(1e-6, 1),
-             "Weight of a component that replaces the least probable one."),
-      number("detect.background.foreground_rate_factor", AQV_FIELD(detect.background.foreground_rate_factor), closed(0, 1),
-             "gbm: foreground pixels learn at the learning rate times this (absorbs slow changes)."),
-      section("detect.regions", "Post-processing of the foreground mask."),
-      text("detect.regions.morphology", AQV_FIELD(detect.regions.morphology), &check_morphology,
-           "e and d, at most " + std::to_string(AQV_MORPH_MAX_PASSES),
-           "3x3 binary morphology passes in order: e erodes, d dilates (\"ed\" opening, \"de\" closing, \"\" none)."),
-      number("detect.regions.min_area", AQV_FIELD(detect.regions.min_area), at_least(1),
-             "Regions (8-connected) smaller than this are dropped (full-frame pixels)."),
+            {{"gmm", BackgroundMethod::gmm}, {"gbm", BackgroundMethod::gbm}}),
+      number("detect.background.components", AQV_FIELD(detect.background.components)),
+      number("detect.background.match_sigmas", AQV_FIELD(detect.background.match_sigmas)),
+      number("detect.background.background_ratio", AQV_FIELD(detect.background.background_ratio)),
+      number("detect.background.history", AQV_FIELD(detect.background.history)),
+      number("detect.background.learning_rate", AQV_FIELD(detect.background.learning_rate)),
+      number("detect.background.initial_sigma", AQV_FIELD(detect.background.initial_sigma)),
+      number("detect.background.min_sigma", AQV_FIELD(detect.background.min_sigma)),
+      number("detect.background.initial_weight", AQV_FIELD(detect.background.initial_weight)),
+      number("detect.background.foreground_rate_factor", AQV_FIELD(detect.background.foreground_rate_factor)),
+      section("detect.regions"),
+      text("detect.regions.morphology", AQV_FIELD(detect.regions.morphology), &check_morphology),
+      number("detect.regions.min_area", AQV_FIELD(detect.regions.min_area)),
 
-      section("wake", "The wake rule: when to leave detect mode and start the tracker."),
-      number("wake.frames", AQV_FIELD(wake_frames), at_least(1), "The target must be found on this many detection frames in a row..."),
-      number("wake.area", AQV_FIELD(wake_area), at_least(1), "...with at least this area (full-frame pixels)."),
+      section("wake"),
+      number("wake.frames", AQV_FIELD(wake_frames)),
+      number("wake.area", AQV_FIELD(wake_area)),
 
-      section("track", "Track mode: the tracker, started from the detected box at full resolution."),
-      named("track.tracker", AQV_FIELD(tracker), {{"fct", TrackerKind::fct}, {"siam", TrackerKind::siam}},
-            "fct: the fast compressive tracker; siam: the SiamRPN-style tracker (hand-made features or an ONNX backbone). "
-            "Both use track.kalman and track.state.max_predicted."),
-      number("track.verify_frames", AQV_FIELD(verify_frames), at_least(0),
-             "Back to detect mode when the track overlaps no moving region for this many frames in a row; 0 = no check."),
-      section("track.fct", "The fast compressive tracker (Zhang, Zhang & Yang 2014)."),
-      number("track.fct.features", AQV_FIELD(track.features), closed(1, AQV_FCT_MAX_FEATURES), "m: random Haar-like features."),
-      number("track.fct.min_rects", AQV_FIELD(track.min_rects), closed(1, AQV_FCT_MAX_RECTS),
-             "Fewest rectangles per feature (<= max_rects)."),
-      number("track.fct.max_rects", AQV_FIELD(track.max_rects), closed(1, AQV_FCT_MAX_RECTS), "Most rectangles per feature."),
-      number("track.fct.seed", AQV_FIELD(track.seed), closed(0, 4294967295.0), "Seed of the measurement matrix and the sampling."),
-      number("track.fct.positive_radius", AQV_FIELD(track.positive_radius), at_least(1),
-             "Training positives: offsets closer than this (px)."),
-      number("track.fct.negative_inner", AQV_FIELD(track.negative_inner), at_least(0),
-             "Training negatives: offsets from this (px)..."),
-      number("track.fct.negative_outer", AQV_FIELD(track.negative_outer), closed(1, 200), "...to below this (px; > negative_inner)."),
-      number("track.fct.max_negatives", AQV_FIELD(track.max_negatives), at_least(1), "Most training negatives per frame."),
-      number("track.fct.learning_rate", AQV_FIELD(track.learning_rate), half_open(0, 1),
-             "lambda: weight of the old classifier in each update."),
-      number("track.fct.coarse_radius", AQV_FIELD(track.coarse_radius), closed(1, 200), "Coarse search radius (px)..."),
-      number("track.fct.coarse_step", AQV_FIELD(track.coarse_step), at_least(1), "...at this step (px)."),
-      number("track.fct.fine_radius", AQV_FIELD(track.fine_radius), closed(1, 200), "Fine search radius around the coarse best (px)..."),
-      number("track.fct.fine_step", AQV_FIELD(track.fine_step), at_least(1), "...at this step (px)."),
-      number("track.fct.min_sigma", AQV_FIELD(track.min_sigma), above(0), "Floor of a feature's standard deviation (feature units)."),
-      section("track.siam", "The SiamRPN-style tracker (Li et al. 2018): feature maps of an exemplar and a search crop, "
-                            "up-channel correlation, SiamRPN's proposal selection."),
-      number("track.siam.exemplar_cells", AQV_FIELD(siam.exemplar_cells), closed(4, AQV_XCORR_MAX_TEMPLATE),
-             "Template maps: this many cells a side (8 x 8 samples each)."),
-      number("track.siam.search_cells", AQV_FIELD(siam.search_cells), closed(5, 64),
-             "Search maps: this many cells a side (> exemplar_cells)."),
-      number("track.siam.context", AQV_FIELD(siam.context), closed(0, 4),
-             "Exemplar side sqrt((w + p)(h + p)) with p = context (w + h)."),
-      number_list("track.siam.anchor_ratios", AQV_FIELD(siam.anchor_ratios), above(0), 12,
-                  "Anchors: width / height ratios at the target's area."),
-      number("track.siam.background_offset", AQV_FIELD(siam.background_offset), open_closed(0, 2),
-             "Background kernels: crops displaced by this share of the exemplar side."),
-      number("track.siam.mask_margin", AQV_FIELD(siam.mask_margin), at_least(0),
-             "The kernels see the target's box widened by this many cells."),
-      number("track.siam.penalty_k", AQV_FIELD(siam.penalty_k), at_least(0), "Scale/aspect change penalty exp(-(change - 1) k)."),
-      number("track.siam.window_influence", AQV_FIELD(siam.window_influence), closed(0, 1),
-             "Weight of the cosine window against the penalised class score."),
-      number("track.siam.size_rate", AQV_FIELD(siam.size_rate), closed(0, 1), "Size smoothing: share of the new size taken."),
-      number("track.siam.max_shift", AQV_FIELD(siam.max_shift), above(0), "Regression: at most this many cells of sub-cell shift..."),
-      number("track.siam.max_scale_step", AQV_FIELD(siam.max_scale_step), half_open(0, 1), "...and this relative size change a frame."),
-      number("track.siam.nms_iou", AQV_FIELD(siam.nms_iou), open_closed(0, 1),
-             "Proposals overlapping a better one by more than this are suppressed."),
-      number("track.siam.nms_candidates", AQV_FIELD(siam.nms_candidates), at_least(1), "Best penalised proposals that NMS looks at."),
-      number("track.siam.refresh_rate", AQV_FIELD(siam.refresh_rate), closed(0, 1),
-             "Template refresh weight on a confident frame; 0: never."),
-      number("track.siam.refresh_interval", AQV_FIELD(siam.refresh_interval), at_least(1),
-             "At most one refresh every this many frames, with the decay of that many per-frame refreshes."),
-      number("track.siam.refresh_score", AQV_FIELD(siam.refresh_score), any_number(), "A frame is confident from this class score..."),
-      number("track.siam.distractor_ratio", AQV_FIELD(siam.distractor_ratio), at_least(0),
-             "...when its best other proposal scores below this times the best."),
-      number("track.siam.min_score", AQV_FIELD(siam.min_score), any_number(), "Below this class score a frame is predicted."),
-      text("track.siam.backbone_onnx", AQV_FIELD(siam.backbone_onnx), &any_text, "a file path or \"\"",
-           "ONNX backbone (trained weights) run by OpenCV DNN in place of the hand-made features; \"\": hand-made features."),
-      section("track.kalman", "Motion prediction of the target's centre (time in frames)."),
+      section("track"),
+      named("track.tracker", AQV_FIELD(tracker), {{"fct", TrackerKind::fct}, {"siam", TrackerKind::siam}}),
+      number("track.verify_frames", AQV_FIELD(verify_frames)),
+      section("track.fct"),
+      number("track.fct.features", AQV_FIELD(track.features)),
+      number("track.fct.min_rects", AQV_FIELD(track.min_rects)),
+      number("track.fct.max_rects", AQV_FIELD(track.max_rects)),
+      number("track.fct.seed", AQV_FIELD(track.seed)),
+      number("track.fct.positive_radius", AQV_FIELD(track.positive_radius)),
+      number("track.fct.negative_inner", AQV_FIELD(track.negative_inner)),
+      number("track.fct.negative_outer", AQV_FIELD(track.negative_outer)),
+      number("track.fct.max_negatives", AQV_FIELD(track.max_negatives)),
+      number("track.fct.learning_rate", AQV_FIELD(track.learning_rate)),
+      number("track.fct.coarse_radius", AQV_FIELD(track.coarse_radius)),
+      number("track.fct.coarse_step", AQV_FIELD(track.coarse_step)),
+      number("track.fct.fine_radius", AQV_FIELD(track.fine_radius)),
+      number("track.fct.fine_step", AQV_FIELD(track.fine_step)),
+      number("track.fct.min_sigma", AQV_FIELD(track.min_sigma)),
+      section("track.siam"),
+      number("track.siam.exemplar_cells", AQV_FIELD(siam.exemplar_cells)),
+      number("track.siam.search_cells", AQV_FIELD(siam.search_cells)),
+      number("track.siam.context", AQV_FIELD(siam.context)),
+      number_list("track.siam.anchor_ratios", AQV_FIELD(siam.anchor_ratios)),
+      number("track.siam.background_offset", AQV_FIELD(siam.background_offset)),
+      number("track.siam.mask_margin", AQV_FIELD(siam.mask_margin)),
+      number("track.siam.penalty_k", AQV_FIELD(siam.penalty_k)),
+      number("track.siam.window_influence", AQV_FIELD(siam.window_influence)),
+      number("track.siam.size_rate", AQV_FIELD(siam.size_rate)),
+      number("track.siam.max_shift", AQV_FIELD(siam.max_shift)),
+      number("track.siam.max_scale_step", AQV_FIELD(siam.max_scale_step)),
+      number("track.siam.nms_iou", AQV_FIELD(siam.nms_iou)),
+      number("track.siam.nms_candidates", AQV_FIELD(siam.nms_candidates)),
+      number("track.siam.refresh_rate", AQV_FIELD(siam.refresh_rate)),
+      number("track.siam.refresh_interval", AQV_FIELD(siam.refresh_interval)),
+      number("track.siam.refresh_score", AQV_FIELD(siam.refresh_score)),
+      number("track.siam.distractor_ratio", AQV_FIELD(siam.distractor_ratio)),
+      number("track.siam.min_score", AQV_FIELD(siam.min_score)),
+      text("track.siam.backbone_onnx", AQV_FIELD(siam.backbone_onnx), &any_text),
+      section("track.kalman"),
       named("track.kalman.model", AQV_FIELD(track.kalman),
             {{"cv", KalmanModel::constant_velocity}, {"ca", KalmanModel::constant_acceleration}, {"imm", KalmanModel::interacting},
-             {"off", KalmanModel::off}},
-            "imm: constant velocity mixed with holding still (follows steady motion, falls back to the last position on erratic motion); cv: constant velocity; ca: constant acceleration (the amphibious-robot paper); off: search around the last position."),
-      number("track.kalman.process_noise", AQV_FIELD(track.process_noise), above(0),
-             "q: spectral density of the white acceleration (cv, imm) or jerk (ca) (px^2/frame^k)."),
-      number("track.kalman.measurement_noise", AQV_FIELD(track.measurement_noise), above(0),
-             "r: variance of a measured position (px^2); imm: also the variance of the still model's random step."),
-      number("track.kalman.still_step_rate", AQV_FIELD(track.still_step_rate), closed(0, 1),
-             "imm: the still model's step variance follows the measured steps (weight of the newest; 0: stays r). For low frame rates."),
-      section("track.state", "Tracking, predicted and lost: the tracker's state from its confidence."),
-      number("track.state.min_confidence", AQV_FIELD(track.min_confidence), half_open(0, 10),
-             "Below this confidence (score / typical score) a frame is predicted; 0: when the best candidate looks like background."),
-      number("track.state.confidence_memory", AQV_FIELD(track.confidence_memory), open_closed(0, 1),
-             "Weight of the newest frame in the typical score (exponential mean)."),
-      number("track.state.max_predicted", AQV_FIELD(track.max_predicted), at_least(0),
-             "Predicted frames in a row before the target is lost (and the pipeline goes back to detect mode)."),
+             {"off", KalmanModel::off}}),
+      number("track.kalman.process_noise", AQV_FIELD(track.process_noise)),
+      number("track.kalman.measurement_noise", AQV_FIELD(track.measurement_noise)),
+      number("track.kalman.still_step_rate", AQV_FIELD(track.still_step_rate)),
+      section("track.state"),
+      number("track.state.min_confidence", AQV_FIELD(track.min_confidence)),
+      number("track.state.confidence_memory", AQV_FIELD(track.confidence_memory)),
+      number("track.state.max_predicted", AQV_FIELD(track.max_predicted)),
 
-      section("guidance", "Steering from the track box, as the small AUV does it."),
-      number("guidance.size_setpoint", AQV_FIELD(guidance.size_setpoint), open_closed(0, 1),
-             "Wanted box size: sqrt(box area / frame area); forward below it, back above."),
-      number("guidance.dead_band", AQV_FIELD(guidance.dead_band), half_open(0, 1),
-             "|offset| and |size ratio - 1| within this: no command on that axis (hold)."),
+      section("guidance"),
+      number("guidance.size_setpoint", AQV_FIELD(guidance.size_setpoint)),
+      number("guidance.dead_band", AQV_FIELD(guidance.dead_band)),
   };
   return keys;
 }
@@ -494,6 +413,11 @@ std::vector<ConfigKeyInfo> config_keys() {
   for (const auto& k : table())
     if (!k.is_section()) out.push_back({k.path, k.range, k.help});
   return out;
+}
+
+ConfigKeyInfo config_key(std::string_view key) {
+  const Key& k = key_or_throw(key, "config_key");
+  return {k.path, k.range, k.help};
 }
 
 PipelineParams parse_config(std::string_view yaml, std::string_view origin, const PipelineParams& base) {
