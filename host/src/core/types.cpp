@@ -1,4 +1,5 @@
-// Small shared helpers of the plain types: descriptions, view checks, parameter validation, errors.
+// Small shared helpers of the plain types: descriptions, view checks, parameter validation (against the
+// ranges of param_ranges.cpp), errors.
 #include <cmath>
 #include <string>
 
@@ -7,11 +8,9 @@
 #include "aquavis/background_params.hpp"
 #include "aquavis/msrcr_params.hpp"
 #include "aquavis/fct_params.hpp"
+#include "aquavis/param_ranges.hpp"
 #include "aquavis/region_params.hpp"
-#include "background_constants.h"
-#include "msrcr_constants.h"
 #include "region_constants.h"
-#include "fct_constants.h"
 
 namespace aquavis {
 
@@ -46,33 +45,53 @@ void check_view(const ConstImageView& v, const char* what) {
                                                  " is smaller than a row (" + std::to_string(v.desc.row_bytes()) + " bytes)");
 }
 
+namespace {
+
+// The checks of one stage's parameters: a single field against its key's range (param_ranges.cpp, the
+// range the dump shows), or anything else by hand; errors read "STAGE: NAME must be RANGE".
+class Checks {
+ public:
+  explicit Checks(std::string stage) : stage_(std::move(stage)) {}
+  [[noreturn]] void fail(const std::string& what) const { throw Error(ErrorKind::invalid_argument, stage_ + ": " + what); }
+  void range(double value, std::string_view key, const std::string& name, const std::string& note = "") const {
+    const ParamRange& r = param_range(key);
+    if (!r.contains(value)) fail(name + " must be " + r.requirement() + note);
+  }
+
+ private:
+  std::string stage_;
+};
+
+}  // namespace
+
 void validate(const MsrcrParams& p) {
-  auto bad = [](const std::string& m) { throw Error(ErrorKind::invalid_argument, "MSRCR: " + m); };
-  if (p.sigmas.empty()) bad("at least one sigma is needed");
-  if (p.sigmas.size() > AQV_MSRCR_MAX_SCALES) bad("at most " + std::to_string(AQV_MSRCR_MAX_SCALES) + " sigmas are supported");
+  const Checks check("MSRCR");
+  const ParamSpec& sigmas = param_spec("enhance.msrcr.sigmas");
+  if (p.sigmas.empty()) check.fail("at least one sigma is needed");
+  if (p.sigmas.size() > sigmas.max_items) check.fail("at most " + std::to_string(sigmas.max_items) + " sigmas are supported");
   for (float s : p.sigmas)
-    if (!std::isfinite(s) || s <= 0.0f || s > 10000.0f) bad("sigma " + std::to_string(s) + " is outside (0, 10000]");
-  if (!(p.low_clip_percent >= 0 && p.low_clip_percent < 100)) bad("low clip percent must be in [0, 100)");
-  if (!(p.high_clip_percent >= 0 && p.high_clip_percent < 100)) bad("high clip percent must be in [0, 100)");
-  if (!(p.low_clip_percent + p.high_clip_percent < 100)) bad("low + high clip percents must stay below 100");
-  if (!(p.alpha >= 1.0f && p.alpha <= 1000.0f)) bad("alpha must be in [1, 1000]");
-  if (!std::isfinite(p.gain) || !std::isfinite(p.offset)) bad("gain and offset must be finite");
-  if (p.sigma_reference_width < 0) bad("sigma reference width must be >= 0");
-  if (p.box_passes < 1 || p.box_passes > AQV_MSRCR_MAX_BOX_PASSES)
-    bad("box passes must be in [1, " + std::to_string(AQV_MSRCR_MAX_BOX_PASSES) + "]");
+    if (!sigmas.range->contains(s)) check.fail("sigma " + std::to_string(s) + " is outside " + sigmas.range->text());
+  check.range(p.low_clip_percent, "enhance.msrcr.low_clip_percent", "low clip percent");
+  check.range(p.high_clip_percent, "enhance.msrcr.high_clip_percent", "high clip percent");
+  if (!(p.low_clip_percent + p.high_clip_percent < 100)) check.fail("low + high clip percents must stay below 100");
+  check.range(p.alpha, "enhance.msrcr.alpha", "alpha");
+  if (!std::isfinite(p.gain) || !std::isfinite(p.offset)) check.fail("gain and offset must be finite");
+  check.range(p.sigma_reference_width, "enhance.msrcr.sigma_reference_width", "sigma reference width");
+  check.range(p.box_passes, "enhance.msrcr.box_passes", "box passes");
 }
 
 void validate(const BackgroundParams& p) {
-  auto bad = [](const std::string& m) { throw Error(ErrorKind::invalid_argument, "background model: " + m); };
-  if (p.components < 3 || p.components > AQV_GMM_MAX_COMPONENTS) bad("components must be in [3, 5]");
-  if (!(p.match_sigmas > 0.0f && p.match_sigmas <= 10.0f)) bad("match sigmas must be in (0, 10]");
-  if (!(p.background_ratio > 0.0f && p.background_ratio < 1.0f)) bad("background ratio must be in (0, 1)");
-  if (p.history < 1) bad("history must be >= 1");
-  if (!(p.learning_rate <= 1.0f) || std::isnan(p.learning_rate)) bad("learning rate must be <= 1 (< 0: automatic, 0: frozen)");
-  if (!(p.initial_sigma > 0.0f && p.initial_sigma <= 255.0f)) bad("initial sigma must be in (0, 255]");
-  if (!(p.min_sigma > 0.0f && p.min_sigma <= p.initial_sigma)) bad("min sigma must be in (0, initial sigma]");
-  if (!(p.initial_weight > AQV_GMM_MIN_WEIGHT && p.initial_weight < 1.0f)) bad("initial weight must be in (1e-6, 1)");
-  if (!(p.foreground_rate_factor >= 0.0f && p.foreground_rate_factor <= 1.0f)) bad("foreground rate factor must be in [0, 1]");
+  const Checks check("background model");
+  check.range(p.components, "detect.background.components", "components");
+  check.range(p.match_sigmas, "detect.background.match_sigmas", "match sigmas");
+  check.range(p.background_ratio, "detect.background.background_ratio", "background ratio");
+  check.range(p.history, "detect.background.history", "history");
+  check.range(p.learning_rate, "detect.background.learning_rate", "learning rate", " (< 0: automatic, 0: frozen)");
+  check.range(p.initial_sigma, "detect.background.initial_sigma", "initial sigma");
+  check.range(p.min_sigma, "detect.background.min_sigma", "min sigma");
+  if (p.min_sigma > p.initial_sigma) check.fail("min sigma must be <= initial sigma");
+  check.range(p.initial_weight, "detect.background.initial_weight", "initial weight");
+  check.range(p.foreground_rate_factor, "detect.background.foreground_rate_factor", "foreground rate factor");
 }
 
 void check_morphology(std::string_view passes) {
@@ -87,26 +106,33 @@ void check_morphology(std::string_view passes) {
 
 void validate(const RegionParams& p) {
   check_morphology(p.morphology);
-  if (p.min_area < 1) throw Error(ErrorKind::invalid_argument, "regions: min area must be >= 1, got " + std::to_string(p.min_area));
+  Checks("regions").range(static_cast<double>(p.min_area), "detect.regions.min_area", "min area", ", got " + std::to_string(p.min_area));
 }
 
 void validate(const FctParams& p) {
-  auto bad = [](const std::string& m) { throw Error(ErrorKind::invalid_argument, "FCT: " + m); };
-  if (p.features < 1 || p.features > AQV_FCT_MAX_FEATURES) bad("features must be in [1, " + std::to_string(AQV_FCT_MAX_FEATURES) + "]");
-  if (p.min_rects < 1 || p.max_rects > AQV_FCT_MAX_RECTS || p.min_rects > p.max_rects)
-    bad("rectangles per feature must satisfy 1 <= min <= max <= " + std::to_string(AQV_FCT_MAX_RECTS));
-  if (p.positive_radius < 1) bad("positive radius must be >= 1");
-  if (p.negative_inner < 0 || p.negative_outer <= p.negative_inner) bad("negative radii must satisfy 0 <= inner < outer");
-  if (p.max_negatives < 1) bad("max negatives must be >= 1");
-  if (!(p.learning_rate >= 0 && p.learning_rate < 1)) bad("learning rate must be in [0, 1)");
-  if (p.coarse_radius < 1 || p.coarse_step < 1 || p.fine_radius < 1 || p.fine_step < 1) bad("search radii and steps must be >= 1");
-  if (p.coarse_radius > 200 || p.fine_radius > 200 || p.negative_outer > 200) bad("radii above 200 px are not supported");
-  if (!(p.min_sigma > 0) || !std::isfinite(p.min_sigma)) bad("min sigma must be > 0");
-  if (!(p.process_noise > 0) || !(p.measurement_noise > 0)) bad("Kalman noise levels must be > 0");
-  if (!(p.still_step_rate >= 0 && p.still_step_rate <= 1)) bad("still step rate must be in [0, 1]");
-  if (!(p.min_confidence >= 0 && p.min_confidence < 10)) bad("min confidence must be in [0, 10)");
-  if (!(p.confidence_memory > 0 && p.confidence_memory <= 1)) bad("confidence memory must be in (0, 1]");
-  if (p.max_predicted < 0) bad("max predicted frames must be >= 0");
+  const Checks check("FCT");
+  check.range(p.features, "track.fct.features", "features");
+  check.range(p.min_rects, "track.fct.min_rects", "min rects");
+  check.range(p.max_rects, "track.fct.max_rects", "max rects");
+  if (p.min_rects > p.max_rects) check.fail("rectangles per feature must satisfy min rects <= max rects");
+  check.range(p.positive_radius, "track.fct.positive_radius", "positive radius");
+  check.range(p.negative_inner, "track.fct.negative_inner", "negative inner radius");
+  check.range(p.negative_outer, "track.fct.negative_outer", "negative outer radius");
+  if (p.negative_outer <= p.negative_inner) check.fail("negative radii must satisfy inner < outer");
+  check.range(p.max_negatives, "track.fct.max_negatives", "max negatives");
+  check.range(p.learning_rate, "track.fct.learning_rate", "learning rate");
+  check.range(p.coarse_radius, "track.fct.coarse_radius", "coarse radius");
+  check.range(p.coarse_step, "track.fct.coarse_step", "coarse step");
+  check.range(p.fine_radius, "track.fct.fine_radius", "fine radius");
+  check.range(p.fine_step, "track.fct.fine_step", "fine step");
+  check.range(p.min_sigma, "track.fct.min_sigma", "min sigma");
+  if (!std::isfinite(p.min_sigma)) check.fail("min sigma must be finite");
+  check.range(p.process_noise, "track.kalman.process_noise", "Kalman process noise");
+  check.range(p.measurement_noise, "track.kalman.measurement_noise", "Kalman measurement noise");
+  check.range(p.still_step_rate, "track.kalman.still_step_rate", "still step rate");
+  check.range(p.min_confidence, "track.state.min_confidence", "min confidence");
+  check.range(p.confidence_memory, "track.state.confidence_memory", "confidence memory");
+  check.range(p.max_predicted, "track.state.max_predicted", "max predicted frames");
 }
 
 }  // namespace aquavis
