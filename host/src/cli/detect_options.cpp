@@ -12,18 +12,16 @@ PipelineParams DetectOptions::standalone_defaults() {
 }
 
 void DetectOptions::add_to(CLI::App& cmd, const PipelineParams& defaults, const std::string& learning_rate_flag) {
-  keys.add(cmd, "--method", "detect.background.method", "gmm (Gaussian mixture, KaewTraKulPong-Bowden) or gbm (one Gaussian)", defaults);
-  keys.add(cmd, "--components", "detect.background.components", "GMM components per pixel", defaults);
-  keys.add(cmd, learning_rate_flag, "detect.background.learning_rate", "< 0: 1/min(n, history); 0: frozen model; > 0: fixed",
-           defaults);
-  keys.add(cmd, "--history", "detect.background.history", "frames of the warm-start learning rate", defaults);
-  keys.add(cmd, "--background-ratio", "detect.background.background_ratio", "T: weight share that is background", defaults);
-  keys.add(cmd, "--morphology", "detect.regions.morphology", "3x3 passes in order: e = erode, d = dilate (\"\" = none)", defaults);
-  keys.add(cmd, "--min-area", "detect.regions.min_area", "drop regions smaller than this many pixels (at full resolution)", defaults);
-  keys.add(cmd, "--target", "detect.target", "target rule", defaults);
-  keys.add(cmd, "--downscale", "detect.downscale", "detect on the frame reduced by this integer factor (idle mode)", defaults);
-  keys.add(cmd, "--global-change", "detect.global_change_fraction",
-           "foreground share above which a frame is a global change (re-learn); 1 = off", defaults);
+  keys.add(cmd, "--method", "detect.background.method", defaults);
+  keys.add(cmd, "--components", "detect.background.components", defaults);
+  keys.add(cmd, learning_rate_flag, "detect.background.learning_rate", defaults);
+  keys.add(cmd, "--history", "detect.background.history", defaults);
+  keys.add(cmd, "--background-ratio", "detect.background.background_ratio", defaults);
+  keys.add(cmd, "--morphology", "detect.regions.morphology", defaults);
+  keys.add(cmd, "--min-area", "detect.regions.min_area", defaults);
+  keys.add(cmd, "--target", "detect.target", defaults);
+  keys.add(cmd, "--downscale", "detect.downscale", defaults);
+  keys.add(cmd, "--global-change", "detect.global_change_fraction", defaults);
   cmd.add_option("--roi", roi_file, "mask image: nonzero = region of interest (CDnet ROI.bmp works)");
 }
 

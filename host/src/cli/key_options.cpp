@@ -1,18 +1,21 @@
 #include "key_options.hpp"
 
 #include "aquavis/error.hpp"
+#include "aquavis/param_ranges.hpp"
 
 namespace aquavis::cli {
 namespace {
 
+// " [KEY: RANGE; default VALUE]": the range (or names) as the dump writes it.
 std::string key_note(const std::string& key, const PipelineParams& defaults) {
-  std::string note = " [" + key;
-  const auto choices = config_choices(key);
-  if (!choices.empty()) {
-    note += ": ";
-    for (std::size_t i = 0; i < choices.size(); ++i) note += (i ? " | " : "") + choices[i];
-  }
-  return note + "; default " + config_value(defaults, key) + "]";
+  return " [" + key + ": " + config_key(key).range + "; default " + config_value(defaults, key) + "]";
+}
+
+// A key's help as an option's: "Coarse search radius (px)..." goes on in the next key of the dump, which
+// the option does not show.
+std::string standalone(std::string help) {
+  if (help.size() > 3 && help.ends_with("...")) help.replace(help.size() - 3, 3, ".");
+  return help;
 }
 
 std::string first_name(const CLI::Option* option) {
@@ -21,16 +24,24 @@ std::string first_name(const CLI::Option* option) {
 
 }  // namespace
 
+CLI::Option* KeyOptions::add(CLI::App& cmd, const std::string& flags, const std::string& key, const PipelineParams& defaults) {
+  return add(cmd, flags, key, standalone(config_key(key).help), defaults);
+}
+
 CLI::Option* KeyOptions::add(CLI::App& cmd, const std::string& flags, const std::string& key, const std::string& help,
                              const PipelineParams& defaults) {
   Binding& b = bindings_.emplace_back();
   b.keys = {key};
   b.option = cmd.add_option(flags, b.value, help + key_note(key, defaults));
   const auto choices = config_choices(key);
-  std::string type = choices.empty() ? "VALUE" : "";
+  std::string type = choices.empty() ? (param_spec(key).max_items > 0 ? "A,B,..." : "VALUE") : "";
   for (const auto& c : choices) type += (type.empty() ? "" : "|") + c;
   b.option->type_name(type);
   return b.option;
+}
+
+CLI::Option* KeyOptions::add_switch(CLI::App& cmd, const std::string& flags, const std::string& key, const std::string& value) {
+  return add_switch(cmd, flags, key, value, standalone(config_key(key).help));
 }
 
 CLI::Option* KeyOptions::add_switch(CLI::App& cmd, const std::string& flags, const std::string& key, const std::string& value,
@@ -49,7 +60,7 @@ CLI::Option* KeyOptions::add_split(CLI::App& cmd, const std::string& flags, cons
   Binding& b = bindings_.emplace_back();
   b.keys = keys;
   std::string note = " [";
-  for (std::size_t i = 0; i < keys.size(); ++i) note += (i ? ", " : "") + keys[i];
+  for (std::size_t i = 0; i < keys.size(); ++i) note += (i ? ", " : "") + keys[i] + ": " + config_key(keys[i]).range;
   note += "; default ";
   for (std::size_t i = 0; i < keys.size(); ++i) note += (i ? "," : "") + config_value(defaults, keys[i]);
   b.option = cmd.add_option(flags, b.value, help + note + "]");
