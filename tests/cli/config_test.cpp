@@ -1,5 +1,6 @@
 // The YAML configuration (aquavis/config.hpp): the dump loads back to the same parameters, every key
-// reaches its own field, and bad files fail naming the file, the line and the key.
+// reaches its own field, and bad files fail naming the file, the line and the key. The ranges that the
+// dump shows are the ones validate() enforces (aquavis/param_ranges.hpp).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -7,12 +8,17 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <limits>
+#include <map>
 #include <optional>
 #include <set>
 #include <sstream>
+#include <type_traits>
 
 #include "aquavis/config.hpp"
 #include "aquavis/error.hpp"
+#include "aquavis/param_ranges.hpp"
 
 namespace aquavis {
 namespace {
@@ -92,6 +98,176 @@ TEST(Config, EveryKeyReachesItsOwnFieldAndRoundTrips) {
     EXPECT_TRUE(contains(dump_config(*p), "Default: " + config_value(defaults, key.path))) << key.path;
   }
   EXPECT_GE(keys.size(), 50u) << "every parameter of every stage";
+}
+
+TEST(Params, EveryKeyTakesItsRangeAndHelpFromItsSpec) {
+  std::set<std::string> keys;
+  for (const auto& key : config_keys()) {
+    keys.insert(key.path);
+    const ParamSpec& spec = param_spec(key.path);
+    EXPECT_EQ(key.help, spec.help) << key.path;
+    if (spec.range && spec.max_items == 0) { EXPECT_EQ(key.range, spec.range->text()) << key.path; }
+    if (spec.range && spec.max_items > 0) { EXPECT_TRUE(contains(key.range, "each " + spec.range->text())) << key.path; }
+    if (!spec.values.empty()) { EXPECT_EQ(key.range, spec.values) << key.path; }
+    EXPECT_EQ(config_key(key.path).range, key.range) << key.path;
+  }
+  for (const auto& spec : param_specs()) {  // no spec without its key or the section of some key
+    const bool section = std::any_of(keys.begin(), keys.end(), [&](const std::string& k) { return k.rfind(spec.path + ".", 0) == 0; });
+    EXPECT_TRUE(keys.count(spec.path) || (section && !spec.range)) << spec.path << " is a spec of no key";
+    EXPECT_FALSE(spec.help.empty()) << spec.path;
+  }
+  EXPECT_EQ(param_range("detect.background.components").text(), "[3, 5]");  // AQV_GMM_MAX_COMPONENTS
+  EXPECT_THROW(param_spec("detect.background.nope"), std::logic_error);
+  EXPECT_THROW(param_range("track.tracker"), std::logic_error);
+}
+
+// How the bounds test reaches a number key's field without the reader's range check, and the field's
+// next value towards another (the next float or double, or the next integer).
+struct Field {
+  std::function<void(PipelineParams&, double)> set;
+  std::function<double(double from, double to)> next;
+  std::function<bool(double)> representable;
+  std::function<void(PipelineParams&)> partner;  // keeps the fields that the key is checked against out of the way
+};
+
+template <class Get>
+Field field(Get get, std::function<void(PipelineParams&)> partner = nullptr) {
+  using T = std::remove_cvref_t<decltype(get(std::declval<PipelineParams&>()))>;
+  Field f;
+  f.set = [get](PipelineParams& p, double v) { get(p) = static_cast<T>(v); };
+  f.next = [](double from, double to) {
+    if constexpr (std::is_integral_v<T>) return to > from ? from + 1 : from - 1;
+    else return double(std::nextafter(static_cast<T>(from), static_cast<T>(to)));
+  };
+  f.representable = [](double v) {
+    if constexpr (std::is_integral_v<T>) return v >= double(std::numeric_limits<T>::min()) && v <= double(std::numeric_limits<T>::max());
+    else return true;
+  };
+  f.partner = std::move(partner);
+  return f;
+}
+
+#define AQV_TEST_FIELD(member, ...) field([](PipelineParams& p) -> auto& { return p.member; } __VA_OPT__(, ) __VA_ARGS__)
+
+// Every number key of the table, but the siam tracker's mask_margin and distractor_ratio: validate(SiamParams)
+// (host/src/track/siam_tracker.cpp) does not check them (yet).
+const std::map<std::string, Field>& number_fields() {
+  static const std::map<std::string, Field> fields{
+      {"enhance.msrcr.low_clip_percent", AQV_TEST_FIELD(msrcr.low_clip_percent, [](PipelineParams& p) { p.msrcr.high_clip_percent = 0; })},
+      {"enhance.msrcr.high_clip_percent", AQV_TEST_FIELD(msrcr.high_clip_percent, [](PipelineParams& p) { p.msrcr.low_clip_percent = 0; })},
+      {"enhance.msrcr.alpha", AQV_TEST_FIELD(msrcr.alpha)},
+      {"enhance.msrcr.gain", AQV_TEST_FIELD(msrcr.gain)},
+      {"enhance.msrcr.offset", AQV_TEST_FIELD(msrcr.offset)},
+      {"enhance.msrcr.sigma_reference_width", AQV_TEST_FIELD(msrcr.sigma_reference_width)},
+      {"enhance.msrcr.box_passes", AQV_TEST_FIELD(msrcr.box_passes)},
+      {"detect.every", AQV_TEST_FIELD(detect_every)},
+      {"detect.downscale", AQV_TEST_FIELD(detect.downscale)},
+      {"detect.global_change_fraction", AQV_TEST_FIELD(detect.global_change_fraction)},
+      {"detect.background.components", AQV_TEST_FIELD(detect.background.components)},
+      {"detect.background.match_sigmas", AQV_TEST_FIELD(detect.background.match_sigmas)},
+      {"detect.background.background_ratio", AQV_TEST_FIELD(detect.background.background_ratio)},
+      {"detect.background.history", AQV_TEST_FIELD(detect.background.history)},
+      {"detect.background.learning_rate", AQV_TEST_FIELD(detect.background.learning_rate)},
+      {"detect.background.initial_sigma",
+       AQV_TEST_FIELD(detect.background.initial_sigma, [](PipelineParams& p) { p.detect.background.min_sigma = p.detect.background.initial_sigma; })},
+      {"detect.background.min_sigma", AQV_TEST_FIELD(detect.background.min_sigma, [](PipelineParams& p) { p.detect.background.initial_sigma = 255; })},
+      {"detect.background.initial_weight", AQV_TEST_FIELD(detect.background.initial_weight)},
+      {"detect.background.foreground_rate_factor", AQV_TEST_FIELD(detect.background.foreground_rate_factor)},
+      {"detect.regions.min_area", AQV_TEST_FIELD(detect.regions.min_area)},
+      {"wake.frames", AQV_TEST_FIELD(wake_frames)},
+      {"wake.area", AQV_TEST_FIELD(wake_area)},
+      {"track.verify_frames", AQV_TEST_FIELD(verify_frames)},
+      {"track.fct.features", AQV_TEST_FIELD(track.features)},
+      {"track.fct.min_rects", AQV_TEST_FIELD(track.min_rects, [](PipelineParams& p) { p.track.max_rects = std::max(p.track.max_rects, p.track.min_rects); })},
+      {"track.fct.max_rects", AQV_TEST_FIELD(track.max_rects, [](PipelineParams& p) { p.track.min_rects = std::min(p.track.min_rects, p.track.max_rects); })},
+      {"track.fct.seed", AQV_TEST_FIELD(track.seed)},
+      {"track.fct.positive_radius", AQV_TEST_FIELD(track.positive_radius)},
+      {"track.fct.negative_inner", AQV_TEST_FIELD(track.negative_inner)},
+      {"track.fct.negative_outer", AQV_TEST_FIELD(track.negative_outer, [](PipelineParams& p) { p.track.negative_inner = 0; })},
+      {"track.fct.max_negatives", AQV_TEST_FIELD(track.max_negatives)},
+      {"track.fct.learning_rate", AQV_TEST_FIELD(track.learning_rate)},
+      {"track.fct.coarse_radius", AQV_TEST_FIELD(track.coarse_radius)},
+      {"track.fct.coarse_step", AQV_TEST_FIELD(track.coarse_step)},
+      {"track.fct.fine_radius", AQV_TEST_FIELD(track.fine_radius)},
+      {"track.fct.fine_step", AQV_TEST_FIELD(track.fine_step)},
+      {"track.fct.min_sigma", AQV_TEST_FIELD(track.min_sigma)},
+      {"track.siam.exemplar_cells", AQV_TEST_FIELD(siam.exemplar_cells, [](PipelineParams& p) { p.siam.search_cells = 64; })},
+      {"track.siam.search_cells", AQV_TEST_FIELD(siam.search_cells, [](PipelineParams& p) { p.siam.exemplar_cells = 4; })},
+      {"track.siam.context", AQV_TEST_FIELD(siam.context)},
+      {"track.siam.background_offset", AQV_TEST_FIELD(siam.background_offset)},
+      {"track.siam.penalty_k", AQV_TEST_FIELD(siam.penalty_k)},
+      {"track.siam.window_influence", AQV_TEST_FIELD(siam.window_influence)},
+      {"track.siam.size_rate", AQV_TEST_FIELD(siam.size_rate)},
+      {"track.siam.max_shift", AQV_TEST_FIELD(siam.max_shift)},
+      {"track.siam.max_scale_step", AQV_TEST_FIELD(siam.max_scale_step)},
+      {"track.siam.nms_iou", AQV_TEST_FIELD(siam.nms_iou)},
+      {"track.siam.nms_candidates", AQV_TEST_FIELD(siam.nms_candidates)},
+      {"track.siam.refresh_rate", AQV_TEST_FIELD(siam.refresh_rate)},
+      {"track.siam.refresh_interval", AQV_TEST_FIELD(siam.refresh_interval)},
+      {"track.siam.refresh_score", AQV_TEST_FIELD(siam.refresh_score)},
+      {"track.siam.min_score", AQV_TEST_FIELD(siam.min_score)},
+      {"track.kalman.process_noise", AQV_TEST_FIELD(track.process_noise)},
+      {"track.kalman.measurement_noise", AQV_TEST_FIELD(track.measurement_noise)},
+      {"track.kalman.still_step_rate", AQV_TEST_FIELD(track.still_step_rate)},
+      {"track.state.min_confidence", AQV_TEST_FIELD(track.min_confidence)},
+      {"track.state.confidence_memory", AQV_TEST_FIELD(track.confidence_memory)},
+      {"track.state.max_predicted", AQV_TEST_FIELD(track.max_predicted)},
+      {"guidance.size_setpoint", AQV_TEST_FIELD(guidance.size_setpoint)},
+      {"guidance.dead_band", AQV_TEST_FIELD(guidance.dead_band)},
+  };
+  return fields;
+}
+
+#undef AQV_TEST_FIELD
+
+// validate()'s message for the parameters with `key` set to `v`; nullopt when they are valid.
+std::optional<std::string> rejection(const std::string& key, const Field& f, double v) {
+  PipelineParams p;
+  if (key.rfind("track.siam.", 0) == 0) p.tracker = TrackerKind::siam;  // the siam tracker is validated when chosen
+  f.set(p, v);
+  if (f.partner) f.partner(p);
+  try {
+    validate(p);
+  } catch (const Error& e) {
+    return std::string(e.what());
+  }
+  return std::nullopt;
+}
+
+// The messages of these validators (outside aquavis_types) word their ranges their own way.
+const std::set<std::string> own_wording{"track.siam.exemplar_cells", "track.siam.search_cells"};
+
+TEST(Params, ValidateEnforcesEveryNumberKeysRangeAtItsBounds) {
+  std::size_t bounds = 0;
+  for (const auto& key : config_keys()) {
+    const ParamSpec& spec = param_spec(key.path);
+    if (!spec.range || spec.max_items > 0) continue;
+    const auto it = number_fields().find(key.path);
+    if (it == number_fields().end()) {
+      EXPECT_TRUE(key.path == "track.siam.mask_margin" || key.path == "track.siam.distractor_ratio") << key.path << " is not tested";
+      continue;
+    }
+    const Field& f = it->second;
+    const ParamRange& r = *spec.range;
+    struct Bound {
+      double at, inside;
+      bool open;
+    };
+    std::vector<Bound> ends;
+    if (std::isfinite(r.lo)) ends.push_back({r.lo, r.hi, r.lo_open});
+    if (std::isfinite(r.hi)) ends.push_back({r.hi, r.lo, r.hi_open});
+    for (const auto& b : ends) {
+      ++bounds;
+      const double outside = b.open ? b.at : f.next(b.at, b.at + (b.at - b.inside));
+      const double in = b.open ? f.next(b.at, b.inside) : b.at;
+      EXPECT_EQ(rejection(key.path, f, in), std::nullopt) << key.path << " = " << in << " is in " << r.text();
+      if (!f.representable(outside)) continue;  // the field's type is the range ([0, 4294967295] for a uint32)
+      const auto why = rejection(key.path, f, outside);
+      ASSERT_TRUE(why) << key.path << " = " << outside << " is outside " << r.text() << " but valid";
+      if (!own_wording.count(key.path)) { EXPECT_TRUE(contains(*why, r.text())) << key.path << ": " << *why; }
+    }
+  }
+  EXPECT_GE(bounds, 60u);
 }
 
 TEST(Config, NumbersWithoutAShortDecimalFormRoundTripExactly) {
