@@ -8,27 +8,21 @@
 // comparisons are the reference's, in the same form (`!(a > b)`, `<`, `? :`), so ties go the same way.
 #version 450
 #extension GL_GOOGLE_include_directive : require
+#include "background_abi.h"
 #include "background_constants.h"
 
-layout(local_size_x_id = 0) in;                             // a multiple of 4
-layout(constant_id = 1) const uint C = 1;                   // channels, 1 or 3
-layout(constant_id = 2) const uint K = 4;                   // components: 3..5 for GMM, 1 for GBM
-layout(constant_id = 5) const uint METHOD = AQV_BG_METHOD_GMM;
+layout(local_size_x_id = AQV_BG_SPEC_LOCAL_SIZE) in;                 // a multiple of 4
+layout(constant_id = AQV_BG_SPEC_CHANNELS) const uint C = 1;         // channels, 1 or 3
+layout(constant_id = AQV_BG_SPEC_COMPONENTS) const uint K = 4;       // components: 3..5 for GMM, 1 for GBM
+layout(constant_id = AQV_BG_SPEC_METHOD) const uint METHOD = AQV_BG_METHOD_GMM;
 
-// The 80-byte push-constant block of the shared layout, with this kernel's members
-// (vk_background.cpp: BackgroundPush).
-layout(push_constant) uniform Push {
-  uint width, height, pixels, items;
-  float alpha, match2, ratio, var0;
-  float var_min, weight0, foreground_factor, reserved_f;
-  uint reserved[8];
-} pc;
+layout(push_constant) uniform Push { AQV_BG_PUSH(AQV_GLSL_PUSH_MEMBER) } pc;
 
-layout(std430, binding = 0) readonly buffer Frame { uint frame_words[]; };  // u8, C channels, tight rows
-layout(std430, binding = 1) writeonly buffer Mask { uint mask_words[]; };   // u8, 1 channel
-layout(std430, binding = 3) buffer Weight { float weight[]; };               // [k][i]
-layout(std430, binding = 4) buffer Variance { float variance[]; };           // [k][i]
-layout(std430, binding = 5) buffer Mean { float mean[]; };                   // [k][c][i]
+layout(std430, binding = AQV_BG_BINDING_FRAME) readonly buffer Frame { uint frame_words[]; };  // u8, C channels, tight rows
+layout(std430, binding = AQV_BG_BINDING_MASK) writeonly buffer Mask { uint mask_words[]; };   // u8, 1 channel
+layout(std430, binding = AQV_BG_BINDING_WEIGHT) buffer Weight { float weight[]; };             // [k][i]
+layout(std430, binding = AQV_BG_BINDING_VARIANCE) buffer Variance { float variance[]; };       // [k][i]
+layout(std430, binding = AQV_BG_BINDING_MEAN) buffer Mean { float mean[]; };                   // [k][c][i]
 
 shared uint mask_bytes[gl_WorkGroupSize.x];
 

@@ -3,20 +3,16 @@
 // One invocation per uint32 word (4 bytes) of the tightly packed u8 output (C channels interleaved), so
 // that every word has one writer; the input is read as uint words.
 #version 450
+#extension GL_GOOGLE_include_directive : require
+#include "downscale_abi.h"
 
-layout(local_size_x_id = 0) in;
-layout(constant_id = 1) const uint C = 1;  // channels
+layout(local_size_x_id = AQV_DOWNSCALE_SPEC_LOCAL_SIZE) in;
+layout(constant_id = AQV_DOWNSCALE_SPEC_CHANNELS) const uint C = 1;  // channels
 
-// The 80-byte push-constant block of the shared layout, with this kernel's members
-// (vk_downscale.cpp: DownscalePush).
-layout(push_constant) uniform Push {
-  uint width, height, pixels, items;  // input size; items = output words
-  uint out_width, out_height, out_bytes, factor;
-  uint reserved[12];
-} pc;
+layout(push_constant) uniform Push { AQV_DOWNSCALE_PUSH(AQV_GLSL_PUSH_MEMBER) } pc;
 
-layout(std430, binding = 0) readonly buffer Input { uint in_words[]; };
-layout(std430, binding = 1) writeonly buffer Output { uint out_words[]; };
+layout(std430, binding = AQV_DOWNSCALE_BINDING_INPUT) readonly buffer Input { uint in_words[]; };
+layout(std430, binding = AQV_DOWNSCALE_BINDING_OUTPUT) writeonly buffer Output { uint out_words[]; };
 
 uint item_index() {
   return (gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x) * gl_WorkGroupSize.x + gl_LocalInvocationID.x;

@@ -9,23 +9,17 @@
 //             the integral image (column 0 stays 0).
 // Only integer additions: any order gives the reference's words.
 #version 450
+#extension GL_GOOGLE_include_directive : require
+#include "fct_abi.h"
 
-layout(local_size_x_id = 0) in;
-layout(constant_id = 1) const uint C = 1;     // frame channels, 1 or 3
-layout(constant_id = 5) const uint STEP = 0;  // 0 rows, 1 columns
+layout(local_size_x_id = AQV_FCT_SPEC_LOCAL_SIZE) in;
+layout(constant_id = AQV_FCT_SPEC_CHANNELS) const uint C = 1;  // frame channels, 1 or 3
+layout(constant_id = AQV_FCT_SPEC_STEP) const uint STEP = AQV_FCT_INTEGRAL_ROWS;  // AQV_FCT_INTEGRAL_*
 
-// The 80-byte push-constant block of the shared layout, with the FCT kernels' members (vk_fct.cpp: FctPush).
-layout(push_constant) uniform Push {
-  uint width, height, items, count;
-  int box_w, box_h, start_x, start_y;
-  uint features, list_offset, scores_offset, base_from_best;
-  uint valid_offset, values_offset, reserved0, reserved1;
-  float score_offset;
-  uint reserved[3];
-} pc;
+layout(push_constant) uniform Push { AQV_FCT_PUSH(AQV_GLSL_PUSH_MEMBER) } pc;
 
-layout(std430, binding = 0) readonly buffer Frame { uint frame_words[]; };  // u8, C channels, tight rows
-layout(std430, binding = 3) buffer Integral { uint ii[]; };                 // [(h+1)][(w+1)]
+layout(std430, binding = AQV_FCT_BINDING_FRAME) readonly buffer Frame { uint frame_words[]; };  // u8, C channels, tight rows
+layout(std430, binding = AQV_FCT_BINDING_INTEGRAL) buffer Integral { uint ii[]; };             // [(h+1)][(w+1)]
 
 uint item_index() {
   return (gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x) * gl_WorkGroupSize.x + gl_LocalInvocationID.x;
@@ -37,7 +31,7 @@ void main() {
   const uint i = item_index();
   if (i >= pc.items) return;
   const uint w = pc.width, h = pc.height, stride = w + 1u;
-  if (STEP == 0u) {
+  if (STEP == uint(AQV_FCT_INTEGRAL_ROWS)) {
     const uint row = i * stride;
     ii[row] = 0u;
     if (i == 0u) {

@@ -16,31 +16,25 @@
 // reference's order, every intermediate `precise` (no contraction into FMA), so they are its bits.
 #version 450
 #extension GL_GOOGLE_include_directive : require
+#include "fct_abi.h"
 #include "fct_constants.h"
 
-layout(local_size_x_id = 0) in;
-layout(constant_id = 5) const uint STEP = 0;
+layout(local_size_x_id = AQV_FCT_SPEC_LOCAL_SIZE) in;
+layout(constant_id = AQV_FCT_SPEC_STEP) const uint STEP = AQV_FCT_SAMPLES_SCORE_COARSE;  // AQV_FCT_SAMPLES_*
 
-// The 80-byte push-constant block of the shared layout, with the FCT kernels' members (vk_fct.cpp: FctPush).
-layout(push_constant) uniform Push {
-  uint width, height, items, count;  // frame size; invocations; offsets of the list
-  int box_w, box_h, start_x, start_y;
-  uint features, list_offset, scores_offset, base_from_best;  // m; word offsets of the list and the scores
-  uint valid_offset, values_offset, reserved0, reserved1;     // results words of the training samples
-  float score_offset;                                         // the classifier terms' summed offset
-  uint reserved[3];
-} pc;
+layout(push_constant) uniform Push { AQV_FCT_PUSH(AQV_GLSL_PUSH_MEMBER) } pc;
 
 // Written once at creation: the feature bank (m x AQV_FCT_FEATURE_WORDS), the coarse and fine offsets.
-layout(std430, binding = 2) readonly buffer Static { int static_words[]; };
-layout(std430, binding = 3) readonly buffer Integral { uint ii[]; };  // [(h+1)][(w+1)]
+layout(std430, binding = AQV_FCT_BINDING_STATIC) readonly buffer Static { int static_words[]; };
+layout(std430, binding = AQV_FCT_BINDING_INTEGRAL) readonly buffer Integral { uint ii[]; };  // [(h+1)][(w+1)]
 // Uploaded per frame: the classifier terms (m x AQV_FCT_TERM_WORDS floats), positive and negative offsets.
-layout(std430, binding = 4) readonly buffer Frame { uint frame_words[]; };
-// Header (HEADER_* words), the coarse and fine scores, the training valid flags and feature values.
-layout(std430, binding = 5) buffer Results { uint results[]; };
+layout(std430, binding = AQV_FCT_BINDING_INPUTS) readonly buffer Inputs { uint input_words[]; };
+// Header (AQV_FCT_HEADER_* words), the coarse and fine scores, the training valid flags and feature values.
+layout(std430, binding = AQV_FCT_BINDING_RESULTS) buffer Results { uint results[]; };
 
-const uint HEADER_COARSE_X = 0u, HEADER_COARSE_Y = 1u, HEADER_BEST_X = 2u, HEADER_BEST_Y = 3u;
-const uint HEADER_COARSE_SCORE = 4u, HEADER_SCORE = 5u;
+const uint HEADER_COARSE_X = uint(AQV_FCT_HEADER_COARSE_X), HEADER_COARSE_Y = uint(AQV_FCT_HEADER_COARSE_Y);
+const uint HEADER_BEST_X = uint(AQV_FCT_HEADER_BEST_X), HEADER_BEST_Y = uint(AQV_FCT_HEADER_BEST_Y);
+const uint HEADER_COARSE_SCORE = uint(AQV_FCT_HEADER_COARSE_SCORE), HEADER_SCORE = uint(AQV_FCT_HEADER_SCORE);
 
 uint item_index() {
   return (gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x) * gl_WorkGroupSize.x + gl_LocalInvocationID.x;
@@ -71,8 +65,8 @@ float score(ivec2 p) {
   precise float h = 0.0;
   for (uint f = 0u; f < pc.features; ++f) {
     const uint t = f * uint(AQV_FCT_TERM_WORDS);
-    const float mu_pos = uintBitsToFloat(frame_words[t]), k_pos = uintBitsToFloat(frame_words[t + 1u]);
-    const float mu_neg = uintBitsToFloat(frame_words[t + 2u]), k_neg = uintBitsToFloat(frame_words[t + 3u]);
+    const float mu_pos = uintBitsToFloat(input_words[t]), k_pos = uintBitsToFloat(input_words[t + 1u]);
+    const float mu_neg = uintBitsToFloat(input_words[t + 2u]), k_neg = uintBitsToFloat(input_words[t + 3u]);
     precise float v = float(feature_value(f, p));
     precise float dp = v - mu_pos;
     precise float dn = v - mu_neg;
@@ -94,14 +88,14 @@ void main() {
   const uint i = item_index();
   if (i >= pc.items) return;
   const ivec2 start = ivec2(pc.start_x, pc.start_y);
-  if (STEP == 0u || STEP == 1u) {
-    const ivec2 base = STEP == 0u ? start : header_position(HEADER_COARSE_X);
+  if (STEP == uint(AQV_FCT_SAMPLES_SCORE_COARSE) || STEP == uint(AQV_FCT_SAMPLES_SCORE_FINE)) {
+    const ivec2 base = STEP == uint(AQV_FCT_SAMPLES_SCORE_COARSE) ? start : header_position(HEADER_COARSE_X);
     const ivec2 p = base + static_offset(i);
     const float s = fits(p) ? score(p) : AQV_FCT_INVALID_SCORE;
     results[pc.scores_offset + i] = floatBitsToUint(s);
-  } else if (STEP == 2u || STEP == 3u) {
+  } else if (STEP == uint(AQV_FCT_SAMPLES_BEST_COARSE) || STEP == uint(AQV_FCT_SAMPLES_BEST_FINE)) {
     // best_of: `if (!any || scores[o] > best_score)` over the valid samples, in offset order.
-    const ivec2 base = STEP == 2u ? start : header_position(HEADER_COARSE_X);
+    const ivec2 base = STEP == uint(AQV_FCT_SAMPLES_BEST_COARSE) ? start : header_position(HEADER_COARSE_X);
     ivec2 best = base;
     float best_score = AQV_FCT_INVALID_SCORE;
     bool any = false;
@@ -115,15 +109,15 @@ void main() {
         any = true;
       }
     }
-    const uint x_word = STEP == 2u ? HEADER_COARSE_X : HEADER_BEST_X;
+    const uint x_word = STEP == uint(AQV_FCT_SAMPLES_BEST_COARSE) ? HEADER_COARSE_X : HEADER_BEST_X;
     results[x_word] = uint(best.x);
     results[x_word + 1u] = uint(best.y);
-    results[STEP == 2u ? HEADER_COARSE_SCORE : HEADER_SCORE] = floatBitsToUint(best_score);
+    results[STEP == uint(AQV_FCT_SAMPLES_BEST_COARSE) ? HEADER_COARSE_SCORE : HEADER_SCORE] = floatBitsToUint(best_score);
   } else {
     const uint o = i / pc.features, f = i - o * pc.features;
     const ivec2 base = pc.base_from_best != 0u ? header_position(HEADER_BEST_X) : start;
     const uint at = pc.list_offset + 2u * o;
-    const ivec2 p = base + ivec2(int(frame_words[at]), int(frame_words[at + 1u]));
+    const ivec2 p = base + ivec2(int(input_words[at]), int(input_words[at + 1u]));
     const bool valid = fits(p);
     results[pc.values_offset + i] = valid ? uint(feature_value(f, p)) : 0u;
     if (f == 0u) results[pc.valid_offset + o] = valid ? 1u : 0u;

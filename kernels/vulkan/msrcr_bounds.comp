@@ -5,20 +5,14 @@
 // The workgroup size (constant 0) is a power of two <= 256 that divides the bin count.
 #version 450
 #extension GL_GOOGLE_include_directive : require
-#include "msrcr_constants.h"
+#include "msrcr_abi.h"
 
-layout(local_size_x_id = 0) in;
+layout(local_size_x_id = AQV_MSRCR_SPEC_LOCAL_SIZE) in;
 
-layout(push_constant) uniform Push {
-  uint width, height, pixels, items;
-  uint rank_lo, rank_hi, out_bytes, plane_size;
-  uint padded_width, padded_height, line_length, line_stride4;
-  uint pass_index, axis, reserved0, reserved1;
-  float inv_scales, gain, offset, reserved_f;
-} pc;
+layout(push_constant) uniform Push { AQV_MSRCR_PUSH(AQV_GLSL_PUSH_MEMBER) } pc;
 
-layout(std430, binding = 7) readonly buffer Histogram { uint histogram[]; };
-layout(std430, binding = 8) writeonly buffer Bounds { uint bounds[]; };  // [c][lo, hi]
+layout(std430, binding = AQV_MSRCR_BINDING_HISTOGRAM) readonly buffer Histogram { uint histogram[]; };
+layout(std430, binding = AQV_MSRCR_BINDING_BOUNDS) writeonly buffer Bounds { uint bounds[]; };  // [c][lo, hi]
 
 shared uint partial[256];
 

@@ -10,31 +10,21 @@
 // x[m(i+r)] is the previous step's x[m(i-1+r+1)], kept in a register.
 #version 450
 #extension GL_GOOGLE_include_directive : require
-#include "msrcr_constants.h"
+#include "msrcr_abi.h"
 
-// The value tables, one float array packed into vec4s (host: vk_msrcr.cpp, GpuTables).
-#define AQV_VK_TABLE_FLOATS (2 * AQV_LOG_TABLE_SIZE + 2 * AQV_LN_PIXEL_TABLE_SIZE + AQV_LN_SUM_TABLE_SIZE)
-#define AQV_VK_TABLE_VEC4S ((AQV_VK_TABLE_FLOATS + 3) / 4)
-
-layout(local_size_x_id = 0) in;
-layout(constant_id = 2) const uint S = 3;     // scales
-layout(constant_id = 6) const uint SRC = 0;   // 0 intensity, 1 A, 2 B
-layout(constant_id = 7) const uint DST = 1;   // 1 A, 2 B
-layout(constant_id = 8) const uint LONG = 0;  // 1: some radius of this pass exceeds line length - 2
+layout(local_size_x_id = AQV_MSRCR_SPEC_LOCAL_SIZE) in;
+layout(constant_id = AQV_MSRCR_SPEC_SCALES) const uint S = 3;     // scales
+layout(constant_id = AQV_MSRCR_SPEC_SOURCE) const uint SRC = 0;   // 0 intensity, 1 A, 2 B
+layout(constant_id = AQV_MSRCR_SPEC_TARGET) const uint DST = 1;   // 1 A, 2 B
+layout(constant_id = AQV_MSRCR_SPEC_LONG) const uint LONG = 0;  // 1: some radius of this pass exceeds line length - 2
 // 1 (the last column pass): store transposed, into [x][y] planes of padded_height samples per x, so that
 // the row passes run along the first index too. Rows past the image height are never written there.
-layout(constant_id = 10) const uint TRANSPOSE = 0;
+layout(constant_id = AQV_MSRCR_SPEC_TRANSPOSE) const uint TRANSPOSE = 0;
 // 1: read the source planes through uniform texel buffers (RGBA32F views of the same buffers): lavapipe
 // gathers those without per-lane branches, GPUs read them through the texture cache. 0: storage buffers.
-layout(constant_id = 11) const uint TEXEL_READS = 0;
+layout(constant_id = AQV_MSRCR_SPEC_TEXEL_READS) const uint TEXEL_READS = 0;
 
-layout(push_constant) uniform Push {
-  uint width, height, pixels, items;
-  uint rank_lo, rank_hi, out_bytes, plane_size;
-  uint padded_width, padded_height, line_length, line_stride4;
-  uint pass_index, axis, reserved0, reserved1;
-  float inv_scales, gain, offset, reserved_f;
-} pc;
+layout(push_constant) uniform Push { AQV_MSRCR_PUSH(AQV_GLSL_PUSH_MEMBER) } pc;
 
 struct BoxPass {
   int radius;
@@ -44,19 +34,19 @@ struct BoxPass {
 };
 
 // The plan's tables (the same buffer is also bound as a storage buffer at binding 2).
-layout(std140, binding = 9) uniform Tables {
-  BoxPass box[2 * AQV_MSRCR_MAX_SCALES * AQV_MSRCR_MAX_BOX_PASSES];  // [axis][s][pass]
-  vec4 values[AQV_VK_TABLE_VEC4S];
+layout(std140, binding = AQV_MSRCR_BINDING_TABLES_UNIFORM) uniform Tables {
+  BoxPass box[AQV_MSRCR_TABLE_BOX_PASSES];  // [axis][s][pass]
+  vec4 values[AQV_MSRCR_TABLE_VEC4S];
 } tables;
 
-layout(std430, binding = 3) readonly buffer Intensity { vec4 intensity4[]; };
-layout(std430, binding = 4) buffer PlanesA { vec4 a4[]; };
-layout(std430, binding = 5) buffer PlanesB { vec4 b4[]; };
-layout(std430, binding = 4) buffer PlanesA1 { float a1[]; };  // the same buffers, for transposed stores
-layout(std430, binding = 5) buffer PlanesB1 { float b1[]; };
-layout(binding = 10) uniform samplerBuffer intensity_texels;  // the same buffers again, for reads
-layout(binding = 11) uniform samplerBuffer a_texels;
-layout(binding = 12) uniform samplerBuffer b_texels;
+layout(std430, binding = AQV_MSRCR_BINDING_INTENSITY) readonly buffer Intensity { vec4 intensity4[]; };
+layout(std430, binding = AQV_MSRCR_BINDING_PLANES_A) buffer PlanesA { vec4 a4[]; };
+layout(std430, binding = AQV_MSRCR_BINDING_PLANES_B) buffer PlanesB { vec4 b4[]; };
+layout(std430, binding = AQV_MSRCR_BINDING_PLANES_A) buffer PlanesA1 { float a1[]; };  // the same buffers, for transposed stores
+layout(std430, binding = AQV_MSRCR_BINDING_PLANES_B) buffer PlanesB1 { float b1[]; };
+layout(binding = AQV_MSRCR_BINDING_INTENSITY_TEXELS) uniform samplerBuffer intensity_texels;  // the same buffers again, for reads
+layout(binding = AQV_MSRCR_BINDING_A_TEXELS) uniform samplerBuffer a_texels;
+layout(binding = AQV_MSRCR_BINDING_B_TEXELS) uniform samplerBuffer b_texels;
 
 uint item_index() {
   return (gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x) * gl_WorkGroupSize.x + gl_LocalInvocationID.x;
@@ -64,24 +54,24 @@ uint item_index() {
 
 vec4 load_src(uint i) {
   if (TEXEL_READS != 0u) {
-    if (SRC == 0u) return texelFetch(intensity_texels, int(i));
-    if (SRC == 1u) return texelFetch(a_texels, int(i));
+    if (SRC == uint(AQV_MSRCR_PLANES_INTENSITY)) return texelFetch(intensity_texels, int(i));
+    if (SRC == uint(AQV_MSRCR_PLANES_A)) return texelFetch(a_texels, int(i));
     return texelFetch(b_texels, int(i));
   }
-  if (SRC == 0u) return intensity4[i];
-  if (SRC == 1u) return a4[i];
+  if (SRC == uint(AQV_MSRCR_PLANES_INTENSITY)) return intensity4[i];
+  if (SRC == uint(AQV_MSRCR_PLANES_A)) return a4[i];
   return b4[i];
 }
 
 void store_dst1(uint i, float v) {
-  if (DST == 1u) a1[i] = v;
+  if (DST == uint(AQV_MSRCR_PLANES_A)) a1[i] = v;
   else b1[i] = v;
 }
 
 // Stores the 4 samples of step `i` of the lines at vec4 `q` of a plane starting at vec4 `plane4_base`.
 void store_step(uint plane4_base, uint q, uint i, uint st, vec4 v) {
   if (TRANSPOSE == 0u) {
-    if (DST == 1u) a4[plane4_base + q + i * st] = v;
+    if (DST == uint(AQV_MSRCR_PLANES_A)) a4[plane4_base + q + i * st] = v;
     else b4[plane4_base + q + i * st] = v;
   } else {
     const uint base = 4u * plane4_base + 4u * q * pc.padded_height + i;
@@ -112,7 +102,7 @@ void main() {
   const BoxPass bp = tables.box[(pc.axis * AQV_MSRCR_MAX_SCALES + s) * AQV_MSRCR_MAX_BOX_PASSES + pc.pass_index];
   const int r = bp.radius;
   const uint plane4 = pc.plane_size >> 2;
-  const uint src = (SRC == 0u ? c : plane) * plane4 + q;
+  const uint src = (SRC == uint(AQV_MSRCR_PLANES_INTENSITY) ? c : plane) * plane4 + q;
   const uint dst_plane = plane * plane4;
   const uint st = pc.line_stride4;
   const int n = int(pc.line_length);

@@ -7,34 +7,19 @@
 // histogram bin is counted (the histogram is cleared before this dispatch).
 #version 450
 #extension GL_GOOGLE_include_directive : require
-#include "msrcr_constants.h"
+#include "msrcr_abi.h"
 
-// The value tables, one float array packed into vec4s (host: vk_msrcr.cpp, GpuTables).
-#define AQV_VK_TABLE_FLOATS (2 * AQV_LOG_TABLE_SIZE + 2 * AQV_LN_PIXEL_TABLE_SIZE + AQV_LN_SUM_TABLE_SIZE)
-#define AQV_VK_TABLE_VEC4S ((AQV_VK_TABLE_FLOATS + 3) / 4)
-#define AQV_VK_INV_CELL 0
-#define AQV_VK_LN_CELL AQV_LOG_TABLE_SIZE
-#define AQV_VK_LN_PIXEL (2 * AQV_LOG_TABLE_SIZE)
-#define AQV_VK_LN_ALPHA_PIXEL (AQV_VK_LN_PIXEL + AQV_LN_PIXEL_TABLE_SIZE)
-#define AQV_VK_LN_SUM (AQV_VK_LN_ALPHA_PIXEL + AQV_LN_PIXEL_TABLE_SIZE)
-
-layout(local_size_x_id = 0) in;
-layout(constant_id = 1) const uint C = 3;  // output channels
-layout(constant_id = 2) const uint S = 3;  // scales
-layout(constant_id = 5) const uint MODE = AQV_MSRCR_OUTPUT_BALANCE;
+layout(local_size_x_id = AQV_MSRCR_SPEC_LOCAL_SIZE) in;
+layout(constant_id = AQV_MSRCR_SPEC_CHANNELS) const uint C = 3;  // output channels
+layout(constant_id = AQV_MSRCR_SPEC_SCALES) const uint S = 3;  // scales
+layout(constant_id = AQV_MSRCR_SPEC_MODE) const uint MODE = AQV_MSRCR_OUTPUT_BALANCE;
 // 1: read the tables through the uniform buffer (cheaper gathers on CPU devices), 0: the storage buffer
 // (divergent indices; preferred on GPUs whose constant caches serialise them).
-layout(constant_id = 9) const uint TABLES_UBO = 0;
+layout(constant_id = AQV_MSRCR_SPEC_TABLES_UBO) const uint TABLES_UBO = 0;
 // 1: read the blurred planes and intensities through uniform texel buffers (views of the same buffers).
-layout(constant_id = 11) const uint TEXEL_READS = 0;
+layout(constant_id = AQV_MSRCR_SPEC_TEXEL_READS) const uint TEXEL_READS = 0;
 
-layout(push_constant) uniform Push {
-  uint width, height, pixels, items;
-  uint rank_lo, rank_hi, out_bytes, plane_size;
-  uint padded_width, padded_height, line_length, line_stride4;
-  uint pass_index, axis, reserved0, reserved1;
-  float inv_scales, gain, offset, reserved_f;
-} pc;
+layout(push_constant) uniform Push { AQV_MSRCR_PUSH(AQV_GLSL_PUSH_MEMBER) } pc;
 
 struct BoxPass {
   int radius;
@@ -44,21 +29,21 @@ struct BoxPass {
 };
 
 // The same buffer, bound twice: the layouts coincide (16-byte structs and vec4 arrays).
-layout(std430, binding = 2) readonly buffer TablesS {
-  BoxPass box[2 * AQV_MSRCR_MAX_SCALES * AQV_MSRCR_MAX_BOX_PASSES];
-  vec4 values[AQV_VK_TABLE_VEC4S];
+layout(std430, binding = AQV_MSRCR_BINDING_TABLES) readonly buffer TablesS {
+  BoxPass box[AQV_MSRCR_TABLE_BOX_PASSES];
+  vec4 values[AQV_MSRCR_TABLE_VEC4S];
 } tables_s;
-layout(std140, binding = 9) uniform TablesU {
-  BoxPass box[2 * AQV_MSRCR_MAX_SCALES * AQV_MSRCR_MAX_BOX_PASSES];
-  vec4 values[AQV_VK_TABLE_VEC4S];
+layout(std140, binding = AQV_MSRCR_BINDING_TABLES_UNIFORM) uniform TablesU {
+  BoxPass box[AQV_MSRCR_TABLE_BOX_PASSES];
+  vec4 values[AQV_MSRCR_TABLE_VEC4S];
 } tables_u;
 
-layout(std430, binding = 3) readonly buffer Intensity { vec4 intensity4[]; };  // [c][y][x]
-layout(std430, binding = 5) readonly buffer Blurred { vec4 blurred4[]; };      // [c][s][x][y] (planes B)
-layout(std430, binding = 6) writeonly buffer Retinex { vec4 retinex4[]; };     // [c][x][y]
-layout(std430, binding = 7) buffer Histogram { uint histogram[]; };
-layout(binding = 12) uniform samplerBuffer blurred_texels;    // RGBA32F view of planes B
-layout(binding = 13) uniform samplerBuffer intensity_scalars;  // R32F view of the intensity planes
+layout(std430, binding = AQV_MSRCR_BINDING_INTENSITY) readonly buffer Intensity { vec4 intensity4[]; };  // [c][y][x]
+layout(std430, binding = AQV_MSRCR_BINDING_PLANES_B) readonly buffer Blurred { vec4 blurred4[]; };      // [c][s][x][y] (planes B)
+layout(std430, binding = AQV_MSRCR_BINDING_RETINEX) writeonly buffer Retinex { vec4 retinex4[]; };     // [c][x][y]
+layout(std430, binding = AQV_MSRCR_BINDING_HISTOGRAM) buffer Histogram { uint histogram[]; };
+layout(binding = AQV_MSRCR_BINDING_B_TEXELS) uniform samplerBuffer blurred_texels;    // RGBA32F view of planes B
+layout(binding = AQV_MSRCR_BINDING_INTENSITY_SCALARS) uniform samplerBuffer intensity_scalars;  // R32F view of the intensity planes
 
 vec4 blurred_at(uint i) {
   if (TEXEL_READS != 0u) return texelFetch(blurred_texels, int(i));
@@ -87,10 +72,10 @@ vec4 msrcr_log(vec4 x) {
   const uvec4 cell = (bits >> (23 - AQV_LOG_TABLE_BITS)) & uint(AQV_LOG_TABLE_SIZE - 1);
   precise vec4 m = uintBitsToFloat((bits & 0x007fffffu) | 0x3f800000u);
   precise vec4 centre = uintBitsToFloat(0x3f800000u | (cell << (23 - AQV_LOG_TABLE_BITS)) | (1u << (22 - AQV_LOG_TABLE_BITS)));
-  const vec4 inv_cell = vec4(table(AQV_VK_INV_CELL + cell.x), table(AQV_VK_INV_CELL + cell.y),
-                             table(AQV_VK_INV_CELL + cell.z), table(AQV_VK_INV_CELL + cell.w));
-  const vec4 ln_cell = vec4(table(AQV_VK_LN_CELL + cell.x), table(AQV_VK_LN_CELL + cell.y),
-                            table(AQV_VK_LN_CELL + cell.z), table(AQV_VK_LN_CELL + cell.w));
+  const vec4 inv_cell = vec4(table(AQV_MSRCR_TABLE_INV_CELL + cell.x), table(AQV_MSRCR_TABLE_INV_CELL + cell.y),
+                             table(AQV_MSRCR_TABLE_INV_CELL + cell.z), table(AQV_MSRCR_TABLE_INV_CELL + cell.w));
+  const vec4 ln_cell = vec4(table(AQV_MSRCR_TABLE_LN_CELL + cell.x), table(AQV_MSRCR_TABLE_LN_CELL + cell.y),
+                            table(AQV_MSRCR_TABLE_LN_CELL + cell.z), table(AQV_MSRCR_TABLE_LN_CELL + cell.w));
   precise vec4 t = (m - centre) * inv_cell;
   precise vec4 p = vec4(-0.25);
   p = p * t + 0.333333343;  // float(1/3) = 0x3eaaaaab, as in the reference
@@ -131,12 +116,12 @@ void main() {
   }
   vec4 ln_sum = vec4(0.0);
   if (C == 3u)
-    ln_sum = vec4(table(AQV_VK_LN_SUM + sum_levels.x), table(AQV_VK_LN_SUM + sum_levels.y),
-                  table(AQV_VK_LN_SUM + sum_levels.z), table(AQV_VK_LN_SUM + sum_levels.w));
+    ln_sum = vec4(table(AQV_MSRCR_TABLE_LN_SUM + sum_levels.x), table(AQV_MSRCR_TABLE_LN_SUM + sum_levels.y),
+                  table(AQV_MSRCR_TABLE_LN_SUM + sum_levels.z), table(AQV_MSRCR_TABLE_LN_SUM + sum_levels.w));
   for (uint c = 0u; c < C; ++c) {
     const uvec4 l = level[c];
-    const vec4 ln_pixel = vec4(table(AQV_VK_LN_PIXEL + l.x), table(AQV_VK_LN_PIXEL + l.y), table(AQV_VK_LN_PIXEL + l.z),
-                               table(AQV_VK_LN_PIXEL + l.w));
+    const vec4 ln_pixel = vec4(table(AQV_MSRCR_TABLE_LN_PIXEL + l.x), table(AQV_MSRCR_TABLE_LN_PIXEL + l.y), table(AQV_MSRCR_TABLE_LN_PIXEL + l.z),
+                               table(AQV_MSRCR_TABLE_LN_PIXEL + l.w));
     precise vec4 msr = vec4(0.0);
     for (uint s = 0u; s < S; ++s) {
       precise vec4 b = max(blurred_at((c * S + s) * plane4 + at), vec4(1.0));
@@ -146,8 +131,8 @@ void main() {
     msr = msr * pc.inv_scales;
     precise vec4 v = msr;
     if (C == 3u) {
-      const vec4 ln_alpha = vec4(table(AQV_VK_LN_ALPHA_PIXEL + l.x), table(AQV_VK_LN_ALPHA_PIXEL + l.y),
-                                 table(AQV_VK_LN_ALPHA_PIXEL + l.z), table(AQV_VK_LN_ALPHA_PIXEL + l.w));
+      const vec4 ln_alpha = vec4(table(AQV_MSRCR_TABLE_LN_ALPHA_PIXEL + l.x), table(AQV_MSRCR_TABLE_LN_ALPHA_PIXEL + l.y),
+                                 table(AQV_MSRCR_TABLE_LN_ALPHA_PIXEL + l.z), table(AQV_MSRCR_TABLE_LN_ALPHA_PIXEL + l.w));
       precise vec4 crf = ln_alpha - ln_sum;
       v = crf * msr;
     }

@@ -4,22 +4,16 @@
 // integer formula first. One invocation per 4 horizontally adjacent samples (one vec4 store per channel).
 #version 450
 #extension GL_GOOGLE_include_directive : require
-#include "msrcr_constants.h"
+#include "msrcr_abi.h"
 
-layout(local_size_x_id = 0) in;
-layout(constant_id = 1) const uint C = 3;   // output channels
-layout(constant_id = 4) const uint IN = 3;  // input channels
+layout(local_size_x_id = AQV_MSRCR_SPEC_LOCAL_SIZE) in;
+layout(constant_id = AQV_MSRCR_SPEC_CHANNELS) const uint C = 3;   // output channels
+layout(constant_id = AQV_MSRCR_SPEC_IN_CHANNELS) const uint IN = 3;  // input channels
 
-layout(push_constant) uniform Push {
-  uint width, height, pixels, items;
-  uint rank_lo, rank_hi, out_bytes, plane_size;
-  uint padded_width, padded_height, line_length, line_stride4;
-  uint pass_index, axis, reserved0, reserved1;
-  float inv_scales, gain, offset, reserved_f;
-} pc;
+layout(push_constant) uniform Push { AQV_MSRCR_PUSH(AQV_GLSL_PUSH_MEMBER) } pc;
 
-layout(std430, binding = 0) readonly buffer Input { uint in_words[]; };
-layout(std430, binding = 3) writeonly buffer Intensity { vec4 intensity4[]; };
+layout(std430, binding = AQV_MSRCR_BINDING_INPUT) readonly buffer Input { uint in_words[]; };
+layout(std430, binding = AQV_MSRCR_BINDING_INTENSITY) writeonly buffer Intensity { vec4 intensity4[]; };
 
 uint item_index() {
   return (gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x) * gl_WorkGroupSize.x + gl_LocalInvocationID.x;

@@ -4,27 +4,21 @@
 // channel's bounds, in uint math; gain/offset mode: clamp(roundEven(gain * v + offset), 0, 255).
 #version 450
 #extension GL_GOOGLE_include_directive : require
-#include "msrcr_constants.h"
+#include "msrcr_abi.h"
 
-layout(local_size_x_id = 0) in;
-layout(constant_id = 1) const uint C = 3;  // output channels
-layout(constant_id = 5) const uint MODE = AQV_MSRCR_OUTPUT_BALANCE;
+layout(local_size_x_id = AQV_MSRCR_SPEC_LOCAL_SIZE) in;
+layout(constant_id = AQV_MSRCR_SPEC_CHANNELS) const uint C = 3;  // output channels
+layout(constant_id = AQV_MSRCR_SPEC_MODE) const uint MODE = AQV_MSRCR_OUTPUT_BALANCE;
 // 1: read retinex values and bounds through uniform texel buffers (views of the same buffers).
-layout(constant_id = 11) const uint TEXEL_READS = 0;
+layout(constant_id = AQV_MSRCR_SPEC_TEXEL_READS) const uint TEXEL_READS = 0;
 
-layout(push_constant) uniform Push {
-  uint width, height, pixels, items;
-  uint rank_lo, rank_hi, out_bytes, plane_size;
-  uint padded_width, padded_height, line_length, line_stride4;
-  uint pass_index, axis, reserved0, reserved1;
-  float inv_scales, gain, offset, reserved_f;
-} pc;
+layout(push_constant) uniform Push { AQV_MSRCR_PUSH(AQV_GLSL_PUSH_MEMBER) } pc;
 
-layout(std430, binding = 1) writeonly buffer Output { uint out_words[]; };
-layout(std430, binding = 6) readonly buffer Retinex { float retinex[]; };  // [c][x][y], padded
-layout(std430, binding = 8) readonly buffer Bounds { uint bounds[]; };
-layout(binding = 14) uniform samplerBuffer retinex_scalars;  // R32F view of the retinex planes
-layout(binding = 15) uniform usamplerBuffer bounds_scalars;  // R32UI view of the bounds
+layout(std430, binding = AQV_MSRCR_BINDING_OUTPUT) writeonly buffer Output { uint out_words[]; };
+layout(std430, binding = AQV_MSRCR_BINDING_RETINEX) readonly buffer Retinex { float retinex[]; };  // [c][x][y], padded
+layout(std430, binding = AQV_MSRCR_BINDING_BOUNDS) readonly buffer Bounds { uint bounds[]; };
+layout(binding = AQV_MSRCR_BINDING_RETINEX_SCALARS) uniform samplerBuffer retinex_scalars;  // R32F view of the retinex planes
+layout(binding = AQV_MSRCR_BINDING_BOUNDS_SCALARS) uniform usamplerBuffer bounds_scalars;  // R32UI view of the bounds
 
 float retinex_at(uint i) {
   if (TEXEL_READS != 0u) return texelFetch(retinex_scalars, int(i)).x;

@@ -18,24 +18,20 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #include "region_constants.h"
+#include "regions_abi.h"
 
-layout(local_size_x_id = 0) in;
-layout(constant_id = 3) const uint SEGMENT = 32;  // pixels of a row per invocation of steps 0-2
-layout(constant_id = 5) const uint STEP = 0;      // vk_regions.cpp: LabelStep
+layout(local_size_x_id = AQV_REGIONS_SPEC_LOCAL_SIZE) in;
+layout(constant_id = AQV_REGIONS_SPEC_SEGMENT) const uint SEGMENT = 32;  // pixels of a row per invocation of steps 0-2
+layout(constant_id = AQV_REGIONS_SPEC_STEP) const uint STEP = AQV_REGIONS_STEP_INIT;  // AQV_REGIONS_STEP_*
 
-// The 80-byte push-constant block of the shared layout, with the region kernels' members
-// (vk_regions.cpp: RegionsPush).
-layout(push_constant) uniform Push {
-  uint width, height, pixels, items;
-  uint segments_per_row, capacity, min_area;
-  uint reserved[13];
-} pc;
+layout(push_constant) uniform Push { AQV_REGIONS_PUSH(AQV_GLSL_PUSH_MEMBER) } pc;
 
-layout(std430, binding = 0) readonly buffer Mask { uint mask_words[]; };  // u8, tight rows
+// The mask (the source binding of the morphology passes).
+layout(std430, binding = AQV_REGIONS_BINDING_SOURCE) readonly buffer Mask { uint mask_words[]; };  // u8, tight rows
 // Read non-atomically while other invocations link trees (merge): coherent.
-layout(std430, binding = 3) coherent buffer Labels { uint labels[]; };    // [y*w + x]
-layout(std430, binding = 4) buffer Stats { uint stats[]; };               // [root][STAT_WORDS]
-layout(std430, binding = 5) buffer Results { uint results[]; };           // counters, then records
+layout(std430, binding = AQV_REGIONS_BINDING_LABELS) coherent buffer Labels { uint labels[]; };    // [y*w + x]
+layout(std430, binding = AQV_REGIONS_BINDING_STATS) buffer Stats { uint stats[]; };               // [root][STAT_WORDS]
+layout(std430, binding = AQV_REGIONS_BINDING_RESULTS) buffer Results { uint results[]; };         // counters, then records
 
 const uint NO_LABEL = 0xffffffffu;  // background; never a pixel index (pixels < 2^32 - 1)
 // A root's statistics are the words of its record after AQV_REGION_ROOT, in the record's order.
@@ -198,7 +194,7 @@ shared uint group_foreground;
 
 void main() {
   const uint t = item_index();
-  if (STEP == 3u) {
+  if (STEP == uint(AQV_REGIONS_STEP_COMPACT)) {
     if (t < pc.items) compact(t);
     return;
   }
@@ -207,9 +203,9 @@ void main() {
   const uint x_begin = (t - y * pc.segments_per_row) * SEGMENT;
   const uint x_end = min(x_begin + SEGMENT, pc.width);
   const uint row = y * pc.width;
-  if (STEP == 0u) {
+  if (STEP == uint(AQV_REGIONS_STEP_INIT)) {
     if (t < pc.items) init_segment(row, x_begin, x_end);
-  } else if (STEP == 1u) {
+  } else if (STEP == uint(AQV_REGIONS_STEP_MERGE)) {
     if (t < pc.items) merge_segment(y, row, x_begin, x_end);
   } else {
     // The workgroup's foreground count meets in shared memory: one global atomic per workgroup. Every

@@ -4,23 +4,19 @@
 // target, so that every word has one writer; bytes past the last pixel are written as 0. With ROI = 1
 // the pass reads mask & roi instead of the mask (the AND of the first pass, fused into it).
 #version 450
+#extension GL_GOOGLE_include_directive : require
+#include "regions_abi.h"
 
-layout(local_size_x_id = 0) in;
-// 0: target &= roi, in place (no morphology pass); 1: erode; 2: dilate (vk_regions.cpp: MorphologyPass).
-layout(constant_id = 5) const uint PASS = 1;
-layout(constant_id = 6) const uint ROI = 0;  // 1: the source is mask & roi
+layout(local_size_x_id = AQV_REGIONS_SPEC_LOCAL_SIZE) in;
+// AQV_REGIONS_PASS_*: target &= roi, in place (no morphology pass); erode; dilate.
+layout(constant_id = AQV_REGIONS_SPEC_PASS) const uint PASS = AQV_REGIONS_PASS_ERODE;
+layout(constant_id = AQV_REGIONS_SPEC_ROI) const uint ROI = 0;  // 1: the source is mask & roi
 
-// The 80-byte push-constant block of the shared layout, with the region kernels' members
-// (vk_regions.cpp: RegionsPush).
-layout(push_constant) uniform Push {
-  uint width, height, pixels, items;
-  uint segments_per_row, capacity, min_area;
-  uint reserved[13];
-} pc;
+layout(push_constant) uniform Push { AQV_REGIONS_PUSH(AQV_GLSL_PUSH_MEMBER) } pc;
 
-layout(std430, binding = 0) readonly buffer Source { uint source_words[]; };  // u8, tight rows
-layout(std430, binding = 1) buffer Target { uint target_words[]; };           // u8, tight rows
-layout(std430, binding = 2) readonly buffer Roi { uint roi_words[]; };        // u8, 255 inside
+layout(std430, binding = AQV_REGIONS_BINDING_SOURCE) readonly buffer Source { uint source_words[]; };  // u8, tight rows
+layout(std430, binding = AQV_REGIONS_BINDING_TARGET) buffer Target { uint target_words[]; };           // u8, tight rows
+layout(std430, binding = AQV_REGIONS_BINDING_ROI) readonly buffer Roi { uint roi_words[]; };        // u8, 255 inside
 
 uint item_index() {
   return (gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x) * gl_WorkGroupSize.x + gl_LocalInvocationID.x;
@@ -37,12 +33,12 @@ uint source_byte(uint b) {
 void main() {
   const uint w = item_index();
   if (w >= pc.items) return;
-  if (PASS == 0u) {
+  if (PASS == uint(AQV_REGIONS_PASS_ROI_ONLY)) {
     // Bitwise, like the reference's byte AND; the zero padding of the last word stays zero.
     target_words[w] &= roi_words[w];
     return;
   }
-  const bool erode = PASS == 1u;
+  const bool erode = PASS == uint(AQV_REGIONS_PASS_ERODE);
   // Byte j = 4w + k is pixel (x, y); one division for the first byte, then increments.
   const uint j0 = 4u * w;
   uint y = j0 / pc.width;

@@ -12,26 +12,20 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #include "siam_constants.h"
+#include "siam_features_abi.h"
 
-const uint TILE_CELLS = 4u;
+const uint TILE_CELLS = uint(AQV_SIAM_FEATURES_TILE_CELLS);
 const uint TILE_SAMPLES = TILE_CELLS * uint(AQV_SIAM_CELL);
 const uint STAGE_SIDE = TILE_SAMPLES + 2u;
 const uint LOCAL = TILE_CELLS * TILE_CELLS * uint(AQV_SIAM_CELL);  // one invocation per cell row
-layout(local_size_x = 128) in;  // = LOCAL
-layout(constant_id = 1) const uint C = 1;  // frame channels: 1 grey, 3 B,G,R
+layout(local_size_x = AQV_SIAM_FEATURES_LOCAL_SIZE) in;  // = LOCAL
+layout(constant_id = AQV_SIAM_FEATURES_SPEC_CHANNELS) const uint C = 1;  // frame channels: 1 grey, 3 B,G,R
 
-// The 80-byte push-constant block of the shared layout, with this kernel's members
-// (vk_siam_features.cpp: SiamFeaturesPush).
-layout(push_constant) uniform Push {
-  uint width, height, cells, tiles_x;  // frame size; cells per crop side; tiles per crop row
-  uint tiles_per_crop, groups, fill_b, fill_g;  // fill: the colour of neighbours outside the frame
-  uint fill_r, reserved0, reserved1, reserved2;
-  uint reserved[8];
-} pc;
+layout(push_constant) uniform Push { AQV_SIAM_FEATURES_PUSH(AQV_GLSL_PUSH_MEMBER) } pc;
 
-layout(std430, binding = 0) readonly buffer Frame { uint frame_words[]; };
-layout(std430, binding = 2) readonly buffer Crops { int crop_words[]; };  // [crop][x0, y0, step_x, step_y]
-layout(std430, binding = 6) writeonly buffer Maps { float maps[]; };     // [crop][channel][y][x]
+layout(std430, binding = AQV_SIAM_FEATURES_BINDING_FRAME) readonly buffer Frame { uint frame_words[]; };
+layout(std430, binding = AQV_SIAM_FEATURES_BINDING_CROPS) readonly buffer Crops { int crop_words[]; };  // [crop][x0, y0, step_x, step_y]
+layout(std430, binding = AQV_SIAM_FEATURES_BINDING_MAPS) writeonly buffer Maps { float maps[]; };     // [crop][channel][y][x]
 
 const int BIN_COS[8] = int[8](AQV_SIAM_BIN_COS);
 const int BIN_SIN[8] = int[8](AQV_SIAM_BIN_SIN);

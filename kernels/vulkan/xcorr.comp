@@ -14,33 +14,29 @@
 // multiply-add is exact on integer-valued inputs with sums below 2^24 (so those outputs equal the
 // reference's bits), and within the 1.5e-4 relative tolerance otherwise; hence no `precise` here.
 #version 450
+#extension GL_GOOGLE_include_directive : require
+#include "xcorr_abi.h"
 
-layout(local_size_x_id = 0) in;
-layout(constant_id = 5) const uint MODE = 0;        // 0 depthwise, 1 up-channel
-layout(constant_id = 2) const uint TH = 1;          // template height
-layout(constant_id = 3) const uint TW = 1;          // template width
-layout(constant_id = 4) const uint TILE_W = 1;      // output columns per tile (invocations across)
-layout(constant_id = 6) const uint TILE_ROWS = 1;   // invocation rows per tile (4 output rows each)
-layout(constant_id = 7) const uint OB = 1;          // output planes per workgroup (up-channel)
-layout(constant_id = 8) const uint SPLIT = 1;       // channel slices (up-channel)
-layout(constant_id = 10) const uint SHARED_FLOATS = 1;
+layout(local_size_x_id = AQV_XCORR_SPEC_LOCAL_SIZE) in;
+layout(constant_id = AQV_XCORR_SPEC_MODE) const uint MODE = AQV_XCORR_MODE_DEPTHWISE;  // AQV_XCORR_MODE_*
+layout(constant_id = AQV_XCORR_SPEC_TEMPLATE_H) const uint TH = 1;          // template height
+layout(constant_id = AQV_XCORR_SPEC_TEMPLATE_W) const uint TW = 1;          // template width
+layout(constant_id = AQV_XCORR_SPEC_TILE_W) const uint TILE_W = 1;          // output columns per tile (invocations across)
+layout(constant_id = AQV_XCORR_SPEC_TILE_ROWS) const uint TILE_ROWS = 1;    // invocation rows per tile (4 output rows each)
+layout(constant_id = AQV_XCORR_SPEC_PLANES_PER_GROUP) const uint OB = 1;    // output planes per workgroup (up-channel)
+layout(constant_id = AQV_XCORR_SPEC_SPLIT) const uint SPLIT = 1;            // channel slices (up-channel)
+layout(constant_id = AQV_XCORR_SPEC_SHARED_FLOATS) const uint SHARED_FLOATS = 1;
 
 const uint R = 4u;  // output rows per invocation: one vec4
 const uint TILE_H = TILE_ROWS * R;
 const uint TEMPLATE_FLOATS = TH * TW;
 const uint OUT_THREADS = TILE_W * TILE_ROWS;  // invocations of one slice
 
-// The 80-byte push-constant block of the shared layout, with this kernel's members (vk_xcorr.cpp: XCorrPush).
-layout(push_constant) uniform Push {
-  uint channels, out_channels, search_h, search_w;  // C, output planes per map, search map size
-  uint out_h, out_w, tiles_x, tiles_per_plane;
-  uint groups, template_map_floats, plane_groups, reserved1;  // workgroups; floats per template map
-  uint reserved[8];                                           // (0: shared); workgroups per map and tile
-} pc;
+layout(push_constant) uniform Push { AQV_XCORR_PUSH(AQV_GLSL_PUSH_MEMBER) } pc;
 
-layout(std430, binding = 4) readonly buffer Template { float templ[]; };
-layout(std430, binding = 5) readonly buffer Search { float search[]; };
-layout(std430, binding = 6) writeonly buffer Output { float result[]; };
+layout(std430, binding = AQV_XCORR_BINDING_TEMPLATE) readonly buffer Template { float templ[]; };
+layout(std430, binding = AQV_XCORR_BINDING_SEARCH) readonly buffer Search { float search[]; };
+layout(std430, binding = AQV_XCORR_BINDING_OUTPUT) writeonly buffer Output { float result[]; };
 
 shared float partial[SHARED_FLOATS];  // the slices' sums (SPLIT > 1)
 
@@ -58,11 +54,13 @@ void main() {
 
   // Depthwise: output plane o correlates channel o with kernel o. Up-channel: channel c with kernel o*C + c.
   // Invocations past the output read clamped positions (in the maps) and store nothing.
-  const uint channels = MODE == 1u ? pc.channels : 1u;
+  const uint channels = MODE == uint(AQV_XCORR_MODE_UP_CHANNEL) ? pc.channels : 1u;
   const uint search_plane = pc.search_h * pc.search_w;
-  const uint kernel_stride = MODE == 1u ? pc.channels * TEMPLATE_FLOATS : TEMPLATE_FLOATS;  // between planes o, o + 1
+  // between planes o, o + 1
+  const uint kernel_stride = MODE == uint(AQV_XCORR_MODE_UP_CHANNEL) ? pc.channels * TEMPLATE_FLOATS : TEMPLATE_FLOATS;
   const uint template_base = n * pc.template_map_floats + o0 * kernel_stride;
-  const uint search_base = (n * pc.channels + (MODE == 1u ? 0u : o0)) * search_plane + min(x, pc.out_w - 1u);
+  const uint search_base =
+      (n * pc.channels + (MODE == uint(AQV_XCORR_MODE_UP_CHANNEL) ? 0u : o0)) * search_plane + min(x, pc.out_w - 1u);
   const uint last_row = pc.search_h - 1u;
 
   vec4 acc[OB];

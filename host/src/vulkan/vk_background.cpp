@@ -7,6 +7,7 @@
 // host) travel as push constants, so that several frames can be recorded into one submission. The
 // frame counter lives on the host and counts, like the reference, only frames that learn (alpha > 0).
 // enqueue_read_state / write_state move the planes through the stream's staging arena.
+#include <array>
 #include <bit>
 #include <cstring>
 #include <string>
@@ -20,23 +21,10 @@
 namespace aquavis::vk {
 namespace {
 
-// This kernel's names for the bindings and specialisation ids of the shared layout (vk_device.hpp).
-constexpr std::uint32_t binding_frame = binding_input;        // u8 frame, as uint words
-constexpr std::uint32_t binding_mask = binding_output;        // u8 mask, as uint words
-constexpr std::uint32_t binding_weight = binding_intensity;   // weight [k][i]
-constexpr std::uint32_t binding_variance = binding_planes_a;  // variance [k][i]
-constexpr std::uint32_t binding_mean = binding_planes_b;      // mean [k][c][i]
-constexpr SpecId spec_components = spec_scales;               // K (1 for GBM)
-constexpr SpecId spec_method = spec_mode;                     // AQV_BG_METHOD_*
-
-// The `Push` block of background_update.comp over the 80 bytes of PushConstants.
-struct BackgroundPush {
-  std::uint32_t width = 0, height = 0, pixels = 0, items = 0;
-  float alpha = 0, match2 = 0, ratio = 0, var0 = 0;
-  float var_min = 0, weight0 = 0, foreground_factor = 0, reserved_f = 0;
-  std::uint32_t reserved[8] = {};
-};
-static_assert(sizeof(BackgroundPush) == sizeof(PushConstants));
+// The kernel's bindings, constants and push block: kernels/common/background_abi.h.
+AQV_VK_PUSH_STRUCT(BackgroundPush, AQV_BG_PUSH)
+static_assert(storage_bindings({AQV_BG_BINDING_FRAME, AQV_BG_BINDING_MASK, AQV_BG_BINDING_WEIGHT, AQV_BG_BINDING_VARIANCE,
+                                AQV_BG_BINDING_MEAN}));
 
 constexpr VkBufferUsageFlags state_usage =
     VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
@@ -107,11 +95,11 @@ VulkanBackgroundModel::VulkanBackgroundModel(VulkanDevice& device, const Spec& s
   // Workgroups of a multiple of 4 invocations: the 4 pixels of a mask word share one.
   const std::uint32_t local = device.local_size() / 4u * 4u;
   if (local == 0) throw Error(ErrorKind::device, "the device's workgroups are too small for the background kernel");
-  SpecConstants k{};
-  k[spec_local_size] = local;
-  k[spec_channels] = std::uint32_t(frame.channels);
-  k[spec_components] = std::uint32_t(components());
-  k[spec_method] = params.method == BackgroundMethod::gmm ? AQV_BG_METHOD_GMM : AQV_BG_METHOD_GBM;
+  std::array<std::uint32_t, AQV_BG_SPEC_COUNT> k{};
+  k[AQV_BG_SPEC_LOCAL_SIZE] = local;
+  k[AQV_BG_SPEC_CHANNELS] = std::uint32_t(frame.channels);
+  k[AQV_BG_SPEC_COMPONENTS] = std::uint32_t(components());
+  k[AQV_BG_SPEC_METHOD] = params.method == BackgroundMethod::gmm ? AQV_BG_METHOD_GMM : AQV_BG_METHOD_GBM;
   pipeline_ = device.pipeline("background_update", k);
   grid_ = device.grid(pixels_, local);
 }
@@ -137,13 +125,13 @@ void VulkanBackgroundModel::record(Stream& stream, const DeviceImage& frame, Dev
   push.foreground_factor = c.foreground_factor;
 
   const VkDescriptorSet set = s.descriptor_set();
-  const std::array<std::pair<std::uint32_t, VkBuffer>, 5> buffers{{{binding_frame, in.buffer.handle()},
-                                                                   {binding_mask, out.buffer.handle()},
-                                                                   {binding_weight, weight_.handle()},
-                                                                   {binding_variance, variance_.handle()},
-                                                                   {binding_mean, mean_.handle()}}};
+  const std::array<std::pair<std::uint32_t, VkBuffer>, 5> buffers{{{AQV_BG_BINDING_FRAME, in.buffer.handle()},
+                                                                   {AQV_BG_BINDING_MASK, out.buffer.handle()},
+                                                                   {AQV_BG_BINDING_WEIGHT, weight_.handle()},
+                                                                   {AQV_BG_BINDING_VARIANCE, variance_.handle()},
+                                                                   {AQV_BG_BINDING_MEAN, mean_.handle()}}};
   bind_whole_buffers(device_.handle(), set, buffers);
-  s.dispatch("background_update", pipeline_, set, std::bit_cast<PushConstants>(push), grid_);
+  s.dispatch("background_update", pipeline_, set, push, grid_);
   if (c.alpha > 0.0f) ++frames_;
 }
 

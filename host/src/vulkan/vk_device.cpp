@@ -40,19 +40,6 @@ void bind_whole_buffers(VkDevice device, VkDescriptorSet set, std::span<const Bu
   vkUpdateDescriptorSets(device, std::uint32_t(writes.size()), writes.data(), 0, nullptr);
 }
 
-VkDescriptorType descriptor_type(std::uint32_t binding) {
-  switch (binding) {
-    case binding_tables_uniform: return VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
-    case binding_intensity_texels:
-    case binding_a_texels:
-    case binding_b_texels:
-    case binding_intensity_scalars:
-    case binding_retinex_scalars:
-    case binding_bounds_scalars: return VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
-    default: return VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-  }
-}
-
 // ---------------------------------------------------------------------------------------------- Buffer
 
 Buffer::Buffer(VulkanDevice& device, VkDeviceSize size, VkBufferUsageFlags usage, MemoryUse use) {
@@ -277,7 +264,7 @@ VkDescriptorSet VulkanStream::descriptor_set() {
       std::array<VkDescriptorPoolSize, 3> sizes{{{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 0},
                                                  {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 0},
                                                  {VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, 0}}};
-      for (std::uint32_t i = 0; i < binding_count; ++i)
+      for (std::uint32_t i = 0; i < layout_bindings; ++i)
         for (auto& size : sizes)
           if (size.type == descriptor_type(i)) size.descriptorCount += sets_per_pool;
       VkDescriptorPoolCreateInfo info{};
@@ -316,13 +303,14 @@ void VulkanStream::fill(VkBuffer buffer, VkDeviceSize size, std::uint32_t value)
   vkCmdFillBuffer(open_->cmd, buffer, 0, size, value);
 }
 
-void VulkanStream::dispatch(const char* name, VkPipeline pipeline, VkDescriptorSet set, const PushConstants& push, Grid grid) {
+void VulkanStream::dispatch_bytes(const char* name, VkPipeline pipeline, VkDescriptorSet set, const void* push,
+                                  std::uint32_t bytes, Grid grid) {
   begin_step(VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
              VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_UNIFORM_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT, true);
   const VkCommandBuffer cmd = open_->cmd;
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline);
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, device_.pipeline_layout(), 0, 1, &set, 0, nullptr);
-  vkCmdPushConstants(cmd, device_.pipeline_layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof push, &push);
+  vkCmdPushConstants(cmd, device_.pipeline_layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0, bytes, push);
   vkCmdDispatch(cmd, grid.x, grid.y, grid.z);
   end_step(name);
 }
@@ -450,8 +438,9 @@ VulkanDevice::VulkanDevice(std::shared_ptr<Instance> instance, VkPhysicalDevice 
     AQV_VK_CHECK(vkCreateDevice(physical_, &info, nullptr, &device_));
     vkGetDeviceQueue(device_, details_.queue_family, 0, &queue_);
 
-    std::array<VkDescriptorSetLayoutBinding, binding_count> bindings{};
-    for (std::uint32_t i = 0; i < binding_count; ++i) {
+    // The union of the families' bindings (vk_abi.hpp).
+    std::array<VkDescriptorSetLayoutBinding, layout_bindings> bindings{};
+    for (std::uint32_t i = 0; i < layout_bindings; ++i) {
       bindings[i].binding = i;
       bindings[i].descriptorType = descriptor_type(i);
       bindings[i].descriptorCount = 1;
@@ -459,10 +448,10 @@ VulkanDevice::VulkanDevice(std::shared_ptr<Instance> instance, VkPhysicalDevice 
     }
     VkDescriptorSetLayoutCreateInfo set{};
     set.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO;
-    set.bindingCount = binding_count;
+    set.bindingCount = layout_bindings;
     set.pBindings = bindings.data();
     AQV_VK_CHECK(vkCreateDescriptorSetLayout(device_, &set, nullptr, &set_layout_));
-    VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(PushConstants)};
+    VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, layout_push_bytes};
     VkPipelineLayoutCreateInfo layout{};
     layout.sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO;
     layout.setLayoutCount = 1;
@@ -550,7 +539,7 @@ std::uint32_t VulkanDevice::memory_type(std::uint32_t allowed, MemoryUse use) co
                                      (use == MemoryUse::device ? "device buffers" : "host-visible coherent staging buffers"));
 }
 
-VkPipeline VulkanDevice::pipeline(const std::string& kernel, const SpecConstants& constants) {
+VkPipeline VulkanDevice::pipeline(const std::string& kernel, std::span<const std::uint32_t> constants) {
   std::string key = kernel;
   for (std::uint32_t v : constants) {
     key.push_back('/');
@@ -566,12 +555,12 @@ VkPipeline VulkanDevice::pipeline(const std::string& kernel, const SpecConstants
   module_info.pCode = code.data();
   VkShaderModule module = VK_NULL_HANDLE;
   AQV_VK_CHECK(vkCreateShaderModule(device_, &module_info, nullptr, &module));
-  std::array<VkSpecializationMapEntry, spec_count> entries{};
-  for (std::uint32_t i = 0; i < spec_count; ++i) entries[i] = {i, i * 4u, 4u};
+  std::vector<VkSpecializationMapEntry> entries(constants.size());
+  for (std::uint32_t i = 0; i < entries.size(); ++i) entries[i] = {i, i * 4u, 4u};
   VkSpecializationInfo spec{};
-  spec.mapEntryCount = spec_count;
+  spec.mapEntryCount = std::uint32_t(entries.size());
   spec.pMapEntries = entries.data();
-  spec.dataSize = sizeof constants;
+  spec.dataSize = constants.size_bytes();
   spec.pData = constants.data();
   VkComputePipelineCreateInfo info{};
   info.sType = VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO;

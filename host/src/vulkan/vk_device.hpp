@@ -17,10 +17,12 @@
 //    write-after-read; a submission with downloads ends with a transfer/compute -> host barrier.
 //  - Timestamps (when the queue family has timestampValidBits > 0) bracket every dispatch and copy;
 //    timings() gives the steps of the last completed submission.
-//  - Pipelines: one layout for all kernels (one descriptor set: storage buffers, one uniform buffer,
-//    uniform texel buffer views; one push-constant block), created lazily per kernel and
-//    specialisation constants and kept for the device's lifetime, with a VkPipelineCache loaded from
-//    and saved to disk. Descriptor sets come from per-submission pools, reset when it completes.
+//  - Pipelines: one layout for all kernels, the union of the families' ABIs (vk_abi.hpp: one descriptor
+//    set of storage buffers, one uniform buffer and uniform texel buffer views; one push-constant
+//    range), created lazily per kernel and specialisation constants and kept for the device's
+//    lifetime, with a VkPipelineCache loaded from and saved to disk. Each family's bindings, constant
+//    ids and push block are in its kernels/common/<family>_abi.h. Descriptor sets come from
+//    per-submission pools, reset when it completes.
 //  - Destroying an image, a tensor or an op that owns buffers waits for the queue to be idle first (its
 //    buffers may be in use).
 #pragma once
@@ -32,9 +34,11 @@
 #include <mutex>
 #include <string>
 #include <span>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
+#include "vk_abi.hpp"
 #include "vk_common.hpp"
 
 namespace aquavis::vk {
@@ -71,72 +75,6 @@ class Buffer {
   std::uint8_t* mapped_ = nullptr;
 };
 
-// Descriptor bindings of the one set layout shared by all kernels (kernels/vulkan/*.comp): storage
-// buffers, except binding_tables_uniform (uniform buffer) and the *_texels bindings (uniform texel buffers).
-enum Binding : std::uint32_t {
-  binding_input = 0,      // u8 input image, as uint words
-  binding_output = 1,     // u8 output image, as uint words
-  binding_tables = 2,     // MSRCR tables and box pass constants
-  binding_intensity = 3,  // I = pixel + 1, [c][y][x] floats
-  binding_planes_a = 4,   // blur ping-pong planes, [c][s][y][x]
-  binding_planes_b = 5,   // blur ping-pong planes; holds the blurred planes at the end
-  binding_retinex = 6,    // v, [c][y][x]
-  binding_histogram = 7,  // [c][AQV_MSRCR_HIST_BINS] uint
-  binding_bounds = 8,     // [c][lo, hi] uint
-  binding_tables_uniform = 9,  // the tables buffer again, as a uniform buffer
-  binding_intensity_texels = 10,  // uniform texel buffers (RGBA32F views) of intensity, A and B
-  binding_a_texels = 11,
-  binding_b_texels = 12,
-  binding_intensity_scalars = 13,  // uniform texel buffer (R32F view) of intensity
-  binding_retinex_scalars = 14,    // uniform texel buffer (R32F view) of retinex
-  binding_bounds_scalars = 15,     // uniform texel buffer (R32UI view) of bounds
-  binding_count = 16,
-};
-
-// Specialisation constants of the kernels, by constant_id (the same ids in every shader).
-enum SpecId : std::uint32_t {
-  spec_local_size = 0,
-  spec_channels = 1,     // output channels C
-  spec_scales = 2,       // S
-  spec_passes = 3,       // box passes per axis
-  spec_in_channels = 4,  // input channels
-  spec_mode = 5,         // AQV_MSRCR_OUTPUT_*
-  spec_source = 6,       // box: 0 intensity, 1 planes A, 2 planes B
-  spec_target = 7,       // box: 1 planes A, 2 planes B
-  spec_long = 8,         // box: 1 when a radius exceeds line length - 2 (repeated reflection)
-  spec_tables_ubo = 9,   // combine: 1 reads the tables through the uniform buffer
-  spec_transpose = 10,   // box: 1 stores the pass's result transposed ([y][x] -> [x][y])
-  spec_texel_reads = 11, // box, combine, output: 1 read the planes through uniform texel buffers
-  spec_count = 12,
-};
-using SpecConstants = std::array<std::uint32_t, spec_count>;
-
-// The push-constant block of every kernel (same member order in the GLSL `Push` blocks).
-struct PushConstants {
-  std::uint32_t width = 0;
-  std::uint32_t height = 0;
-  std::uint32_t pixels = 0;  // width * height
-  std::uint32_t items = 0;   // work items of this dispatch (per z slice); invocations beyond return
-  std::uint32_t rank_lo = 0;
-  std::uint32_t rank_hi = 0;
-  std::uint32_t out_bytes = 0;      // bytes of the output image
-  std::uint32_t plane_size = 0;     // floats per work plane: padded_width * padded_height
-  std::uint32_t padded_width = 0;   // width rounded up to a multiple of 4
-  std::uint32_t padded_height = 0;  // height rounded up to a multiple of 4
-  std::uint32_t line_length = 0;    // box: samples per line
-  std::uint32_t line_stride4 = 0;   // box: vec4s between consecutive samples of a line
-  std::uint32_t pass_index = 0;     // box: pass k of the axis
-  std::uint32_t axis = 0;           // box: 0 columns, 1 rows
-  std::uint32_t reserved0 = 0;
-  std::uint32_t reserved1 = 0;
-  float inv_scales = 1.0f;
-  float gain = 0.0f;
-  float offset = 0.0f;
-  float reserved_f = 0.0f;
-};
-static_assert(sizeof(PushConstants) == 80);
-
-VkDescriptorType descriptor_type(std::uint32_t binding);
 
 // Points storage-buffer bindings of `set` at whole buffers: {binding, buffer} pairs.
 using BufferBinding = std::pair<std::uint32_t, VkBuffer>;
@@ -185,8 +123,9 @@ class VulkanDevice final : public Device {
   std::uint32_t memory_type(std::uint32_t allowed_bits, MemoryUse use) const;
   VkPipelineLayout pipeline_layout() const { return pipeline_layout_; }
   VkDescriptorSetLayout set_layout() const { return set_layout_; }
-  // The pipeline of kernels/vulkan/<kernel>.comp with these constants; created on first use.
-  VkPipeline pipeline(const std::string& kernel, const SpecConstants& constants);
+  // The pipeline of kernels/vulkan/<kernel>.comp with these specialisation constants (value i for
+  // constant_id i, as the kernel's family ABI header numbers them); created on first use.
+  VkPipeline pipeline(const std::string& kernel, std::span<const std::uint32_t> constants);
   // A workgroup size for 1-D kernels (64, or the device's maximum when smaller).
   std::uint32_t local_size() const { return local_size_; }
   // The grid for `items` invocations of `local` each per z slice; throws if the device cannot launch it.
@@ -256,13 +195,20 @@ class VulkanStream final : public Stream {
   void copy(const char* name, VkBuffer src, VkDeviceSize src_offset, VkBuffer dst, VkDeviceSize dst_offset,
             VkDeviceSize size);
   void fill(VkBuffer buffer, VkDeviceSize size, std::uint32_t value);  // untimed
-  void dispatch(const char* name, VkPipeline pipeline, VkDescriptorSet set, const PushConstants& push, Grid grid);
+  // `push` is the kernel family's push-constant block (AQV_VK_PUSH_STRUCT), pushed at offset 0.
+  template <class Push>
+  void dispatch(const char* name, VkPipeline pipeline, VkDescriptorSet set, const Push& push, Grid grid) {
+    static_assert(std::is_trivially_copyable_v<Push> && sizeof(Push) % 4 == 0 && sizeof(Push) <= layout_push_bytes);
+    dispatch_bytes(name, pipeline, set, &push, std::uint32_t(sizeof push), grid);
+  }
   // Runs in wait() once the current recording has completed (host copies of downloads).
   void on_complete(std::function<void()> done, bool host_reads);
 
  private:
   struct Batch;
   Batch& recording();
+  void dispatch_bytes(const char* name, VkPipeline pipeline, VkDescriptorSet set, const void* push, std::uint32_t bytes,
+                      Grid grid);
   // A barrier before the next command and, when timed, its start timestamp (end_step writes the end).
   void begin_step(VkPipelineStageFlags stage, VkAccessFlags access, bool timed);
   void end_step(const char* name);

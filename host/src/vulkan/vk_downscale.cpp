@@ -1,9 +1,8 @@
 // Area downscaling (the reduced-frame detection mode) on the Vulkan backend, byte for byte
 // reference::downscale_area. One enqueue records one dispatch of kernels/vulkan/downscale_area.comp,
 // one invocation per output word; the sizes and the factor travel as push constants, the channel count
-// as a specialisation constant. The integer mean needs no scratch buffer: the op owns only its pipeline.
+// as a specialisation constant (kernels/common/downscale_abi.h). The integer mean needs no scratch buffer: the op owns only its pipeline.
 #include <array>
-#include <bit>
 #include <string>
 #include <utility>
 
@@ -13,13 +12,8 @@
 namespace aquavis::vk {
 namespace {
 
-// The `Push` block of downscale_area.comp over the 80 bytes of PushConstants.
-struct DownscalePush {
-  std::uint32_t width = 0, height = 0, pixels = 0, items = 0;
-  std::uint32_t out_width = 0, out_height = 0, out_bytes = 0, factor = 0;
-  std::uint32_t reserved[12] = {};
-};
-static_assert(sizeof(DownscalePush) == sizeof(PushConstants));
+AQV_VK_PUSH_STRUCT(DownscalePush, AQV_DOWNSCALE_PUSH)
+static_assert(storage_bindings({AQV_DOWNSCALE_BINDING_INPUT, AQV_DOWNSCALE_BINDING_OUTPUT}));
 
 class VulkanDownscale final : public Downscale {
  public:
@@ -52,9 +46,9 @@ VulkanDownscale::VulkanDownscale(VulkanDevice& device, const Spec& spec) : Downs
   push_.items = (push_.out_bytes + 3u) / 4u;
   push_.factor = std::uint32_t(factor());
   const std::uint32_t local = device.local_size();
-  SpecConstants k{};
-  k[spec_local_size] = local;
-  k[spec_channels] = std::uint32_t(input.channels);
+  std::array<std::uint32_t, AQV_DOWNSCALE_SPEC_COUNT> k{};
+  k[AQV_DOWNSCALE_SPEC_LOCAL_SIZE] = local;
+  k[AQV_DOWNSCALE_SPEC_CHANNELS] = std::uint32_t(input.channels);
   pipeline_ = device.pipeline("downscale_area", k);
   grid_ = device.grid(push_.items, local);
 }
@@ -65,10 +59,10 @@ void VulkanDownscale::record(Stream& stream, const DeviceImage& src, DeviceImage
   const VulkanImage& out = device_.image_of(dst, "downscale output");
 
   const VkDescriptorSet set = s.descriptor_set();
-  const std::array<std::pair<std::uint32_t, VkBuffer>, 2> buffers{{{binding_input, in.buffer.handle()},
-                                                                   {binding_output, out.buffer.handle()}}};
+  const std::array<std::pair<std::uint32_t, VkBuffer>, 2> buffers{{{AQV_DOWNSCALE_BINDING_INPUT, in.buffer.handle()},
+                                                                   {AQV_DOWNSCALE_BINDING_OUTPUT, out.buffer.handle()}}};
   bind_whole_buffers(device_.handle(), set, buffers);
-  s.dispatch("downscale_area", pipeline_, set, std::bit_cast<PushConstants>(push_), grid_);
+  s.dispatch("downscale_area", pipeline_, set, push_, grid_);
 }
 
 }  // namespace

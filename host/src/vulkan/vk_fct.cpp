@@ -32,36 +32,25 @@ namespace {
 
 namespace fct = reference::fct;
 
-// This op's names for the bindings and specialisation ids of the shared layout (vk_device.hpp).
-constexpr std::uint32_t binding_frame = binding_input;        // u8 frame, as uint words
-constexpr std::uint32_t binding_static = binding_tables;      // feature bank, coarse and fine offsets
-constexpr std::uint32_t binding_integral = binding_intensity; // uint32 integral image
-constexpr std::uint32_t binding_inputs = binding_planes_a;    // terms, positive and negative offsets
-constexpr std::uint32_t binding_results = binding_planes_b;   // header, scores, valid flags, features
-constexpr SpecId spec_step = spec_mode;                       // fct_integral: IntegralStep; fct_samples: SampleStep
+// The kernels' bindings, constants, push block and results header: kernels/common/fct_abi.h.
+AQV_VK_PUSH_STRUCT(FctPush, AQV_FCT_PUSH)
+static_assert(storage_bindings({AQV_FCT_BINDING_FRAME, AQV_FCT_BINDING_STATIC, AQV_FCT_BINDING_INTEGRAL, AQV_FCT_BINDING_INPUTS,
+                                AQV_FCT_BINDING_RESULTS}));
 
 // The STEP constants of fct_integral.comp and fct_samples.comp.
-enum class IntegralStep : std::uint32_t { rows = 0, columns = 1 };
-enum class SampleStep : std::uint32_t { score_coarse = 0, score_fine = 1, best_coarse = 2, best_fine = 3, features = 4 };
+enum class IntegralStep : std::uint32_t { rows = AQV_FCT_INTEGRAL_ROWS, columns = AQV_FCT_INTEGRAL_COLUMNS };
+enum class SampleStep : std::uint32_t {
+  score_coarse = AQV_FCT_SAMPLES_SCORE_COARSE,
+  score_fine = AQV_FCT_SAMPLES_SCORE_FINE,
+  best_coarse = AQV_FCT_SAMPLES_BEST_COARSE,
+  best_fine = AQV_FCT_SAMPLES_BEST_FINE,
+  features = AQV_FCT_SAMPLES_FEATURES
+};
 
-// The results header (fct_samples.comp: HEADER_*), padded to 8 words.
-constexpr std::uint32_t header_coarse_x = 0, header_coarse_y = 1, header_best_x = 2, header_best_y = 3;
-constexpr std::uint32_t header_coarse_score = 4, header_score = 5;
-constexpr std::uint32_t header_words = 8;
+constexpr std::uint32_t header_words = AQV_FCT_HEADER_WORDS;
 
 // Negative offsets the buffers hold at first (FctParams::max_negatives is 100 by default); more grow them.
 constexpr std::uint32_t initial_negatives = 128;
-
-// The `Push` block of fct_integral.comp and fct_samples.comp over the 80 bytes of PushConstants.
-struct FctPush {
-  std::uint32_t width = 0, height = 0, items = 0, count = 0;
-  std::int32_t box_w = 0, box_h = 0, start_x = 0, start_y = 0;
-  std::uint32_t features = 0, list_offset = 0, scores_offset = 0, base_from_best = 0;
-  std::uint32_t valid_offset = 0, values_offset = 0, reserved0 = 0, reserved1 = 0;
-  float score_offset = 0;
-  std::uint32_t reserved[3] = {};
-};
-static_assert(sizeof(FctPush) == sizeof(PushConstants));
 
 constexpr VkBufferUsageFlags input_usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
 constexpr VkBufferUsageFlags plane_usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
@@ -156,20 +145,21 @@ VulkanFctScorer::VulkanFctScorer(VulkanDevice& device, const Spec& spec) : FctSc
   allocate_frame_buffers(initial_negatives);
 
   const std::uint32_t local = device.local_size();
-  SpecConstants k{};
-  k[spec_local_size] = local;
-  k[spec_channels] = std::uint32_t(channels);
+  using Constants = std::array<std::uint32_t, AQV_FCT_SPEC_COUNT>;
+  Constants k{};
+  k[AQV_FCT_SPEC_LOCAL_SIZE] = local;
+  k[AQV_FCT_SPEC_CHANNELS] = std::uint32_t(channels);
   auto integral = [&](IntegralStep step) {
-    SpecConstants c = k;
-    c[spec_step] = std::uint32_t(step);
+    Constants c = k;
+    c[AQV_FCT_SPEC_STEP] = std::uint32_t(step);
     return device.pipeline("fct_integral", c);
   };
   rows_ = integral(IntegralStep::rows);
   columns_ = integral(IntegralStep::columns);
   auto samples = [&](SampleStep step) {
-    SpecConstants c{};
-    c[spec_local_size] = step == SampleStep::best_coarse || step == SampleStep::best_fine ? 1u : local;
-    c[spec_step] = std::uint32_t(step);
+    Constants c{};
+    c[AQV_FCT_SPEC_LOCAL_SIZE] = step == SampleStep::best_coarse || step == SampleStep::best_fine ? 1u : local;
+    c[AQV_FCT_SPEC_STEP] = std::uint32_t(step);
     return device.pipeline("fct_samples", c);
   };
   score_coarse_ = samples(SampleStep::score_coarse);
@@ -200,11 +190,11 @@ void VulkanFctScorer::allocate_frame_buffers(std::uint32_t negatives) {
 
 VkDescriptorSet VulkanFctScorer::bind(VulkanStream& s, VkBuffer frame) const {
   const VkDescriptorSet set = s.descriptor_set();
-  const std::array<std::pair<std::uint32_t, VkBuffer>, 5> buffers{{{binding_frame, frame},
-                                                                   {binding_static, static_.handle()},
-                                                                   {binding_integral, integral_.handle()},
-                                                                   {binding_inputs, inputs_.handle()},
-                                                                   {binding_results, results_.handle()}}};
+  const std::array<std::pair<std::uint32_t, VkBuffer>, 5> buffers{{{AQV_FCT_BINDING_FRAME, frame},
+                                                                   {AQV_FCT_BINDING_STATIC, static_.handle()},
+                                                                   {AQV_FCT_BINDING_INTEGRAL, integral_.handle()},
+                                                                   {AQV_FCT_BINDING_INPUTS, inputs_.handle()},
+                                                                   {AQV_FCT_BINDING_RESULTS, results_.handle()}}};
   bind_whole_buffers(device_.handle(), set, buffers);
   return set;
 }
@@ -249,7 +239,7 @@ void VulkanFctScorer::record(Stream& stream, const DeviceImage& frame, const fct
   push.features = features_;
   push.score_offset = input.search ? terms.offset : 0.0f;
   auto run = [&](const char* name, VkPipeline pipeline, FctPush p, Grid grid) {
-    s.dispatch(name, pipeline, set, std::bit_cast<PushConstants>(p), grid);
+    s.dispatch(name, pipeline, set, p, grid);
   };
 
   FctPush p = push;
@@ -319,10 +309,10 @@ fct::FrameResult VulkanFctScorer::collect() {
   fct::FrameResult r;
   r.coarse_best = r.best = d.start;
   if (d.search) {
-    r.coarse_best = {std::int32_t(w[header_coarse_x]), std::int32_t(w[header_coarse_y])};
-    r.best = {std::int32_t(w[header_best_x]), std::int32_t(w[header_best_y])};
-    r.coarse_score = std::bit_cast<float>(w[header_coarse_score]);
-    r.score = std::bit_cast<float>(w[header_score]);
+    r.coarse_best = {std::int32_t(w[AQV_FCT_HEADER_COARSE_X]), std::int32_t(w[AQV_FCT_HEADER_COARSE_Y])};
+    r.best = {std::int32_t(w[AQV_FCT_HEADER_BEST_X]), std::int32_t(w[AQV_FCT_HEADER_BEST_Y])};
+    r.coarse_score = std::bit_cast<float>(w[AQV_FCT_HEADER_COARSE_SCORE]);
+    r.score = std::bit_cast<float>(w[AQV_FCT_HEADER_SCORE]);
     r.coarse_scores = floats(header_words, coarse_);
     r.fine_scores = floats(header_words + coarse_, fine_);
   }

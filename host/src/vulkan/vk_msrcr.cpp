@@ -25,11 +25,14 @@
 
 #include "aquavis/ops/msrcr.hpp"
 #include "aquavis/reference/msrcr.hpp"
-#include "msrcr_constants.h"
+#include "msrcr_abi.h"
 #include "vk_device.hpp"
 
 namespace aquavis::vk {
 namespace {
+
+// The kernels' bindings, constants, push block and tables layout: kernels/common/msrcr_abi.h.
+AQV_VK_PUSH_STRUCT(MsrcrPush, AQV_MSRCR_PUSH)
 
 // The `Tables` block of the shaders, bound both as a storage buffer (std430) and as a uniform buffer
 // (std140): 16-byte structs and vec4 arrays have the same layout in both.
@@ -39,23 +42,22 @@ struct GpuBoxPass {
   float inv_weight;
   std::int32_t reserved;
 };
-// Offsets into GpuTables::values (the AQV_VK_* defines of msrcr_combine.comp).
-constexpr std::size_t table_inv_cell = 0;
-constexpr std::size_t table_ln_cell = AQV_LOG_TABLE_SIZE;
-constexpr std::size_t table_ln_pixel = 2 * AQV_LOG_TABLE_SIZE;
-constexpr std::size_t table_ln_alpha_pixel = table_ln_pixel + AQV_LN_PIXEL_TABLE_SIZE;
-constexpr std::size_t table_ln_sum = table_ln_alpha_pixel + AQV_LN_PIXEL_TABLE_SIZE;
-constexpr std::size_t table_floats = table_ln_sum + AQV_LN_SUM_TABLE_SIZE;
+// Offsets into GpuTables::values.
+constexpr std::size_t table_inv_cell = AQV_MSRCR_TABLE_INV_CELL;
+constexpr std::size_t table_ln_cell = AQV_MSRCR_TABLE_LN_CELL;
+constexpr std::size_t table_ln_pixel = AQV_MSRCR_TABLE_LN_PIXEL;
+constexpr std::size_t table_ln_alpha_pixel = AQV_MSRCR_TABLE_LN_ALPHA_PIXEL;
+constexpr std::size_t table_ln_sum = AQV_MSRCR_TABLE_LN_SUM;
 struct GpuTables {
-  GpuBoxPass box[2 * AQV_MSRCR_MAX_SCALES * AQV_MSRCR_MAX_BOX_PASSES];  // [axis][s][pass]
-  float values[(table_floats + 3) / 4 * 4];
+  GpuBoxPass box[AQV_MSRCR_TABLE_BOX_PASSES];  // [axis][s][pass]
+  float values[4 * AQV_MSRCR_TABLE_VEC4S];
 };
 static_assert(sizeof(GpuBoxPass) == 16);
-static_assert(offsetof(GpuTables, values) == 16 * 2 * AQV_MSRCR_MAX_SCALES * AQV_MSRCR_MAX_BOX_PASSES);
+static_assert(offsetof(GpuTables, values) == 16 * AQV_MSRCR_TABLE_BOX_PASSES);
 static_assert(sizeof(GpuTables) % 16 == 0 && sizeof(GpuTables) <= 16384);  // 16 KiB: every device's UBO range
 
 // Buffers of the box passes, as their SRC / DST specialisation constants name them.
-enum Planes : std::uint32_t { planes_intensity = 0, planes_a = 1, planes_b = 2 };
+enum Planes : std::uint32_t { planes_intensity = AQV_MSRCR_PLANES_INTENSITY, planes_a = AQV_MSRCR_PLANES_A, planes_b = AQV_MSRCR_PLANES_B };
 constexpr std::uint32_t other(std::uint32_t p) { return p == planes_a ? planes_b : planes_a; }
 
 constexpr VkBufferUsageFlags work_usage =
@@ -116,7 +118,7 @@ class VulkanMsrcr final : public Msrcr {
   struct BoxStep {
     VkPipeline pipeline = VK_NULL_HANDLE;
     const char* name = "";
-    PushConstants push;
+    MsrcrPush push;
     Grid grid;
   };
   bool balance() const { return plan_.params.output == MsrcrOutput::balance; }
@@ -128,12 +130,13 @@ class VulkanMsrcr final : public Msrcr {
   std::uint32_t padded_w_ = 0, padded_h_ = 0;  // plane dimensions, multiples of 4
   std::uint64_t plane_size_ = 0;               // floats per work plane
   Buffer tables_, intensity_, planes_a_, planes_b_, retinex_, histogram_, bounds_;
-  // Texel views, after the buffers (destroyed first), in the order of their bindings (10..15).
+  // Texel views, after the buffers (destroyed first), in the order of their bindings
+  // (AQV_MSRCR_BINDING_INTENSITY_TEXELS ..).
   TexelView intensity_texels_, a_texels_, b_texels_, intensity_scalars_, retinex_scalars_, bounds_scalars_;
   VkPipeline load_ = VK_NULL_HANDLE, combine_ = VK_NULL_HANDLE, bounds_kernel_ = VK_NULL_HANDLE, output_ = VK_NULL_HANDLE;
   std::vector<BoxStep> box_steps_;  // column passes, then row passes
   Grid load_grid_, combine_grid_, output_grid_;
-  PushConstants push_;
+  MsrcrPush push_;
   std::uint32_t out_words_ = 0;
   bool enqueued_ = false;
 };
@@ -234,26 +237,27 @@ VulkanMsrcr::VulkanMsrcr(VulkanDevice& device, const Spec& spec) : device_(devic
 
   // Pipelines (created on first use per device and constants, then reused by every plan).
   const std::uint32_t L = device.local_size();
-  SpecConstants k{};
-  k[spec_local_size] = L;
-  k[spec_channels] = C;
-  k[spec_scales] = S;
-  k[spec_passes] = P;
-  k[spec_in_channels] = std::uint32_t(plan_.in_channels);
-  k[spec_mode] = balance() ? AQV_MSRCR_OUTPUT_BALANCE : AQV_MSRCR_OUTPUT_GAIN_OFFSET;
-  k[spec_source] = 0;
-  k[spec_target] = 0;
-  k[spec_long] = 0;
+  using Constants = std::array<std::uint32_t, AQV_MSRCR_SPEC_COUNT>;
+  Constants k{};
+  k[AQV_MSRCR_SPEC_LOCAL_SIZE] = L;
+  k[AQV_MSRCR_SPEC_CHANNELS] = C;
+  k[AQV_MSRCR_SPEC_SCALES] = S;
+  k[AQV_MSRCR_SPEC_PASSES] = P;
+  k[AQV_MSRCR_SPEC_IN_CHANNELS] = std::uint32_t(plan_.in_channels);
+  k[AQV_MSRCR_SPEC_MODE] = balance() ? AQV_MSRCR_OUTPUT_BALANCE : AQV_MSRCR_OUTPUT_GAIN_OFFSET;
+  k[AQV_MSRCR_SPEC_SOURCE] = 0;
+  k[AQV_MSRCR_SPEC_TARGET] = 0;
+  k[AQV_MSRCR_SPEC_LONG] = 0;
   // Divergent table lookups: uniform buffer on CPU devices (lavapipe gathers those cheaply), storage
   // buffer on GPUs (some constant caches serialise divergent uniform reads).
-  k[spec_tables_ubo] = device.info().software ? 1u : 0u;
-  k[spec_texel_reads] = texel_reads ? 1u : 0u;
+  k[AQV_MSRCR_SPEC_TABLES_UBO] = device.info().software ? 1u : 0u;
+  k[AQV_MSRCR_SPEC_TEXEL_READS] = texel_reads ? 1u : 0u;
   load_ = device.pipeline("msrcr_load", k);
   combine_ = device.pipeline("msrcr_combine", k);
   output_ = device.pipeline("msrcr_output", k);
   if (balance()) {
-    SpecConstants b = k;
-    b[spec_local_size] = bounds_local_size(device.limits());
+    Constants b = k;
+    b[AQV_MSRCR_SPEC_LOCAL_SIZE] = bounds_local_size(device.limits());
     bounds_kernel_ = device.pipeline("msrcr_bounds", b);
   }
   // The box passes have few invocations (4 lines each): on a CPU device (lavapipe) every lane of a
@@ -261,12 +265,12 @@ VulkanMsrcr::VulkanMsrcr(VulkanDevice& device, const Spec& spec) : device_(devic
   std::uint32_t box_local = L;
   if (device.info().software) box_local = std::min(L, std::max(8u, device.details().subgroup_size));
   auto box_pipeline = [&](std::uint32_t source, std::uint32_t target, bool long_support, bool transpose) {
-    SpecConstants c = k;
-    c[spec_local_size] = box_local;
-    c[spec_source] = source;
-    c[spec_target] = target;
-    c[spec_long] = long_support ? 1u : 0u;
-    c[spec_transpose] = transpose ? 1u : 0u;
+    Constants c = k;
+    c[AQV_MSRCR_SPEC_LOCAL_SIZE] = box_local;
+    c[AQV_MSRCR_SPEC_SOURCE] = source;
+    c[AQV_MSRCR_SPEC_TARGET] = target;
+    c[AQV_MSRCR_SPEC_LONG] = long_support ? 1u : 0u;
+    c[AQV_MSRCR_SPEC_TRANSPOSE] = transpose ? 1u : 0u;
     return device.pipeline("msrcr_box", c);
   };
   // Whether pass k along a line of n samples has a support wrapping more than once for some scale.
@@ -302,7 +306,7 @@ VulkanMsrcr::VulkanMsrcr(VulkanDevice& device, const Spec& spec) : device_(devic
     to = other(to);
   }
   // Pass g of the 2P writes A when g is even, B when odd: the blurred planes always end in planes B,
-  // where msrcr_combine (binding 5) and enqueue_read_intermediates read them.
+  // where msrcr_combine (AQV_MSRCR_BINDING_PLANES_B) and enqueue_read_intermediates read them.
   if (from != planes_b) throw Error(ErrorKind::device, "internal: the blurred planes must end in planes B");
 
   out_words_ = std::uint32_t((output_desc().bytes() + 3) / 4);
@@ -319,18 +323,28 @@ void VulkanMsrcr::record(Stream& stream, const DeviceImage& src, DeviceImage& ds
   const VulkanImage& out = device_.image_of(dst, "MSRCR output image");
 
   const VkDescriptorSet set = s.descriptor_set();
-  const std::array<VkBuffer, binding_count> buffers{in.buffer.handle(),  out.buffer.handle(), tables_.handle(),
-                                                    intensity_.handle(), planes_a_.handle(),  planes_b_.handle(),
-                                                    retinex_.handle(),   histogram_.handle(), bounds_.handle(),
-                                                    tables_.handle(),    VK_NULL_HANDLE,      VK_NULL_HANDLE,
-                                                    VK_NULL_HANDLE,      VK_NULL_HANDLE,      VK_NULL_HANDLE,
-                                                    VK_NULL_HANDLE};
-  const std::array<const VkBufferView*, 6> views{intensity_texels_.handle(), a_texels_.handle(),
-                                                 b_texels_.handle(),         intensity_scalars_.handle(),
-                                                 retinex_scalars_.handle(),  bounds_scalars_.handle()};
-  std::array<VkDescriptorBufferInfo, binding_count> infos{};
-  std::array<VkWriteDescriptorSet, binding_count> writes{};
-  for (std::uint32_t i = 0; i < binding_count; ++i) {
+  // Every binding of msrcr_abi.h, by number: buffers, then the texel views.
+  std::array<VkBuffer, AQV_MSRCR_BINDING_COUNT> buffers{};
+  std::array<const VkBufferView*, AQV_MSRCR_BINDING_COUNT> views{};
+  buffers[AQV_MSRCR_BINDING_INPUT] = in.buffer.handle();
+  buffers[AQV_MSRCR_BINDING_OUTPUT] = out.buffer.handle();
+  buffers[AQV_MSRCR_BINDING_TABLES] = tables_.handle();
+  buffers[AQV_MSRCR_BINDING_INTENSITY] = intensity_.handle();
+  buffers[AQV_MSRCR_BINDING_PLANES_A] = planes_a_.handle();
+  buffers[AQV_MSRCR_BINDING_PLANES_B] = planes_b_.handle();
+  buffers[AQV_MSRCR_BINDING_RETINEX] = retinex_.handle();
+  buffers[AQV_MSRCR_BINDING_HISTOGRAM] = histogram_.handle();
+  buffers[AQV_MSRCR_BINDING_BOUNDS] = bounds_.handle();
+  buffers[AQV_MSRCR_BINDING_TABLES_UNIFORM] = tables_.handle();
+  views[AQV_MSRCR_BINDING_INTENSITY_TEXELS] = intensity_texels_.handle();
+  views[AQV_MSRCR_BINDING_A_TEXELS] = a_texels_.handle();
+  views[AQV_MSRCR_BINDING_B_TEXELS] = b_texels_.handle();
+  views[AQV_MSRCR_BINDING_INTENSITY_SCALARS] = intensity_scalars_.handle();
+  views[AQV_MSRCR_BINDING_RETINEX_SCALARS] = retinex_scalars_.handle();
+  views[AQV_MSRCR_BINDING_BOUNDS_SCALARS] = bounds_scalars_.handle();
+  std::array<VkDescriptorBufferInfo, AQV_MSRCR_BINDING_COUNT> infos{};
+  std::array<VkWriteDescriptorSet, AQV_MSRCR_BINDING_COUNT> writes{};
+  for (std::uint32_t i = 0; i < AQV_MSRCR_BINDING_COUNT; ++i) {
     infos[i] = {buffers[i], 0, VK_WHOLE_SIZE};
     writes[i].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
     writes[i].dstSet = set;
@@ -338,13 +352,13 @@ void VulkanMsrcr::record(Stream& stream, const DeviceImage& src, DeviceImage& ds
     writes[i].descriptorCount = 1;
     writes[i].descriptorType = descriptor_type(i);
     if (writes[i].descriptorType == VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER)
-      writes[i].pTexelBufferView = views[i - binding_intensity_texels];
+      writes[i].pTexelBufferView = views[i];
     else
       writes[i].pBufferInfo = &infos[i];
   }
-  vkUpdateDescriptorSets(device_.handle(), binding_count, writes.data(), 0, nullptr);
+  vkUpdateDescriptorSets(device_.handle(), AQV_MSRCR_BINDING_COUNT, writes.data(), 0, nullptr);
 
-  PushConstants p = push_;
+  MsrcrPush p = push_;
   if (balance()) s.fill(histogram_.handle(), VK_WHOLE_SIZE, 0u);
   p.items = padded_h_ * (padded_w_ / 4);
   s.dispatch("msrcr_load", load_, set, p, load_grid_);

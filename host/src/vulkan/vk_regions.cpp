@@ -28,36 +28,30 @@
 namespace aquavis::vk {
 namespace {
 
-// This op's names for the bindings and specialisation ids of the shared layout (vk_device.hpp).
-constexpr std::uint32_t binding_source = binding_input;    // u8 pass source; the mask for the labelling
-constexpr std::uint32_t binding_target = binding_output;   // u8 pass target
-constexpr std::uint32_t binding_roi = binding_tables;      // u8 region of interest
-constexpr std::uint32_t binding_labels = binding_intensity;  // parent of each pixel
-constexpr std::uint32_t binding_stats = binding_planes_a;    // statistics of each root
-constexpr std::uint32_t binding_results = binding_planes_b;  // counters, then records
-constexpr SpecId spec_segment = spec_passes;  // regions_label: pixels of a row per invocation
-constexpr SpecId spec_step = spec_mode;       // regions_label: LabelStep
-constexpr SpecId spec_pass = spec_mode;       // regions_morphology: MorphologyPass
-constexpr SpecId spec_roi = spec_source;      // regions_morphology: 1 reads mask & roi
+// The kernels' bindings, constants and push block: kernels/common/regions_abi.h.
+AQV_VK_PUSH_STRUCT(RegionsPush, AQV_REGIONS_PUSH)
+static_assert(storage_bindings({AQV_REGIONS_BINDING_SOURCE, AQV_REGIONS_BINDING_TARGET, AQV_REGIONS_BINDING_ROI,
+                                AQV_REGIONS_BINDING_LABELS, AQV_REGIONS_BINDING_STATS, AQV_REGIONS_BINDING_RESULTS}));
 
 // The PASS constant of regions_morphology.comp.
-enum class MorphologyPass : std::uint32_t { roi_only = 0, erode = 1, dilate = 2 };
+enum class MorphologyPass : std::uint32_t {
+  roi_only = AQV_REGIONS_PASS_ROI_ONLY,
+  erode = AQV_REGIONS_PASS_ERODE,
+  dilate = AQV_REGIONS_PASS_DILATE
+};
 // The STEP constant of regions_label.comp.
-enum class LabelStep : std::uint32_t { init = 0, merge = 1, stats = 2, compact = 3 };
+enum class LabelStep : std::uint32_t {
+  init = AQV_REGIONS_STEP_INIT,
+  merge = AQV_REGIONS_STEP_MERGE,
+  stats = AQV_REGIONS_STEP_STATS,
+  compact = AQV_REGIONS_STEP_COMPACT
+};
 
 // Row segment of one labelling invocation: long enough that most runs fit in one, short enough that a
 // frame still has many thousand invocations.
 constexpr std::uint32_t segment_pixels = 32;
 // Words of a root's statistics: its record without the root.
 constexpr std::uint64_t stat_words = AQV_REGION_RECORD_WORDS - 1;
-
-// The `Push` block of regions_morphology.comp and regions_label.comp over the 80 bytes of PushConstants.
-struct RegionsPush {
-  std::uint32_t width = 0, height = 0, pixels = 0, items = 0;
-  std::uint32_t segments_per_row = 0, capacity = 0, min_area = 0;
-  std::uint32_t reserved[13] = {};
-};
-static_assert(sizeof(RegionsPush) == sizeof(PushConstants));
 
 constexpr VkBufferUsageFlags plane_usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
 constexpr VkBufferUsageFlags scratch_usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT;
@@ -138,12 +132,13 @@ VulkanMaskRegions::VulkanMaskRegions(VulkanDevice& device, const Spec& spec) : M
   results_ = Buffer(device, results_bytes(capacity_), results_usage, MemoryUse::device);
 
   const std::uint32_t local = device.local_size();
-  SpecConstants k{};
-  k[spec_local_size] = local;
+  using Constants = std::array<std::uint32_t, AQV_REGIONS_SPEC_COUNT>;
+  Constants k{};
+  k[AQV_REGIONS_SPEC_LOCAL_SIZE] = local;
   auto morphology = [&](MorphologyPass pass, bool roi) {
-    SpecConstants m = k;
-    m[spec_pass] = std::uint32_t(pass);
-    m[spec_roi] = roi ? 1u : 0u;
+    Constants m = k;
+    m[AQV_REGIONS_SPEC_PASS] = std::uint32_t(pass);
+    m[AQV_REGIONS_SPEC_ROI] = roi ? 1u : 0u;
     return device.pipeline("regions_morphology", m);
   };
   for (char pass : params.morphology) {
@@ -154,9 +149,9 @@ VulkanMaskRegions::VulkanMaskRegions(VulkanDevice& device, const Spec& spec) : M
   if (passes_.empty()) roi_only_ = morphology(MorphologyPass::roi_only, false);
   else first_pass_with_roi_ = morphology(params.morphology[0] == 'e' ? MorphologyPass::erode : MorphologyPass::dilate, true);
   auto label = [&](LabelStep step) {
-    SpecConstants l = k;
-    l[spec_segment] = segment_pixels;
-    l[spec_step] = std::uint32_t(step);
+    Constants l = k;
+    l[AQV_REGIONS_SPEC_SEGMENT] = segment_pixels;
+    l[AQV_REGIONS_SPEC_STEP] = std::uint32_t(step);
     return device.pipeline("regions_label", l);
   };
   init_ = label(LabelStep::init);
@@ -170,12 +165,12 @@ VulkanMaskRegions::VulkanMaskRegions(VulkanDevice& device, const Spec& spec) : M
 
 VkDescriptorSet VulkanMaskRegions::bind(VulkanStream& s, VkBuffer source, VkBuffer target, VkBuffer roi) const {
   const VkDescriptorSet set = s.descriptor_set();
-  const std::array<std::pair<std::uint32_t, VkBuffer>, 6> buffers{{{binding_source, source},
-                                                                   {binding_target, target},
-                                                                   {binding_roi, roi},
-                                                                   {binding_labels, labels_.handle()},
-                                                                   {binding_stats, stats_.handle()},
-                                                                   {binding_results, results_.handle()}}};
+  const std::array<std::pair<std::uint32_t, VkBuffer>, 6> buffers{{{AQV_REGIONS_BINDING_SOURCE, source},
+                                                                   {AQV_REGIONS_BINDING_TARGET, target},
+                                                                   {AQV_REGIONS_BINDING_ROI, roi},
+                                                                   {AQV_REGIONS_BINDING_LABELS, labels_.handle()},
+                                                                   {AQV_REGIONS_BINDING_STATS, stats_.handle()},
+                                                                   {AQV_REGIONS_BINDING_RESULTS, results_.handle()}}};
   bind_whole_buffers(device_.handle(), set, buffers);
   return set;
 }
@@ -193,18 +188,18 @@ void VulkanMaskRegions::record(Stream& stream, DeviceImage& mask, const DeviceIm
 
   RegionsPush push = push_;
   push.items = words_;
-  if (passes_.empty() && roi) s.dispatch("regions_roi", roi_only_, into_mask, std::bit_cast<PushConstants>(push), word_grid_);
+  if (passes_.empty() && roi) s.dispatch("regions_roi", roi_only_, into_mask, push, word_grid_);
   for (std::size_t k = 0; k < passes_.size(); ++k) {
     const VkPipeline pipeline = k == 0 && roi ? first_pass_with_roi_ : passes_[k].pipeline;
-    s.dispatch(passes_[k].name, pipeline, k % 2 == 0 ? from_mask : into_mask, std::bit_cast<PushConstants>(push), word_grid_);
+    s.dispatch(passes_[k].name, pipeline, k % 2 == 0 ? from_mask : into_mask, push, word_grid_);
   }
   if (passes_.size() % 2 == 1) s.copy("regions_mask_copy", scratch_.handle(), 0, mask_buffer, 0, scratch_.size());
 
   s.fill(results_.handle(), 4 * AQV_REGION_COUNTER_WORDS, 0u);
   push.items = push_.segments_per_row * push_.height;
-  s.dispatch("regions_init", init_, from_mask, std::bit_cast<PushConstants>(push), segment_grid_);
-  s.dispatch("regions_merge", merge_, from_mask, std::bit_cast<PushConstants>(push), segment_grid_);
-  s.dispatch("regions_stats", stats_pipeline_, from_mask, std::bit_cast<PushConstants>(push), segment_grid_);
+  s.dispatch("regions_init", init_, from_mask, push, segment_grid_);
+  s.dispatch("regions_merge", merge_, from_mask, push, segment_grid_);
+  s.dispatch("regions_stats", stats_pipeline_, from_mask, push, segment_grid_);
   ++enqueues_;
   record_compact_and_download(s, from_mask);
 }
@@ -213,7 +208,7 @@ void VulkanMaskRegions::record_compact_and_download(VulkanStream& s, VkDescripto
   RegionsPush push = push_;
   push.items = push_.pixels;
   push.capacity = capacity_;
-  s.dispatch("regions_compact", compact_, set, std::bit_cast<PushConstants>(push), pixel_grid_);
+  s.dispatch("regions_compact", compact_, set, push, pixel_grid_);
   const VkDeviceSize bytes = results_bytes(capacity_);
   const VulkanStream::StagingSlice slice = s.stage(bytes);
   s.copy("download", results_.handle(), 0, slice.buffer, slice.offset, bytes);

@@ -17,24 +17,15 @@
 namespace aquavis::vk {
 namespace {
 
-// This kernel's names for the bindings of the shared layout (vk_device.hpp).
-constexpr std::uint32_t binding_frame = binding_input;  // u8 frame, as uint words
-constexpr std::uint32_t binding_crops = binding_tables;  // [crop][x0, y0, step_x, step_y]
-constexpr std::uint32_t binding_maps = binding_retinex;  // the output tensor
+// The kernel's bindings, constants and push block: kernels/common/siam_features_abi.h.
+AQV_VK_PUSH_STRUCT(SiamFeaturesPush, AQV_SIAM_FEATURES_PUSH)
+static_assert(storage_bindings({AQV_SIAM_FEATURES_BINDING_FRAME, AQV_SIAM_FEATURES_BINDING_CROPS, AQV_SIAM_FEATURES_BINDING_MAPS}));
 
 // siam_features.comp's tile of cells per workgroup and its workgroup size (one invocation per cell row).
-constexpr std::uint32_t tile_cells = 4;
-constexpr std::uint32_t workgroup_size = tile_cells * tile_cells * AQV_SIAM_CELL;
+constexpr std::uint32_t tile_cells = AQV_SIAM_FEATURES_TILE_CELLS;
+constexpr std::uint32_t workgroup_size = AQV_SIAM_FEATURES_LOCAL_SIZE;
+static_assert(workgroup_size == tile_cells * tile_cells * AQV_SIAM_CELL);
 constexpr std::uint32_t crop_words = 4;
-
-// The `Push` block of siam_features.comp over the 80 bytes of PushConstants.
-struct SiamFeaturesPush {
-  std::uint32_t width = 0, height = 0, cells = 0, tiles_x = 0;
-  std::uint32_t tiles_per_crop = 0, groups = 0, fill_b = 0, fill_g = 0;
-  std::uint32_t fill_r = 0, reserved0 = 0, reserved1 = 0, reserved2 = 0;
-  std::uint32_t reserved[8] = {};
-};
-static_assert(sizeof(SiamFeaturesPush) == sizeof(PushConstants));
 
 class VulkanSiamFeatures final : public SiamFeatures {
  public:
@@ -71,9 +62,9 @@ VulkanSiamFeatures::VulkanSiamFeatures(VulkanDevice& device, const Spec& spec) :
   push_.cells = std::uint32_t(cells);
   push_.tiles_x = (push_.cells + tile_cells - 1) / tile_cells;
   push_.tiles_per_crop = push_.tiles_x * push_.tiles_x;
-  SpecConstants k{};
-  k[spec_local_size] = workgroup_size;  // fixed in the shader; part of the pipeline key only
-  k[spec_channels] = std::uint32_t(frame.channels);
+  std::array<std::uint32_t, AQV_SIAM_FEATURES_SPEC_COUNT> k{};
+  k[AQV_SIAM_FEATURES_SPEC_LOCAL_SIZE] = workgroup_size;  // fixed in the shader; part of the pipeline key only
+  k[AQV_SIAM_FEATURES_SPEC_CHANNELS] = std::uint32_t(frame.channels);
   pipeline_ = device.pipeline("siam_features", k);
 }
 
@@ -95,14 +86,16 @@ void VulkanSiamFeatures::record(Stream& stream, const DeviceImage& frame, const 
   s.copy("siam_crops_upload", slice.buffer, slice.offset, crops_.handle(), 0, bytes);
 
   const VkDescriptorSet set = s.descriptor_set();
-  const std::array<BufferBinding, 3> buffers{{{binding_frame, frame_buffer}, {binding_crops, crops_.handle()}, {binding_maps, maps}}};
+  const std::array<BufferBinding, 3> buffers{{{AQV_SIAM_FEATURES_BINDING_FRAME, frame_buffer},
+                                              {AQV_SIAM_FEATURES_BINDING_CROPS, crops_.handle()},
+                                              {AQV_SIAM_FEATURES_BINDING_MAPS, maps}}};
   bind_whole_buffers(device_.handle(), set, buffers);
   SiamFeaturesPush p = push_;
   p.groups = p.tiles_per_crop * std::uint32_t(crops.size());
   p.fill_b = fill[0];
   p.fill_g = fill[1];
   p.fill_r = fill[2];
-  s.dispatch("siam_features", pipeline_, set, std::bit_cast<PushConstants>(p), device_.grid(p.groups, 1));
+  s.dispatch("siam_features", pipeline_, set, p, device_.grid(p.groups, 1));
 }
 
 }  // namespace

@@ -15,27 +15,9 @@
 namespace aquavis::vk {
 namespace {
 
-// This kernel's names for the bindings and specialisation ids of the shared layout (vk_device.hpp).
-constexpr std::uint32_t binding_template = binding_planes_a;
-constexpr std::uint32_t binding_search = binding_planes_b;
-constexpr std::uint32_t binding_result = binding_retinex;
-constexpr SpecId spec_xcorr_mode = spec_mode;           // 0 depthwise, 1 up-channel
-constexpr SpecId spec_template_h = spec_scales;
-constexpr SpecId spec_template_w = spec_passes;
-constexpr SpecId spec_tile_w = spec_in_channels;
-constexpr SpecId spec_tile_rows = spec_source;
-constexpr SpecId spec_planes_per_group = spec_target;
-constexpr SpecId spec_split = spec_long;
-constexpr SpecId spec_shared_floats = spec_transpose;
-
-// The `Push` block of xcorr.comp over the 80 bytes of PushConstants.
-struct XCorrPush {
-  std::uint32_t channels = 0, out_channels = 0, search_h = 0, search_w = 0;
-  std::uint32_t out_h = 0, out_w = 0, tiles_x = 0, tiles_per_plane = 0;
-  std::uint32_t groups = 0, template_map_floats = 0, plane_groups = 0, reserved1 = 0;
-  std::uint32_t reserved[8] = {};
-};
-static_assert(sizeof(XCorrPush) == sizeof(PushConstants));
+// The kernel's bindings, constants and push block: kernels/common/xcorr_abi.h.
+AQV_VK_PUSH_STRUCT(XCorrPush, AQV_XCORR_PUSH)
+static_assert(storage_bindings({AQV_XCORR_BINDING_TEMPLATE, AQV_XCORR_BINDING_SEARCH, AQV_XCORR_BINDING_OUTPUT}));
 
 // Outputs per invocation down a column (the shader's vec4 window).
 constexpr std::uint32_t rows_per_thread = 4;
@@ -115,16 +97,16 @@ VulkanXCorr::VulkanXCorr(VulkanDevice& device, const Spec& spec) : CrossCorrelat
   push_.groups = std::uint32_t(groups);
   push_.template_map_floats = plan.shared_template ? 0u : std::uint32_t(ts.channels * ts.height * ts.width);
 
-  SpecConstants k{};
-  k[spec_local_size] = t.invocations();
-  k[spec_xcorr_mode] = plan.mode == reference::XCorrMode::up_channel ? 1u : 0u;
-  k[spec_template_h] = std::uint32_t(plan.template_height);
-  k[spec_template_w] = std::uint32_t(plan.template_width);
-  k[spec_tile_w] = t.tile_w;
-  k[spec_tile_rows] = t.tile_rows;
-  k[spec_planes_per_group] = t.planes_per_group;
-  k[spec_split] = t.split;
-  k[spec_shared_floats] = t.shared_floats;
+  std::array<std::uint32_t, AQV_XCORR_SPEC_COUNT> k{};
+  k[AQV_XCORR_SPEC_LOCAL_SIZE] = t.invocations();
+  k[AQV_XCORR_SPEC_MODE] = plan.mode == reference::XCorrMode::up_channel ? AQV_XCORR_MODE_UP_CHANNEL : AQV_XCORR_MODE_DEPTHWISE;
+  k[AQV_XCORR_SPEC_TEMPLATE_H] = std::uint32_t(plan.template_height);
+  k[AQV_XCORR_SPEC_TEMPLATE_W] = std::uint32_t(plan.template_width);
+  k[AQV_XCORR_SPEC_TILE_W] = t.tile_w;
+  k[AQV_XCORR_SPEC_TILE_ROWS] = t.tile_rows;
+  k[AQV_XCORR_SPEC_PLANES_PER_GROUP] = t.planes_per_group;
+  k[AQV_XCORR_SPEC_SPLIT] = t.split;
+  k[AQV_XCORR_SPEC_SHARED_FLOATS] = t.shared_floats;
   pipeline_ = device.pipeline("xcorr", k);
   grid_ = device.grid(groups, 1);
 }
@@ -132,12 +114,12 @@ VulkanXCorr::VulkanXCorr(VulkanDevice& device, const Spec& spec) : CrossCorrelat
 void VulkanXCorr::record(Stream& stream, const DeviceTensor& templ, const DeviceTensor& search, DeviceTensor& out) {
   VulkanStream& s = device_.stream_of(stream);
   const VkDescriptorSet set = s.descriptor_set();
-  const std::array<BufferBinding, 3> buffers{{{binding_template, device_.tensor_of(templ, "cross-correlation template").buffer.handle()},
-                                              {binding_search, device_.tensor_of(search, "cross-correlation search map").buffer.handle()},
-                                              {binding_result, device_.tensor_of(out, "cross-correlation output").buffer.handle()}}};
+  const std::array<BufferBinding, 3> buffers{{{AQV_XCORR_BINDING_TEMPLATE, device_.tensor_of(templ, "cross-correlation template").buffer.handle()},
+                                              {AQV_XCORR_BINDING_SEARCH, device_.tensor_of(search, "cross-correlation search map").buffer.handle()},
+                                              {AQV_XCORR_BINDING_OUTPUT, device_.tensor_of(out, "cross-correlation output").buffer.handle()}}};
   bind_whole_buffers(device_.handle(), set, buffers);
   s.dispatch(plan().mode == reference::XCorrMode::up_channel ? "xcorr_up_channel" : "xcorr_depthwise", pipeline_, set,
-             std::bit_cast<PushConstants>(push_), grid_);
+             push_, grid_);
 }
 
 }  // namespace
