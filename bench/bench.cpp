@@ -59,7 +59,7 @@ std::vector<BenchDevice> open_devices(const BenchOptions& o, const StageContext&
     if (infos.empty()) say.say("skipping backend " + name + ": no devices found");
     for (const auto& info : infos) {
       try {
-        devices.push_back({info, open_device(b, info.index)});
+        devices.push_back({info, open_device(b, info.index, DeviceOptions::from_environment())});
       } catch (const std::exception& e) {
         say.say(fmt::format("skipping device {}:{} ({}): {}", name, info.index, info.name, e.what()));
       }

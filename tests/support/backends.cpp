@@ -50,7 +50,7 @@ std::unique_ptr<Device> open_or_skip(const DeviceCase& c) {
     return nullptr;
   }
   try {
-    return open_device(c.backend, c.index);
+    return open_device(c.backend, c.index, DeviceOptions::from_environment());
   } catch (const Error& e) {
     ADD_FAILURE() << "could not open " << c.label << ": " << e.what();
     return nullptr;

@@ -4,6 +4,7 @@
 #pragma once
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -119,18 +120,43 @@ class Device {
   virtual void record_download_tensor(Stream& stream, const DeviceTensor& src, float* dst) = 0;
 };
 
-// Every device of every backend; backends that fail to load add a line to `problems` instead.
-std::vector<DeviceInfo> enumerate_devices(std::vector<std::string>* problems = nullptr);
-std::vector<DeviceInfo> enumerate_devices(Backend backend);
+enum class LogLevel { debug, info, warning, error };
+// Where a device reports what does not stop it: a cache it cannot use, a platform it skips, every
+// Vulkan validation message. Called from any thread, possibly from a driver's callback; must not throw.
+using LogSink = std::function<void(LogLevel level, std::string_view message)>;
+// The sink an empty DeviceOptions::log stands for: spdlog's default logger (the CLI's is stderr).
+void log_to_spdlog(LogLevel level, std::string_view message);
+
+// How a device is opened: everything a backend needs to know from outside. Backends read no environment
+// variable; from_environment() is the one place that maps the documented ones onto these fields (the CLI,
+// the tests and the bench use it; an embedder sets the fields itself).
+struct DeviceOptions {
+  int cpu_threads = 0;             // CPU backend: threads of its oneTBB arena; 0: one per CPU the process may use
+  bool vulkan_validation = false;  // Vulkan: VK_LAYER_KHRONOS_validation; every message logged and counted
+                                   // (aquavis/vulkan.hpp); opening fails when the layer is not installed
+  std::string cache_dir;           // Vulkan pipeline cache and OpenCL program binaries; empty: no disk cache
+  std::string opencl_tuning;       // OpenCL work shapes for measurements ("vec=1,unroll=1,fused=0,parts=0"
+                                   // runs the GPU code path on a CPU device); empty: chosen per device
+  LogSink log;                     // empty: log_to_spdlog
+
+  // OMP_NUM_THREADS (its first level), AQUAVIS_VULKAN_VALIDATION=1, AQUAVIS_CACHE_DIR (else
+  // $XDG_CACHE_HOME/aquavis, else $HOME/.cache/aquavis), AQUAVIS_OPENCL_TUNING.
+  static DeviceOptions from_environment();
+};
+
+// Every device of every backend; backends that fail to load add a line to `problems` instead. `options`
+// shape what is listed (the CPU device's thread count), not which devices exist.
+std::vector<DeviceInfo> enumerate_devices(std::vector<std::string>* problems = nullptr, const DeviceOptions& options = {});
+std::vector<DeviceInfo> enumerate_devices(Backend backend, const DeviceOptions& options = {});
 // Throws Error(backend_unavailable) naming the backend and index when there is no such device.
-std::unique_ptr<Device> open_device(Backend backend, int index = 0);
+std::unique_ptr<Device> open_device(Backend backend, int index = 0, const DeviceOptions& options = {});
 
 // The default choice: a hardware GPU through Vulkan, else through OpenCL, else the CPU backend.
 struct DefaultDevice {
   std::unique_ptr<Device> device;
   std::string reason;  // one line saying what was taken and why
 };
-DefaultDevice open_default_device();
+DefaultDevice open_default_device(const DeviceOptions& options = {});
 
 std::string describe(const DeviceInfo& info);  // one line: backend, index, name, kind, key limits
 std::string to_string(const reference::TensorShape& shape);  // "NxCxHxW"

@@ -1,14 +1,11 @@
 // Vulkan-specific parts of the public interface. Everything else about the Vulkan backend is reached
 // through the generic device layer (aquavis/device.hpp) with Backend::vulkan.
 //
-// Environment variables read by the Vulkan backend:
-//   AQUAVIS_VULKAN_VALIDATION=1  enable VK_LAYER_KHRONOS_validation and a VK_EXT_debug_utils messenger;
-//                                every warning or error it reports is printed to stderr as
-//                                "vulkan validation: ..." and counted (see below). If the layer is not
-//                                installed, enumerating or opening Vulkan devices throws
-//                                Error(backend_unavailable).
-//   AQUAVIS_CACHE_DIR            folder of the on-disk pipeline cache (else $XDG_CACHE_HOME/aquavis, else
-//                                $HOME/.cache/aquavis).
+// Validation: DeviceOptions::vulkan_validation (AQUAVIS_VULKAN_VALIDATION=1 through
+// DeviceOptions::from_environment) enables VK_LAYER_KHRONOS_validation and a VK_EXT_debug_utils messenger;
+// every warning or error it reports goes to the options' log sink as "vulkan validation: ..." and is
+// counted (see below). If the layer is not installed, opening a Vulkan device throws
+// Error(backend_unavailable). The pipeline cache lives in DeviceOptions::cache_dir.
 #pragma once
 #include <cstdint>
 

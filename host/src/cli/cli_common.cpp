@@ -18,12 +18,12 @@ void DeviceOptions::add_to(CLI::App& app) {
 
 std::unique_ptr<Device> DeviceOptions::open() const {
   if (backend.empty()) {
-    auto choice = open_default_device();
+    auto choice = open_default_device(aquavis::DeviceOptions::from_environment());
     spdlog::info("device: {}", choice.reason);
     spdlog::info("device: {}", describe(choice.device->info()));
     return std::move(choice.device);
   }
-  auto device = open_device(*parse_backend(backend), index);
+  auto device = open_device(*parse_backend(backend), index, aquavis::DeviceOptions::from_environment());
   spdlog::info("device: {} (requested)", describe(device->info()));
   return device;
 }

@@ -1,6 +1,10 @@
+#include <cstdlib>
 #include <sstream>
 
+#include <spdlog/spdlog.h>
+
 #include "aquavis/error.hpp"
+#include "../cpu/cpu_threads.hpp"
 #include "backends.hpp"
 
 namespace aquavis {
@@ -20,20 +24,20 @@ std::optional<Backend> parse_backend(std::string_view name) {
   return std::nullopt;
 }
 
-std::vector<DeviceInfo> enumerate_devices(Backend backend) {
+std::vector<DeviceInfo> enumerate_devices(Backend backend, const DeviceOptions& options) {
   switch (backend) {
-    case Backend::cpu: return cpu_devices();
+    case Backend::cpu: return cpu_devices(options);
     case Backend::vulkan: return vulkan_devices();
     case Backend::opencl: return opencl_devices();
   }
   return {};
 }
 
-std::vector<DeviceInfo> enumerate_devices(std::vector<std::string>* problems) {
+std::vector<DeviceInfo> enumerate_devices(std::vector<std::string>* problems, const DeviceOptions& options) {
   std::vector<DeviceInfo> all;
   for (Backend b : {Backend::cpu, Backend::vulkan, Backend::opencl}) {
     try {
-      auto list = enumerate_devices(b);
+      auto list = enumerate_devices(b, options);
       if (list.empty() && problems) problems->push_back(std::string(to_string(b)) + ": no devices found");
       all.insert(all.end(), list.begin(), list.end());
     } catch (const Error& e) {
@@ -43,10 +47,10 @@ std::vector<DeviceInfo> enumerate_devices(std::vector<std::string>* problems) {
   return all;
 }
 
-std::unique_ptr<Device> open_device(Backend backend, int index) {
+std::unique_ptr<Device> open_device(Backend backend, int index, const DeviceOptions& options) {
   std::vector<DeviceInfo> list;
   try {
-    list = enumerate_devices(backend);
+    list = enumerate_devices(backend, options);
   } catch (const Error& e) {
     throw Error(ErrorKind::backend_unavailable,
                 "backend '" + std::string(to_string(backend)) + "' has no device " + std::to_string(index) + ": " + e.what());
@@ -60,31 +64,55 @@ std::unique_ptr<Device> open_device(Backend backend, int index) {
     throw Error(ErrorKind::backend_unavailable, m.str());
   }
   switch (backend) {
-    case Backend::cpu: return open_cpu_device(index);
-    case Backend::vulkan: return open_vulkan_device(index);
-    case Backend::opencl: return open_opencl_device(index);
+    case Backend::cpu: return open_cpu_device(index, options);
+    case Backend::vulkan: return open_vulkan_device(index, options);
+    case Backend::opencl: return open_opencl_device(index, options);
   }
   throw Error(ErrorKind::backend_unavailable, "unknown backend");
 }
 
-DefaultDevice open_default_device() {
+DefaultDevice open_default_device(const DeviceOptions& options) {
   std::vector<std::string> problems;
   for (Backend b : {Backend::vulkan, Backend::opencl}) {
     std::vector<DeviceInfo> list;
     try {
-      list = enumerate_devices(b);
+      list = enumerate_devices(b, options);
     } catch (const Error& e) {
       problems.push_back(std::string(to_string(b)) + ": " + e.what());
       continue;
     }
     for (const auto& info : list)
       if (info.gpu && !info.software)
-        return {open_device(b, info.index), "took the hardware GPU '" + info.name + "' through " + std::string(to_string(b)) +
+        return {open_device(b, info.index, options), "took the hardware GPU '" + info.name + "' through " + std::string(to_string(b)) +
                                                 " (device " + std::to_string(info.index) + ")"};
   }
   std::string why = "no hardware GPU found through Vulkan or OpenCL; took the CPU backend";
   for (const auto& p : problems) why += " [" + p + "]";
-  return {open_device(Backend::cpu, 0), why};
+  return {open_device(Backend::cpu, 0, options), why};
+}
+
+void log_to_spdlog(LogLevel level, std::string_view message) {
+  switch (level) {
+    case LogLevel::debug: spdlog::debug("{}", message); break;
+    case LogLevel::info: spdlog::info("{}", message); break;
+    case LogLevel::warning: spdlog::warn("{}", message); break;
+    case LogLevel::error: spdlog::error("{}", message); break;
+  }
+}
+
+DeviceOptions DeviceOptions::from_environment() {
+  auto env = [](const char* name) -> std::string {
+    const char* v = std::getenv(name);
+    return v ? std::string(v) : std::string();
+  };
+  DeviceOptions o;
+  o.cpu_threads = cpu::thread_count_from(std::getenv("OMP_NUM_THREADS"), 0);
+  o.vulkan_validation = env("AQUAVIS_VULKAN_VALIDATION") == "1";
+  if (const std::string d = env("AQUAVIS_CACHE_DIR"); !d.empty()) o.cache_dir = d;
+  else if (const std::string x = env("XDG_CACHE_HOME"); !x.empty()) o.cache_dir = x + "/aquavis";
+  else if (const std::string h = env("HOME"); !h.empty()) o.cache_dir = h + "/.cache/aquavis";
+  o.opencl_tuning = env("AQUAVIS_OPENCL_TUNING");
+  return o;
 }
 
 std::string describe(const DeviceInfo& d) {

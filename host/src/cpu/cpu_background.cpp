@@ -432,8 +432,8 @@ void run_span(const Span& s, const Planes& p, const BackgroundConstants& k) {
 
 }  // namespace
 
-BackgroundRunner::BackgroundRunner(const BackgroundParams& params, const ImageDesc& frame)
-    : params_(params), state_(reference::make_background_state(params, frame)) {}
+BackgroundRunner::BackgroundRunner(const BackgroundParams& params, const ImageDesc& frame, Arena& arena)
+    : params_(params), state_(reference::make_background_state(params, frame)), arena_(arena) {}
 
 // The rate was checked by BackgroundModel::set_learning_rate (host/src/ops/background_model.cpp).
 void BackgroundRunner::set_learning_rate(float rate) { params_.learning_rate = rate; }
@@ -451,13 +451,13 @@ void BackgroundRunner::run(ConstImageView frame, ImageView mask) {
     // wakes late still finds work, and a worker that never wakes costs nothing.
     constexpr std::size_t pixels_per_task = 4096;
     const int tasks = int((n + pixels_per_task - 1) / pixels_per_task);
-    run_tasks(tasks, [&](int task) {
+    run_tasks(arena_, tasks, [&](int task) {
       const std::size_t i0 = std::size_t(task) * pixels_per_task, i1 = std::min(n, i0 + pixels_per_task);
       run_span(Span{frame.data + i0 * C, mask.data + i0, i0, i1 - i0}, planes, k);
     });
   } else {
     const int rows_per_task = std::max(1, int(4096 / std::max<std::size_t>(1, width)));
-    run_tasks((s.height + rows_per_task - 1) / rows_per_task, [&](int task) {
+    run_tasks(arena_, (s.height + rows_per_task - 1) / rows_per_task, [&](int task) {
       for (int y = task * rows_per_task; y < std::min(s.height, (task + 1) * rows_per_task); ++y)
         run_span(Span{frame.row(y), mask.row(y), std::size_t(y) * width, width}, planes, k);
     });
@@ -469,7 +469,8 @@ namespace {
 
 class CpuBackgroundModel final : public BackgroundModel {
  public:
-  explicit CpuBackgroundModel(const Spec& spec) : BackgroundModel(spec), runner_(spec.params, spec.frame) {}
+  CpuBackgroundModel(CpuDevice& device, const Spec& spec)
+      : BackgroundModel(spec), runner_(spec.params, spec.frame, device.arena()) {}
   void enqueue_read_state(Stream&, reference::BackgroundState& state) override { state = runner_.state(); }
   long long frames_learned() const override { return runner_.state().frames; }
   void restart_learning() override { runner_.state().frames = 0; }
@@ -487,8 +488,8 @@ class CpuBackgroundModel final : public BackgroundModel {
 
 }  // namespace
 
-std::unique_ptr<BackgroundModel> make(CpuDevice&, const BackgroundModel::Spec& spec) {
-  return std::make_unique<CpuBackgroundModel>(spec);
+std::unique_ptr<BackgroundModel> make(CpuDevice& device, const BackgroundModel::Spec& spec) {
+  return std::make_unique<CpuBackgroundModel>(device, spec);
 }
 
 }  // namespace aquavis::cpu

@@ -4,12 +4,13 @@
 
 #include "aquavis/ops/background_model.hpp"
 #include "aquavis/reference/background.hpp"
+#include "cpu_threads.hpp"
 
 namespace aquavis::cpu {
 
 class BackgroundRunner {
  public:
-  BackgroundRunner(const BackgroundParams& params, const ImageDesc& frame);
+  BackgroundRunner(const BackgroundParams& params, const ImageDesc& frame, Arena& arena);
   void run(ConstImageView frame, ImageView mask);
   reference::BackgroundState& state() { return state_; }
   const reference::BackgroundState& state() const { return state_; }
@@ -19,6 +20,7 @@ class BackgroundRunner {
  private:
   BackgroundParams params_;
   reference::BackgroundState state_;
+  Arena& arena_;
 };
 
 }  // namespace aquavis::cpu

@@ -47,12 +47,12 @@ CpuImage& as_cpu(DeviceImage& image) {
 }
 const CpuImage& as_cpu(const DeviceImage& image) { return as_cpu(const_cast<DeviceImage&>(image)); }
 
-CpuDevice::CpuDevice() {
+CpuDevice::CpuDevice(const DeviceOptions& options) : arena_(options.cpu_threads) {
   info_.backend = Backend::cpu;
   info_.index = 0;
   info_.name = cpu_model_name();
   info_.vendor = "host";
-  info_.driver = "aquavis C++ (oneTBB, " + std::to_string(cpu_threads()) + " threads)";
+  info_.driver = "aquavis C++ (oneTBB, " + std::to_string(arena_.threads()) + " threads)";
   info_.software = true;
   info_.compute_units = std::thread::hardware_concurrency();
 }
@@ -84,10 +84,10 @@ void CpuDevice::record_download_tensor(Stream&, const DeviceTensor& src, float* 
 
 namespace aquavis {
 
-std::vector<DeviceInfo> cpu_devices() { return {cpu::CpuDevice().info()}; }
-std::unique_ptr<Device> open_cpu_device(int index) {
+std::vector<DeviceInfo> cpu_devices(const DeviceOptions& options) { return {cpu::CpuDevice(options).info()}; }
+std::unique_ptr<Device> open_cpu_device(int index, const DeviceOptions& options) {
   if (index != 0) throw Error(ErrorKind::backend_unavailable, "the cpu backend has one device, 0");
-  return std::make_unique<cpu::CpuDevice>();
+  return std::make_unique<cpu::CpuDevice>(options);
 }
 
 }  // namespace aquavis

@@ -2,6 +2,7 @@
 // it is recorded (the stream is synchronous).
 #pragma once
 #include "aquavis/device.hpp"
+#include "cpu_threads.hpp"
 
 namespace aquavis::cpu {
 
@@ -17,10 +18,12 @@ const CpuImage& as_cpu(const DeviceImage& image);
 
 class CpuDevice final : public Device {
  public:
-  CpuDevice();
+  explicit CpuDevice(const DeviceOptions& options);
   const DeviceInfo& info() const override { return info_; }
   std::unique_ptr<Stream> create_stream() override;
   const OpTable& op_table() const override;
+  // The arena every kernel of this device runs in.
+  Arena& arena() { return arena_; }
 
  protected:
   std::unique_ptr<DeviceImage> new_image(const ImageDesc& desc) override;
@@ -32,6 +35,7 @@ class CpuDevice final : public Device {
 
  private:
   DeviceInfo info_;
+  Arena arena_;
 };
 
 }  // namespace aquavis::cpu

@@ -254,8 +254,8 @@ constexpr std::uint32_t no_bin = 0xffffffffu;
 
 }  // namespace
 
-MsrcrRunner::MsrcrRunner(reference::MsrcrPlan plan)
-    : plan_(std::move(plan)), scratch_([this] { return make_scratch(); }) {
+MsrcrRunner::MsrcrRunner(reference::MsrcrPlan plan, Arena& arena)
+    : plan_(std::move(plan)), arena_(arena), scratch_([this] { return make_scratch(); }) {
   const int w = plan_.width, h = plan_.height, C = plan_.out_channels;
   const std::size_t n = std::size_t(w) * std::size_t(h);
   levels_.resize(std::size_t(C) * n);
@@ -294,7 +294,7 @@ void MsrcrRunner::run(ConstImageView input, ImageView output) {
   // sum enters each channel's colour restoration).
   for (int c = 0; c < C; ++c)
     inputs_pending_[std::size_t(c)].store(plan_.scales() + (C == 3 ? C : 0), std::memory_order_relaxed);
-  cpu_arena().execute([&] {
+  arena_.tbb().execute([&] {
     tbb::task_group group;
     // Spawned last to first: the caller pops its own tasks newest first, so it blurs in the order
     // s = 0 of every channel (the levels), then s = 1, ...; thieves take the oldest, from the end.
@@ -304,7 +304,7 @@ void MsrcrRunner::run(ConstImageView input, ImageView output) {
   if (plan_.params.output == MsrcrOutput::balance) merge_histograms();
   else bounds_.clear();
   const int h = plan_.height;
-  run_tasks((h + rows_per_write_task - 1) / rows_per_write_task, [&](int task) {
+  run_tasks(arena_, (h + rows_per_write_task - 1) / rows_per_write_task, [&](int task) {
     write_rows(output, task * rows_per_write_task, std::min(h, (task + 1) * rows_per_write_task));
   });
 }
@@ -435,8 +435,8 @@ namespace {
 
 class CpuMsrcr final : public Msrcr {
  public:
-  explicit CpuMsrcr(const Spec& spec)
-      : runner_(reference::plan_msrcr(spec.params, spec.input.width, spec.input.height, spec.input.channels)) {}
+  CpuMsrcr(CpuDevice& device, const Spec& spec)
+      : runner_(reference::plan_msrcr(spec.params, spec.input.width, spec.input.height, spec.input.channels), device.arena()) {}
   void enqueue_read_intermediates(Stream&, std::vector<float>& blurred, std::vector<float>& retinex,
                                   std::vector<std::uint32_t>& bounds) override {
     blurred = runner_.blurred();
@@ -457,6 +457,6 @@ class CpuMsrcr final : public Msrcr {
 
 }  // namespace
 
-std::unique_ptr<Msrcr> make(CpuDevice&, const Msrcr::Spec& spec) { return std::make_unique<CpuMsrcr>(spec); }
+std::unique_ptr<Msrcr> make(CpuDevice& device, const Msrcr::Spec& spec) { return std::make_unique<CpuMsrcr>(device, spec); }
 
 }  // namespace aquavis::cpu

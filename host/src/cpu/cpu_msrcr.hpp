@@ -10,12 +10,13 @@
 
 #include "aquavis/image.hpp"
 #include "aquavis/reference/msrcr.hpp"
+#include "cpu_threads.hpp"
 
 namespace aquavis::cpu {
 
 class MsrcrRunner {
  public:
-  explicit MsrcrRunner(reference::MsrcrPlan plan);
+  MsrcrRunner(reference::MsrcrPlan plan, Arena& arena);
   void run(ConstImageView input, ImageView output);
   const reference::MsrcrPlan& plan() const { return plan_; }
   // Intermediates of the last run, in the reference's layouts.
@@ -46,6 +47,7 @@ class MsrcrRunner {
   int combine_chunks() const;
 
   reference::MsrcrPlan plan_;
+  Arena& arena_;
   tbb::enumerable_thread_specific<Scratch> scratch_;
   std::vector<std::uint16_t> levels_;  // I = pixel + 1, [c][y][x]
   std::vector<float> blurred_;         // [c][s][y][x]

@@ -24,7 +24,7 @@ namespace {
 // reference's per-output order, hence the documented tolerance for non-integer inputs.
 class CpuXCorr final : public CrossCorrelation {
  public:
-  explicit CpuXCorr(const Spec& spec) : CrossCorrelation(spec) {}
+  CpuXCorr(CpuDevice& device, const Spec& spec) : CrossCorrelation(spec), arena_(device.arena()) {}
 
  protected:
   void record(Stream&, const DeviceTensor& templ, const DeviceTensor& search, DeviceTensor& out) override {
@@ -60,11 +60,14 @@ class CpuXCorr final : public CrossCorrelation {
     // Small correlations stay on the calling thread (as with OpenMP's `if` before): below ~200k
     // multiply-adds a wake-up of a worker costs more than it saves.
     if (planes * oh * ow * th * tw * (up ? C : 1) > 200000) {
-      cpu::run_tasks(int(planes), [&](int p) { plane(p); });
+      run_tasks(arena_, int(planes), [&](int p) { plane(p); });
     } else {
       for (long long p = 0; p < planes; ++p) plane(p);
     }
   }
+
+ private:
+  Arena& arena_;
 };
 
 class CpuSiamFeatures final : public SiamFeatures {
@@ -81,8 +84,8 @@ class CpuSiamFeatures final : public SiamFeatures {
 
 }  // namespace
 
-std::unique_ptr<CrossCorrelation> make(CpuDevice&, const CrossCorrelation::Spec& spec) {
-  return std::make_unique<CpuXCorr>(spec);
+std::unique_ptr<CrossCorrelation> make(CpuDevice& device, const CrossCorrelation::Spec& spec) {
+  return std::make_unique<CpuXCorr>(device, spec);
 }
 std::unique_ptr<SiamFeatures> make(CpuDevice&, const SiamFeatures::Spec& spec) { return std::make_unique<CpuSiamFeatures>(spec); }
 

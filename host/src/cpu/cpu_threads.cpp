@@ -16,20 +16,15 @@ int thread_count_from(const char* omp_num_threads, int fallback) {
   return int(n);
 }
 
-int cpu_threads() {
-  static const int count = thread_count_from(std::getenv("OMP_NUM_THREADS"), tbb::info::default_concurrency());
-  return count;
-}
+namespace {
+int resolved(int threads) { return threads > 0 ? threads : tbb::info::default_concurrency(); }
+}  // namespace
 
-tbb::task_arena& cpu_arena() {
-  // TBB's worker pool stops at the CPU count; more threads than CPUs (as OpenMP allowed) needs a
-  // process-wide limit above it, held for the life of the process.
-  static const std::unique_ptr<tbb::global_control> wider_pool =
-      cpu_threads() > tbb::info::default_concurrency()
-          ? std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, std::size_t(cpu_threads()))
-          : nullptr;
-  static tbb::task_arena arena(cpu_threads());
-  return arena;
-}
+Arena::Arena(int threads)
+    : threads_(resolved(threads)),
+      wider_pool_(threads_ > tbb::info::default_concurrency()
+                      ? std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, std::size_t(threads_))
+                      : nullptr),
+      arena_(threads_) {}
 
 }  // namespace aquavis::cpu

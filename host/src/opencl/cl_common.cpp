@@ -1,6 +1,5 @@
 #include "cl_common.hpp"
 
-#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <cstring>
@@ -125,8 +124,9 @@ std::vector<ClDeviceEntry> list_devices() {
       const cl_int drc = clGetDeviceIDs(platform, CL_DEVICE_TYPE_ALL, 0, nullptr, &device_count);
       if (drc == CL_DEVICE_NOT_FOUND || device_count == 0) continue;
       if (drc != CL_SUCCESS) {
-        spdlog::warn("OpenCL: skipping a platform whose devices cannot be listed: clGetDeviceIDs failed: {} ({})",
-                     cl_error_name(drc), drc);
+        // Listing has no options, so no sink of its own: the default one.
+        log_to_spdlog(LogLevel::warning, std::string("OpenCL: skipping a platform whose devices cannot be listed: clGetDeviceIDs failed: ") +
+                                             cl_error_name(drc) + " (" + std::to_string(drc) + ")");
         continue;
       }
       std::vector<cl_device_id> devices(device_count);

@@ -1,7 +1,6 @@
 // The OpenCL backend: devices of every platform, in-order profiling queues as streams, buffers as images.
 #include "cl_device.hpp"
 
-#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <cstdlib>
@@ -159,7 +158,7 @@ namespace {
 // adjacent columns or pixels), box passes that write their last output transposed, and per-thread
 // partial histograms instead of atomics. GPUs get one column or pixel per work-item, wide work-groups,
 // a tiled local-memory transpose and global atomics.
-Tuning choose_tuning(cl_device_id device, const DeviceInfo& info) {
+Tuning choose_tuning(cl_device_id device, const DeviceInfo& info, const std::string& overrides) {
   Tuning t;
   const std::size_t max_wg = std::max<std::size_t>(1, info.max_workgroup_size);
   if (info.software) {
@@ -180,9 +179,10 @@ Tuning choose_tuning(cl_device_id device, const DeviceInfo& info) {
     t.pixel_local[0] = 64;
     t.pixel_local[1] = 4;
   }
-  // Developer override for measurements: AQUAVIS_OPENCL_TUNING="vec=8,unroll=2,fused=0,parts=0,box=4,px=16,py=4".
-  if (const char* env = std::getenv("AQUAVIS_OPENCL_TUNING")) {
-    std::stringstream in(env);
+  // Developer override for measurements (DeviceOptions::opencl_tuning, AQUAVIS_OPENCL_TUNING):
+  // "vec=8,unroll=2,fused=0,parts=0,box=4,px=16,py=4".
+  if (!overrides.empty()) {
+    std::stringstream in(overrides);
     for (std::string item; std::getline(in, item, ',');) {
       const auto eq = item.find('=');
       if (eq == std::string::npos) continue;
@@ -210,13 +210,15 @@ Tuning choose_tuning(cl_device_id device, const DeviceInfo& info) {
 
 }  // namespace
 
-ClDevice::ClDevice(cl_platform_id platform, cl_device_id device, DeviceInfo info) : info_(std::move(info)), device_(device) {
+ClDevice::ClDevice(cl_platform_id platform, cl_device_id device, DeviceInfo info, const DeviceOptions& options)
+    : info_(std::move(info)), device_(device) {
   const cl_context_properties props[] = {CL_CONTEXT_PLATFORM, reinterpret_cast<cl_context_properties>(platform), 0};
   cl_int err = CL_SUCCESS;
   context_ = ContextHandle(clCreateContext(props, 1, &device_, nullptr, nullptr, &err));
   AQV_CL_CHECK_CODE("clCreateContext", err);
-  target_ = ProgramTarget{context_.get(), device_, info_.name, device_string(device_, CL_DRIVER_VERSION)};
-  tuning_ = choose_tuning(device_, info_);
+  target_ = ProgramTarget{context_.get(), device_, info_.name, device_string(device_, CL_DRIVER_VERSION), options.cache_dir,
+                          options.log ? options.log : LogSink(log_to_spdlog)};
+  tuning_ = choose_tuning(device_, info_, options.opencl_tuning);
 }
 
 std::unique_ptr<Stream> ClDevice::create_stream() {
@@ -375,13 +377,13 @@ std::vector<DeviceInfo> opencl_devices() {
   return out;
 }
 
-std::unique_ptr<Device> open_opencl_device(int index) {
+std::unique_ptr<Device> open_opencl_device(int index, const DeviceOptions& options) {
   auto list = opencl::list_devices();
   if (index < 0 || index >= int(list.size()))
     throw Error(ErrorKind::backend_unavailable, "OpenCL has no device " + std::to_string(index) + " (" +
                                                     std::to_string(list.size()) + " found)");
   auto& entry = list[std::size_t(index)];
-  return std::make_unique<opencl::ClDevice>(entry.platform, entry.device, std::move(entry.info));
+  return std::make_unique<opencl::ClDevice>(entry.platform, entry.device, std::move(entry.info), options);
 }
 
 }  // namespace aquavis

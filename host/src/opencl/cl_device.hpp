@@ -6,8 +6,8 @@
 // caller's rows into staging memory at once, downloads read straight into the caller's rows (a rect read
 // when they are padded). Tensors: buffers of shape.elements() floats and a zeroed tail of kTensorSlack
 // floats (the vectorised xcorr kernels read up to a block past a plane's end); uploads are staged like
-// images, downloads read straight into the caller's floats. Environment: AQUAVIS_CACHE_DIR (program
-// binaries, see cl_program_cache.hpp); AQUAVIS_OPENCL_TUNING overrides the per-device work shapes for
+// images, downloads read straight into the caller's floats. Options: DeviceOptions::cache_dir (program
+// binaries, see cl_program_cache.hpp); DeviceOptions::opencl_tuning overrides the per-device work shapes for
 // measurements and tests, e.g. "vec=1,unroll=1,fused=0,parts=0" runs the GPU code path on a CPU device.
 #pragma once
 #include <chrono>
@@ -117,7 +117,7 @@ class ClStream final : public Stream {
 
 class ClDevice final : public Device {
  public:
-  ClDevice(cl_platform_id platform, cl_device_id device, DeviceInfo info);
+  ClDevice(cl_platform_id platform, cl_device_id device, DeviceInfo info, const DeviceOptions& options);
   const DeviceInfo& info() const override { return info_; }
   std::unique_ptr<Stream> create_stream() override;
   const OpTable& op_table() const override;

@@ -1,6 +1,6 @@
 #include "cl_program_cache.hpp"
 
-#include <spdlog/spdlog.h>
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -13,6 +13,11 @@
 
 namespace aquavis::opencl {
 namespace {
+
+template <class... Args>
+void say(const LogSink& log, LogLevel level, fmt::format_string<Args...> format, Args&&... args) {
+  log(level, fmt::format(format, std::forward<Args>(args)...));
+}
 
 constexpr char kMagic[8] = {'A', 'Q', 'V', 'C', 'L', 'B', 'N', '1'};
 
@@ -45,7 +50,7 @@ std::string build_log(cl_program program, cl_device_id device) {
 }
 
 // Reads a cached binary; empty when absent or unreadable (logged).
-std::vector<unsigned char> read_binary(const std::filesystem::path& file, std::uint64_t key) {
+std::vector<unsigned char> read_binary(const std::filesystem::path& file, std::uint64_t key, const LogSink& log) {
   std::error_code ec;
   if (!std::filesystem::exists(file, ec)) return {};
   std::ifstream in(file, std::ios::binary);
@@ -54,24 +59,24 @@ std::vector<unsigned char> read_binary(const std::filesystem::path& file, std::u
   if (!in.read(magic, sizeof magic) || std::memcmp(magic, kMagic, sizeof kMagic) != 0 ||
       !in.read(reinterpret_cast<char*>(&stored_key), sizeof stored_key) ||
       !in.read(reinterpret_cast<char*>(&size), sizeof size) || stored_key != key || size == 0 || size > (1ull << 31)) {
-    spdlog::warn("OpenCL program cache: ignoring unreadable or foreign file {}", file.string());
+    say(log, LogLevel::warning, "OpenCL program cache: ignoring unreadable or foreign file {}", file.string());
     return {};
   }
   std::vector<unsigned char> bytes(static_cast<std::size_t>(size));
   if (!in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size))) {
-    spdlog::warn("OpenCL program cache: truncated file {}", file.string());
+    say(log, LogLevel::warning, "OpenCL program cache: truncated file {}", file.string());
     return {};
   }
   return bytes;
 }
 
 void write_binary(const std::filesystem::path& dir, const std::filesystem::path& file, std::uint64_t key,
-                  const std::vector<unsigned char>& bytes) {
+                  const std::vector<unsigned char>& bytes, const LogSink& log) {
   static std::atomic<unsigned> counter{0};
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) {
-    spdlog::warn("OpenCL program cache: cannot create {}: {}", dir.string(), ec.message());
+    say(log, LogLevel::warning, "OpenCL program cache: cannot create {}: {}", dir.string(), ec.message());
     return;
   }
   const auto tmp = file.string() + ".tmp" + std::to_string(::getpid()) + "_" + std::to_string(counter++);
@@ -84,14 +89,14 @@ void write_binary(const std::filesystem::path& dir, const std::filesystem::path&
     out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
     out.close();
     if (!out) {
-      spdlog::warn("OpenCL program cache: cannot write {}", tmp);
+      say(log, LogLevel::warning, "OpenCL program cache: cannot write {}", tmp);
       std::filesystem::remove(tmp, ec);
       return;
     }
   }
   std::filesystem::rename(tmp, file, ec);  // atomic on POSIX: readers see the old file or the new one
   if (ec) {
-    spdlog::warn("OpenCL program cache: cannot rename {} to {}: {}", tmp, file.string(), ec.message());
+    say(log, LogLevel::warning, "OpenCL program cache: cannot rename {} to {}: {}", tmp, file.string(), ec.message());
     std::filesystem::remove(tmp, ec);
   }
 }
@@ -108,17 +113,6 @@ std::vector<unsigned char> program_binary(cl_program program) {
 
 }  // namespace
 
-std::filesystem::path program_cache_directory() {
-  auto env = [](const char* name) -> const char* {
-    const char* v = std::getenv(name);
-    return v && *v ? v : nullptr;
-  };
-  if (const char* d = env("AQUAVIS_CACHE_DIR")) return std::filesystem::path(d);
-  if (const char* d = env("XDG_CACHE_HOME")) return std::filesystem::path(d) / "aquavis";
-  if (const char* d = env("HOME")) return std::filesystem::path(d) / ".cache" / "aquavis";
-  return {};
-}
-
 ProgramHandle build_program(const ProgramTarget& target, std::string_view label, std::string_view source,
                             const std::string& options) {
   Fnv1a hash;
@@ -127,13 +121,13 @@ ProgramHandle build_program(const ProgramTarget& target, std::string_view label,
   hash.add(target.device_name);
   hash.add(target.driver_version);
   const std::uint64_t key = hash.h;
-  const auto dir = program_cache_directory();
+  const std::filesystem::path& dir = target.cache_dir;
   const auto file = dir.empty() ? std::filesystem::path() : dir / ("opencl-" + std::string(label) + "-" + hex64(key) + ".bin");
 
   // A hit: the driver's own binary.
   if (!file.empty()) {
     try {
-      const auto bytes = read_binary(file, key);
+      const auto bytes = read_binary(file, key, target.log);
       if (!bytes.empty()) {
         const unsigned char* ptr = bytes.data();
         const std::size_t size = bytes.size();
@@ -142,14 +136,14 @@ ProgramHandle build_program(const ProgramTarget& target, std::string_view label,
         if (err == CL_SUCCESS && status != CL_SUCCESS) err = status;
         if (err == CL_SUCCESS) err = clBuildProgram(program.get(), 1, &target.device, options.c_str(), nullptr, nullptr);
         if (err == CL_SUCCESS) {
-          spdlog::debug("OpenCL program cache: loaded {} from {}", label, file.string());
+          say(target.log, LogLevel::debug, "OpenCL program cache: loaded {} from {}", label, file.string());
           return program;
         }
-        spdlog::warn("OpenCL program cache: the driver rejected {} ({}); rebuilding from source", file.string(),
+        say(target.log, LogLevel::warning, "OpenCL program cache: the driver rejected {} ({}); rebuilding from source", file.string(),
                      cl_error_name(err));
       }
     } catch (const std::exception& e) {
-      spdlog::warn("OpenCL program cache: cannot use {}: {}", file.string(), e.what());
+      say(target.log, LogLevel::warning, "OpenCL program cache: cannot use {}: {}", file.string(), e.what());
     }
   }
 
@@ -167,12 +161,12 @@ ProgramHandle build_program(const ProgramTarget& target, std::string_view label,
   if (!file.empty()) {
     try {
       const auto bytes = program_binary(program.get());
-      if (!bytes.empty()) write_binary(dir, file, key, bytes);
+      if (!bytes.empty()) write_binary(dir, file, key, bytes, target.log);
     } catch (const std::exception& e) {
-      spdlog::warn("OpenCL program cache: cannot save {}: {}", file.string(), e.what());
+      say(target.log, LogLevel::warning, "OpenCL program cache: cannot save {}: {}", file.string(), e.what());
     }
   } else {
-    spdlog::debug("OpenCL program cache: no cache directory (set AQUAVIS_CACHE_DIR)");
+    say(target.log, LogLevel::debug, "OpenCL program cache: no cache directory (DeviceOptions::cache_dir is empty)");
   }
   return program;
 }

@@ -18,8 +18,6 @@ const char* result_name(VkResult result);
 // Throws Error(device, "call failed: CODE (file:line)"); VK_TIMEOUT gives Error(timeout).
 [[noreturn]] void throw_failure(VkResult result, const char* call, const char* file, int line);
 
-// For destructors and other paths that must not throw: one line on stderr.
-void log_problem(const std::string& message);
 
 }  // namespace aquavis::vk
 
@@ -40,13 +38,13 @@ void log_problem(const std::string& message);
 
 namespace aquavis::vk {
 
-// A VkInstance (API 1.1 or newer) with, when AQUAVIS_VULKAN_VALIDATION=1, the Khronos validation layer and
-// a debug-utils messenger that prints and counts every warning and error. Shared by the devices opened
-// from it; the last owner destroys it.
+// A VkInstance (API 1.1 or newer) with, when DeviceOptions::vulkan_validation is set, the Khronos
+// validation layer and a debug-utils messenger that logs and counts every warning and error. Shared by
+// the devices opened from it; the last owner destroys it. It holds the log sink of its devices.
 class Instance {
  public:
   // Throws Error(backend_unavailable) when the loader, the instance or the requested layer is missing.
-  static std::shared_ptr<Instance> create();
+  static std::shared_ptr<Instance> create(const DeviceOptions& options);
   ~Instance();
   Instance(const Instance&) = delete;
   Instance& operator=(const Instance&) = delete;
@@ -57,6 +55,9 @@ class Instance {
   // The physical devices aquavis can use (API >= 1.1 and a compute queue), in the loader's order; the
   // position in this list is the device index of DeviceInfo.
   const std::vector<VkPhysicalDevice>& devices() const { return devices_; }
+  // For destructors and other paths that must not throw: one warning through the options' sink.
+  void log_problem(const std::string& message) const noexcept;
+  const LogSink& log() const { return log_; }
 
  private:
   Instance() = default;
@@ -65,6 +66,7 @@ class Instance {
   bool validation_ = false;
   std::uint32_t api_version_ = 0;
   std::vector<VkPhysicalDevice> devices_;
+  LogSink log_;
 };
 
 // Properties of a physical device that the backend needs besides DeviceInfo.

@@ -145,7 +145,7 @@ VulkanStream::~VulkanStream() {
   for (auto& b : in_flight_) {
     const VkResult r = vkWaitForFences(dev, 1, &b->fence, VK_TRUE, 60'000'000'000ull);
     if (r != VK_SUCCESS) {
-      log_problem(std::string("stream destroyed while its work did not finish: vkWaitForFences returned ") + result_name(r) +
+      device_.log_problem(std::string("stream destroyed while its work did not finish: vkWaitForFences returned ") + result_name(r) +
                   "; leaking its resources");
       leak = true;
       break;
@@ -416,7 +416,8 @@ void VulkanStream::recycle(std::unique_ptr<Batch> b) {
 
 // ---------------------------------------------------------------------------------------------- Device
 
-VulkanDevice::VulkanDevice(std::shared_ptr<Instance> instance, VkPhysicalDevice physical, int index)
+VulkanDevice::VulkanDevice(std::shared_ptr<Instance> instance, VkPhysicalDevice physical, int index,
+                           const std::string& cache_dir)
     : instance_(std::move(instance)), physical_(physical) {
   details_ = query_details(physical);
   info_ = describe(physical, index);
@@ -460,8 +461,8 @@ VulkanDevice::VulkanDevice(std::shared_ptr<Instance> instance, VkPhysicalDevice 
     layout.pPushConstantRanges = &range;
     AQV_VK_CHECK(vkCreatePipelineLayout(device_, &layout, nullptr, &pipeline_layout_));
 
-    pipeline_cache_path_ = pipeline_cache_file(details_.properties);
-    const std::vector<std::uint8_t> initial = load_pipeline_cache(pipeline_cache_path_, details_.properties);
+    pipeline_cache_path_ = pipeline_cache_file(cache_dir, details_.properties);
+    const std::vector<std::uint8_t> initial = load_pipeline_cache(pipeline_cache_path_, details_.properties, *instance_);
     VkPipelineCacheCreateInfo cache{};
     cache.sType = VK_STRUCTURE_TYPE_PIPELINE_CACHE_CREATE_INFO;
     cache.initialDataSize = initial.size();
@@ -503,7 +504,7 @@ void VulkanDevice::destroy() noexcept {
         std::vector<std::uint8_t> data(size);
         if (vkGetPipelineCacheData(device_, pipeline_cache_, &size, data.data()) == VK_SUCCESS) {
           data.resize(size);
-          save_pipeline_cache(pipeline_cache_path_, data);
+          save_pipeline_cache(pipeline_cache_path_, data, *instance_);
         }
       }
     } catch (const std::exception& e) {
@@ -701,13 +702,13 @@ void VulkanDevice::record_download(Stream& stream, const DeviceImage& src, Image
 
 namespace aquavis {
 
-std::unique_ptr<Device> open_vulkan_device(int index) {
-  auto instance = vk::Instance::create();
+std::unique_ptr<Device> open_vulkan_device(int index, const DeviceOptions& options) {
+  auto instance = vk::Instance::create(options);
   if (index < 0 || std::size_t(index) >= instance->devices().size())
     throw Error(ErrorKind::backend_unavailable, "the vulkan backend has no device " + std::to_string(index) + " (" +
                                                     std::to_string(instance->devices().size()) + " found)");
   VkPhysicalDevice physical = instance->devices()[std::size_t(index)];
-  return std::make_unique<vk::VulkanDevice>(std::move(instance), physical, index);
+  return std::make_unique<vk::VulkanDevice>(std::move(instance), physical, index, options.cache_dir);
 }
 
 }  // namespace aquavis

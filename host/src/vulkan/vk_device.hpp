@@ -106,7 +106,8 @@ class VulkanTensor final : public DeviceTensor {
 
 class VulkanDevice final : public Device {
  public:
-  VulkanDevice(std::shared_ptr<Instance> instance, VkPhysicalDevice physical, int index);
+  // `cache_dir`: the pipeline cache's folder, "" for none.
+  VulkanDevice(std::shared_ptr<Instance> instance, VkPhysicalDevice physical, int index, const std::string& cache_dir);
   ~VulkanDevice() override;
   VulkanDevice(const VulkanDevice&) = delete;
   VulkanDevice& operator=(const VulkanDevice&) = delete;
@@ -134,6 +135,7 @@ class VulkanDevice final : public Device {
   // Waits until everything submitted to the queue has completed (before freeing what it may use);
   // problems are logged, never thrown.
   void wait_idle() noexcept;
+  void log_problem(const std::string& message) const noexcept { instance_->log_problem(message); }
   // Records with `record`, submits and waits; for one-off work such as uploading MSRCR tables.
   void run_now(const std::function<void(VkCommandBuffer)>& record);
   VulkanStream& stream_of(Stream& stream);
@@ -229,8 +231,9 @@ const OpTable& op_table();
 
 // The on-disk pipeline cache (vk_pipeline_cache.cpp): the file for this device, or "" when no cache
 // folder can be found; load returns empty data when there is no usable file. Never throw.
-std::string pipeline_cache_file(const VkPhysicalDeviceProperties& properties);
-std::vector<std::uint8_t> load_pipeline_cache(const std::string& path, const VkPhysicalDeviceProperties& properties);
-void save_pipeline_cache(const std::string& path, const std::vector<std::uint8_t>& data);
+std::string pipeline_cache_file(const std::string& cache_dir, const VkPhysicalDeviceProperties& properties);
+std::vector<std::uint8_t> load_pipeline_cache(const std::string& path, const VkPhysicalDeviceProperties& properties,
+                                              const Instance& instance);
+void save_pipeline_cache(const std::string& path, const std::vector<std::uint8_t>& data, const Instance& instance);
 
 }  // namespace aquavis::vk

@@ -70,33 +70,38 @@ void throw_failure(VkResult result, const char* call, const char* file, int line
               api_failure(call, code.c_str(), base ? base + 1 : file, line));
 }
 
-void log_problem(const std::string& message) { std::fprintf(stderr, "aquavis vulkan: %s\n", message.c_str()); }
+void Instance::log_problem(const std::string& message) const noexcept {
+  try {
+    log_(LogLevel::warning, "vulkan: " + message);
+  } catch (...) {  // a sink must not throw; a failing one loses the line, never the caller
+  }
+}
 
 namespace {
 
 VKAPI_ATTR VkBool32 VKAPI_CALL on_validation_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
                                                      VkDebugUtilsMessageTypeFlagsEXT,
-                                                     const VkDebugUtilsMessengerCallbackDataEXT* data, void*) {
+                                                     const VkDebugUtilsMessengerCallbackDataEXT* data, void* user) {
   if (severity & (VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT)) {
     g_validation_messages.fetch_add(1);
-    std::fprintf(stderr, "vulkan validation: %s\n", data && data->pMessage ? data->pMessage : "(no message)");
+    const std::string message = std::string("vulkan validation: ") + (data && data->pMessage ? data->pMessage : "(no message)");
+    try {
+      static_cast<const LogSink*>(user)->operator()(LogLevel::error, message);
+    } catch (...) {  // never unwind into the driver
+    }
   }
   return VK_FALSE;
 }
 
-VkDebugUtilsMessengerCreateInfoEXT messenger_info() {
+VkDebugUtilsMessengerCreateInfoEXT messenger_info(const LogSink* log) {
   VkDebugUtilsMessengerCreateInfoEXT info{};
   info.sType = VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT;
   info.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
   info.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
                      VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
   info.pfnUserCallback = on_validation_message;
+  info.pUserData = const_cast<LogSink*>(log);
   return info;
-}
-
-bool validation_requested() {
-  const char* env = std::getenv("AQUAVIS_VULKAN_VALIDATION");
-  return env && std::string_view(env) == "1";
 }
 
 std::string version_string(std::uint32_t v) {
@@ -167,7 +172,7 @@ std::string driver_version_string(const VkPhysicalDeviceProperties& p) {
 
 }  // namespace
 
-std::shared_ptr<Instance> Instance::create() {
+std::shared_ptr<Instance> Instance::create(const DeviceOptions& options) {
   std::uint32_t loader_version = VK_API_VERSION_1_0;
   auto enumerate_version =
       reinterpret_cast<PFN_vkEnumerateInstanceVersion>(vkGetInstanceProcAddr(nullptr, "vkEnumerateInstanceVersion"));
@@ -183,14 +188,15 @@ std::shared_ptr<Instance> Instance::create() {
   exts.resize(ext_count);
 
   std::shared_ptr<Instance> self(new Instance());
-  self->validation_ = validation_requested();
+  self->validation_ = options.vulkan_validation;
+  self->log_ = options.log ? options.log : LogSink(log_to_spdlog);
   std::vector<const char*> extensions, layers;
   VkInstanceCreateFlags flags = 0;
   if (has_extension(exts, VK_KHR_PORTABILITY_ENUMERATION_EXTENSION_NAME)) {
     extensions.push_back(VK_KHR_PORTABILITY_ENUMERATION_EXTENSION_NAME);
     flags |= VK_INSTANCE_CREATE_ENUMERATE_PORTABILITY_BIT_KHR;
   }
-  VkDebugUtilsMessengerCreateInfoEXT messenger = messenger_info();
+  VkDebugUtilsMessengerCreateInfoEXT messenger = messenger_info(&self->log_);
   if (self->validation_) {
     std::uint32_t layer_count = 0;
     vkEnumerateInstanceLayerProperties(&layer_count, nullptr);
@@ -201,7 +207,7 @@ std::shared_ptr<Instance> Instance::create() {
       if (std::strcmp(available[i].layerName, "VK_LAYER_KHRONOS_validation") == 0) have = true;
     if (!have)
       throw Error(ErrorKind::backend_unavailable,
-                  "AQUAVIS_VULKAN_VALIDATION=1 but the layer VK_LAYER_KHRONOS_validation is not installed "
+                  "Vulkan validation was asked for (AQUAVIS_VULKAN_VALIDATION=1) but the layer VK_LAYER_KHRONOS_validation is not installed "
                   "(Debian: apt install vulkan-validationlayers)");
     layers.push_back("VK_LAYER_KHRONOS_validation");
     // The layer itself provides VK_EXT_debug_utils even when the loader's list lacks it.
@@ -324,7 +330,7 @@ DeviceInfo describe(VkPhysicalDevice physical, int index) {
 }  // namespace vk
 
 std::vector<DeviceInfo> vulkan_devices() {
-  const auto instance = vk::Instance::create();
+  const auto instance = vk::Instance::create(DeviceOptions{});
   std::vector<DeviceInfo> list;
   for (std::size_t i = 0; i < instance->devices().size(); ++i)
     list.push_back(vk::describe(instance->devices()[i], int(i)));

@@ -1,6 +1,6 @@
 // The on-disk VkPipelineCache: one file per device model and driver build, so that a driver update or
-// another GPU never sees a foreign cache. Folder: $AQUAVIS_CACHE_DIR, else $XDG_CACHE_HOME/aquavis, else
-// $HOME/.cache/aquavis. Problems are logged, never thrown: the cache only saves compile time.
+// another GPU never sees a foreign cache. Folder: DeviceOptions::cache_dir (none when empty). Problems are
+// logged, never thrown: the cache only saves compile time.
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -13,21 +13,9 @@
 #include "vk_device.hpp"
 
 namespace aquavis::vk {
-namespace {
-
-std::string env(const char* name) {
-  const char* v = std::getenv(name);
-  return v ? std::string(v) : std::string();
-}
-
-}  // namespace
-
-std::string pipeline_cache_file(const VkPhysicalDeviceProperties& p) {
-  std::filesystem::path dir;
-  if (const std::string d = env("AQUAVIS_CACHE_DIR"); !d.empty()) dir = d;
-  else if (const std::string x = env("XDG_CACHE_HOME"); !x.empty()) dir = std::filesystem::path(x) / "aquavis";
-  else if (const std::string h = env("HOME"); !h.empty()) dir = std::filesystem::path(h) / ".cache" / "aquavis";
-  else return {};
+std::string pipeline_cache_file(const std::string& cache_dir, const VkPhysicalDeviceProperties& p) {
+  if (cache_dir.empty()) return {};
+  const std::filesystem::path dir(cache_dir);
   char name[128];
   int n = std::snprintf(name, sizeof name, "vulkan_pipelines_%04x_%04x_", p.vendorID, p.deviceID);
   for (std::uint8_t b : p.pipelineCacheUUID) n += std::snprintf(name + n, sizeof name - std::size_t(n), "%02x", b);
@@ -35,14 +23,15 @@ std::string pipeline_cache_file(const VkPhysicalDeviceProperties& p) {
   return (dir / name).string();
 }
 
-std::vector<std::uint8_t> load_pipeline_cache(const std::string& path, const VkPhysicalDeviceProperties& p) {
+std::vector<std::uint8_t> load_pipeline_cache(const std::string& path, const VkPhysicalDeviceProperties& p,
+                                              const Instance& instance) {
   if (path.empty()) return {};
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) return {};
   std::ifstream in(path, std::ios::binary);
   std::vector<std::uint8_t> data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (!in.good() && !in.eof()) {
-    log_problem("cannot read the pipeline cache " + path + "; starting with an empty cache");
+    instance.log_problem("cannot read the pipeline cache " + path + "; starting with an empty cache");
     return {};
   }
   // The header (VkPipelineCacheHeaderVersionOne) must name this very device and driver build; drivers
@@ -54,13 +43,13 @@ std::vector<std::uint8_t> load_pipeline_cache(const std::string& path, const VkP
   };
   if (data.size() < 32 || u32(0) < 32 || u32(4) != VK_PIPELINE_CACHE_HEADER_VERSION_ONE || u32(8) != p.vendorID ||
       u32(12) != p.deviceID || std::memcmp(data.data() + 16, p.pipelineCacheUUID, VK_UUID_SIZE) != 0) {
-    log_problem("ignoring the pipeline cache " + path + ": it is not from this device and driver");
+    instance.log_problem("ignoring the pipeline cache " + path + ": it is not from this device and driver");
     return {};
   }
   return data;
 }
 
-void save_pipeline_cache(const std::string& path, const std::vector<std::uint8_t>& data) {
+void save_pipeline_cache(const std::string& path, const std::vector<std::uint8_t>& data, const Instance& instance) {
   if (path.empty() || data.empty()) return;
   try {
     const std::filesystem::path target(path);
@@ -83,7 +72,7 @@ void save_pipeline_cache(const std::string& path, const std::vector<std::uint8_t
       throw std::runtime_error("cannot rename the temporary file");
     }
   } catch (const std::exception& e) {
-    log_problem("cannot save the pipeline cache " + path + ": " + e.what());
+    instance.log_problem("cannot save the pipeline cache " + path + ": " + e.what());
   }
 }
 
