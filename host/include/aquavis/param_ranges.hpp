@@ -2,6 +2,7 @@
 // validate() checks the parameter structs against these ranges, the key table of config.cpp reads its
 // ranges and help from here, and the command line's options take their help from the key table.
 // Constraints between two fields (low + high clip < 100, min_rects <= max_rects) stay in validate().
+// The stages outside types.cpp (detector, pipeline, guidance, siam tracker) check with check_param_range().
 #pragma once
 #include <cstddef>
 #include <limits>
@@ -40,5 +41,10 @@ const std::vector<ParamSpec>& param_specs();
 const ParamSpec& param_spec(std::string_view path);
 // The range of the number key `path`; throws std::logic_error when it has none.
 const ParamRange& param_range(std::string_view path);
+
+// validate()'s check of one field against its key's range: throws Error(invalid_argument)
+// "STAGE: NAME must be REQUIREMENT" followed by `note` (", got 5") when `value` is outside it.
+void check_param_range(std::string_view stage, double value, std::string_view key, std::string_view name,
+                       std::string_view note = {});
 
 }  // namespace aquavis

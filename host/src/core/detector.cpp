@@ -6,6 +6,7 @@
 #include <string>
 
 #include "aquavis/error.hpp"
+#include "aquavis/param_ranges.hpp"
 #include "aquavis/reference/downscale.hpp"
 #include "region_constants.h"
 #include "aquavis/ops/background_model.hpp"
@@ -17,12 +18,9 @@ namespace aquavis {
 void validate(const DetectorParams& p) {
   validate(p.background);
   validate(p.regions);
-  if (p.downscale < 1 || p.downscale > AQV_DOWNSCALE_MAX_FACTOR)
-    throw Error(ErrorKind::invalid_argument, "detector: downscale must be in [1, " + std::to_string(AQV_DOWNSCALE_MAX_FACTOR) +
-                                                 "], got " + std::to_string(p.downscale));
-  if (!(p.global_change_fraction > 0.0 && p.global_change_fraction <= 1.0))
-    throw Error(ErrorKind::invalid_argument, "detector: global change fraction must be in (0, 1], got " +
-                                                 std::to_string(p.global_change_fraction));
+  check_param_range("detector", p.downscale, "detect.downscale", "downscale", ", got " + std::to_string(p.downscale));
+  check_param_range("detector", p.global_change_fraction, "detect.global_change_fraction", "global change fraction",
+                    ", got " + std::to_string(p.global_change_fraction));
 }
 
 Detector::Detector(Device& device, DetectorParams params) : device_(device), params_(std::move(params)) {

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "aquavis/error.hpp"
+#include "aquavis/param_ranges.hpp"
 
 namespace aquavis {
 
@@ -21,8 +22,12 @@ std::string_view to_string(Command c) {
 }
 
 Guidance guidance_for(const Box& box, int frame_width, int frame_height, const GuidanceParams& p) {
-  if (!(p.size_setpoint > 0 && p.size_setpoint <= 1) || !(p.dead_band >= 0 && p.dead_band < 1))
-    throw Error(ErrorKind::invalid_argument, "guidance: the size set-point must be in (0, 1] and the dead band in [0, 1)");
+  // The keys' ranges (param_ranges.cpp), looked up once: this runs on every tracked frame.
+  static const ParamRange& setpoint_range = param_range("guidance.size_setpoint");
+  static const ParamRange& dead_band_range = param_range("guidance.dead_band");
+  if (!setpoint_range.contains(p.size_setpoint) || !dead_band_range.contains(p.dead_band))
+    throw Error(ErrorKind::invalid_argument, "guidance: the size set-point must be " + setpoint_range.requirement() +
+                                                 " and the dead band " + dead_band_range.requirement());
   if (frame_width < 1 || frame_height < 1) throw Error(ErrorKind::invalid_argument, "guidance: empty frame");
   Guidance g;
   const double half_w = frame_width / 2.0, half_h = frame_height / 2.0;

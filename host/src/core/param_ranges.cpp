@@ -6,6 +6,8 @@
 #include <charconv>
 #include <stdexcept>
 
+#include "aquavis/error.hpp"
+
 #include "background_constants.h"
 #include "fct_constants.h"
 #include "msrcr_constants.h"
@@ -213,6 +215,14 @@ const ParamRange& param_range(std::string_view path) {
   const ParamSpec& spec = param_spec(path);
   if (!spec.range) throw std::logic_error("'" + std::string(path) + "' is not a number key");
   return *spec.range;
+}
+
+void check_param_range(std::string_view stage, double value, std::string_view key, std::string_view name, std::string_view note) {
+  const ParamRange& r = param_range(key);
+  if (r.contains(value)) return;
+  std::string what(stage);
+  what.append(": ").append(name).append(" must be ").append(r.requirement()).append(note);
+  throw Error(ErrorKind::invalid_argument, what);
 }
 
 }  // namespace aquavis

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "aquavis/error.hpp"
+#include "aquavis/param_ranges.hpp"
 
 namespace aquavis {
 namespace {
@@ -21,10 +22,10 @@ void validate(const PipelineParams& p) {
   validate(p.detect);
   validate(p.track);
   if (p.tracker == TrackerKind::siam) validate(effective_siam(p));
-  if (p.detect_every < 1) throw Error(ErrorKind::invalid_argument, "pipeline: detect_every must be >= 1");
-  if (p.wake_frames < 1) throw Error(ErrorKind::invalid_argument, "pipeline: wake_frames must be >= 1");
-  if (p.wake_area < 1) throw Error(ErrorKind::invalid_argument, "pipeline: wake_area must be >= 1");
-  if (p.verify_frames < 0) throw Error(ErrorKind::invalid_argument, "pipeline: verify_frames must be >= 0");
+  check_param_range("pipeline", double(p.detect_every), "detect.every", "detect_every");
+  check_param_range("pipeline", double(p.wake_frames), "wake.frames", "wake_frames");
+  check_param_range("pipeline", double(p.wake_area), "wake.area", "wake_area");
+  check_param_range("pipeline", double(p.verify_frames), "track.verify_frames", "verify_frames");
   guidance_for(Box{0, 0, 1, 1}, 1, 1, p.guidance);  // throws on a bad set-point or dead band
 }
 
