@@ -149,8 +149,7 @@ Field field(Get get, std::function<void(PipelineParams&)> partner = nullptr) {
 
 #define AQV_TEST_FIELD(member, ...) field([](PipelineParams& p) -> auto& { return p.member; } __VA_OPT__(, ) __VA_ARGS__)
 
-// Every number key of the table, but the siam tracker's mask_margin and distractor_ratio: validate(SiamParams)
-// (host/src/track/siam_tracker.cpp) does not check them (yet).
+// Every number key of the table (the bounds test fails on one that is missing here).
 const std::map<std::string, Field>& number_fields() {
   static const std::map<std::string, Field> fields{
       {"enhance.msrcr.low_clip_percent", AQV_TEST_FIELD(msrcr.low_clip_percent, [](PipelineParams& p) { p.msrcr.high_clip_percent = 0; })},
@@ -195,6 +194,7 @@ const std::map<std::string, Field>& number_fields() {
       {"track.siam.search_cells", AQV_TEST_FIELD(siam.search_cells, [](PipelineParams& p) { p.siam.exemplar_cells = 4; })},
       {"track.siam.context", AQV_TEST_FIELD(siam.context)},
       {"track.siam.background_offset", AQV_TEST_FIELD(siam.background_offset)},
+      {"track.siam.mask_margin", AQV_TEST_FIELD(siam.mask_margin)},
       {"track.siam.penalty_k", AQV_TEST_FIELD(siam.penalty_k)},
       {"track.siam.window_influence", AQV_TEST_FIELD(siam.window_influence)},
       {"track.siam.size_rate", AQV_TEST_FIELD(siam.size_rate)},
@@ -205,6 +205,7 @@ const std::map<std::string, Field>& number_fields() {
       {"track.siam.refresh_rate", AQV_TEST_FIELD(siam.refresh_rate)},
       {"track.siam.refresh_interval", AQV_TEST_FIELD(siam.refresh_interval)},
       {"track.siam.refresh_score", AQV_TEST_FIELD(siam.refresh_score)},
+      {"track.siam.distractor_ratio", AQV_TEST_FIELD(siam.distractor_ratio)},
       {"track.siam.min_score", AQV_TEST_FIELD(siam.min_score)},
       {"track.kalman.process_noise", AQV_TEST_FIELD(track.process_noise)},
       {"track.kalman.measurement_noise", AQV_TEST_FIELD(track.measurement_noise)},
@@ -234,9 +235,6 @@ std::optional<std::string> rejection(const std::string& key, const Field& f, dou
   return std::nullopt;
 }
 
-// The messages of these validators (outside aquavis_types) word their ranges their own way.
-const std::set<std::string> own_wording{"track.siam.exemplar_cells", "track.siam.search_cells"};
-
 TEST(Params, ValidateEnforcesEveryNumberKeysRangeAtItsBounds) {
   std::size_t bounds = 0;
   for (const auto& key : config_keys()) {
@@ -244,7 +242,7 @@ TEST(Params, ValidateEnforcesEveryNumberKeysRangeAtItsBounds) {
     if (!spec.range || spec.max_items > 0) continue;
     const auto it = number_fields().find(key.path);
     if (it == number_fields().end()) {
-      EXPECT_TRUE(key.path == "track.siam.mask_margin" || key.path == "track.siam.distractor_ratio") << key.path << " is not tested";
+      ADD_FAILURE() << key.path << " is not tested";
       continue;
     }
     const Field& f = it->second;
@@ -264,10 +262,32 @@ TEST(Params, ValidateEnforcesEveryNumberKeysRangeAtItsBounds) {
       if (!f.representable(outside)) continue;  // the field's type is the range ([0, 4294967295] for a uint32)
       const auto why = rejection(key.path, f, outside);
       ASSERT_TRUE(why) << key.path << " = " << outside << " is outside " << r.text() << " but valid";
-      if (!own_wording.count(key.path)) { EXPECT_TRUE(contains(*why, r.text())) << key.path << ": " << *why; }
+      EXPECT_TRUE(contains(*why, r.text())) << key.path << ": " << *why;
     }
   }
   EXPECT_GE(bounds, 60u);
+}
+
+// The siam tracker's checks: each field against its key's range, in the table's words, and the rule
+// between two fields by hand.
+TEST(Params, TheSiamTrackersMessagesUseTheTablesRanges) {
+  auto siam_error = [](const std::function<void(SiamParams&)>& change) {
+    SiamParams p;
+    change(p);
+    return error_of([&] { validate(p); });
+  };
+  EXPECT_EQ(siam_error([](SiamParams& p) { p.mask_margin = -1; }), "siam tracker: mask_margin must be >= 0");
+  EXPECT_EQ(siam_error([](SiamParams& p) { p.distractor_ratio = -0.5; }), "siam tracker: distractor_ratio must be >= 0");
+  EXPECT_EQ(siam_error([](SiamParams& p) { p.exemplar_cells = 3; }),
+            "siam tracker: exemplar_cells must be " + param_range("track.siam.exemplar_cells").requirement());
+  EXPECT_EQ(siam_error([](SiamParams& p) { p.search_cells = 65; }), "siam tracker: search_cells must be in [5, 64]");
+  EXPECT_EQ(siam_error([](SiamParams& p) { p.search_cells = p.exemplar_cells; }), "siam tracker: search_cells must be > exemplar_cells");
+  EXPECT_EQ(siam_error([](SiamParams& p) { p.anchor_ratios = {1, 0}; }), "siam tracker: anchor_ratios must be > 0");
+  EXPECT_EQ(siam_error([](SiamParams& p) { p.anchor_ratios.assign(13, 1.0); }), "siam tracker: anchor_ratios must hold 1..12 ratios");
+  SiamParams edge;
+  edge.mask_margin = 0;
+  edge.distractor_ratio = 0;
+  EXPECT_NO_THROW(validate(edge));
 }
 
 TEST(Config, NumbersWithoutAShortDecimalFormRoundTripExactly) {

@@ -9,6 +9,7 @@
 
 #include "aquavis/error.hpp"
 #include "aquavis/kalman.hpp"
+#include "aquavis/param_ranges.hpp"
 #include "aquavis/siam_backbone.hpp"
 #include "aquavis/tracker.hpp"
 #include "host_frame.hpp"
@@ -19,26 +20,41 @@
 
 namespace aquavis {
 
+// Every field against its key's range (param_ranges.cpp, as the dump shows it); the rules between two
+// fields by hand.
 void validate(const SiamParams& p) {
-  auto require = [](bool ok, const std::string& what) {
-    if (!ok) throw Error(ErrorKind::invalid_argument, "siam tracker: " + what);
+  const std::string_view stage = "siam tracker";
+  auto range = [&](double value, std::string_view key, std::string_view name) { check_param_range(stage, value, key, name); };
+  auto require = [&](bool ok, const std::string& what) {
+    if (!ok) throw Error(ErrorKind::invalid_argument, std::string(stage) + ": " + what);
   };
-  require(p.exemplar_cells >= 4 && p.exemplar_cells <= AQV_XCORR_MAX_TEMPLATE, "exemplar_cells must be in 4.." + std::to_string(AQV_XCORR_MAX_TEMPLATE));
-  require(p.search_cells > p.exemplar_cells && p.search_cells <= 64, "search_cells must be in (exemplar_cells, 64]");
-  require(!p.anchor_ratios.empty() && p.anchor_ratios.size() <= 12, "anchor_ratios must hold 1..12 ratios");
-  for (double r : p.anchor_ratios) require(std::isfinite(r) && r > 0, "anchor_ratios must be positive");
-  require(p.context >= 0 && p.context <= 4, "context must be in [0, 4]");
-  require(p.background_offset > 0 && p.background_offset <= 2, "background_offset must be in (0, 2]");
-  require(p.penalty_k >= 0, "penalty_k must be >= 0");
-  require(p.window_influence >= 0 && p.window_influence <= 1, "window_influence must be in [0, 1]");
-  require(p.size_rate >= 0 && p.size_rate <= 1, "size_rate must be in [0, 1]");
-  require(p.max_shift > 0 && p.max_scale_step >= 0 && p.max_scale_step < 1, "max_shift must be > 0 and max_scale_step in [0, 1)");
-  require(p.nms_iou > 0 && p.nms_iou <= 1 && p.nms_candidates >= 1, "nms_iou must be in (0, 1] and nms_candidates >= 1");
-  require(p.refresh_rate >= 0 && p.refresh_rate <= 1, "refresh_rate must be in [0, 1]");
-  require(p.refresh_interval >= 1, "refresh_interval must be >= 1");
-  require(p.max_predicted >= 0, "max_predicted must be >= 0");
-  require(p.process_noise > 0 && p.measurement_noise > 0, "process_noise and measurement_noise must be > 0");
-  require(p.still_step_rate >= 0 && p.still_step_rate <= 1, "still_step_rate must be in [0, 1]");
+  range(p.exemplar_cells, "track.siam.exemplar_cells", "exemplar_cells");
+  range(p.search_cells, "track.siam.search_cells", "search_cells");
+  require(p.search_cells > p.exemplar_cells, "search_cells must be > exemplar_cells");
+  const ParamSpec& ratios = param_spec("track.siam.anchor_ratios");
+  require(!p.anchor_ratios.empty() && p.anchor_ratios.size() <= ratios.max_items,
+          "anchor_ratios must hold 1.." + std::to_string(ratios.max_items) + " ratios");
+  for (double r : p.anchor_ratios)
+    require(std::isfinite(r) && ratios.range->contains(r), "anchor_ratios must be " + ratios.range->requirement());
+  range(p.context, "track.siam.context", "context");
+  range(p.background_offset, "track.siam.background_offset", "background_offset");
+  range(p.mask_margin, "track.siam.mask_margin", "mask_margin");
+  range(p.penalty_k, "track.siam.penalty_k", "penalty_k");
+  range(p.window_influence, "track.siam.window_influence", "window_influence");
+  range(p.size_rate, "track.siam.size_rate", "size_rate");
+  range(p.max_shift, "track.siam.max_shift", "max_shift");
+  range(p.max_scale_step, "track.siam.max_scale_step", "max_scale_step");
+  range(p.nms_iou, "track.siam.nms_iou", "nms_iou");
+  range(p.nms_candidates, "track.siam.nms_candidates", "nms_candidates");
+  range(p.refresh_rate, "track.siam.refresh_rate", "refresh_rate");
+  range(p.refresh_interval, "track.siam.refresh_interval", "refresh_interval");
+  range(p.refresh_score, "track.siam.refresh_score", "refresh_score");
+  range(p.distractor_ratio, "track.siam.distractor_ratio", "distractor_ratio");
+  range(p.min_score, "track.siam.min_score", "min_score");
+  range(p.max_predicted, "track.state.max_predicted", "max_predicted");
+  range(p.process_noise, "track.kalman.process_noise", "process_noise");
+  range(p.measurement_noise, "track.kalman.measurement_noise", "measurement_noise");
+  range(p.still_step_rate, "track.kalman.still_step_rate", "still_step_rate");
 }
 
 namespace {
