@@ -204,13 +204,11 @@ void add_run_command(CLI::App& app) {
   cmd->add_flag("-q,--quiet", state->quiet, "no progress line");
   const PipelineParams defaults;
   auto& keys = state->pipeline_keys;
-  keys.add_switch(*cmd, "--no-enhance", "enhance.enabled", "false", "feed the raw frames to detection and tracking");
-  keys.add(*cmd, "--detect-every", "detect.every", "idle mode: detect on every n-th frame", defaults);
-  keys.add(*cmd, "--wake-frames", "wake.frames", "wake into track mode after the target is found on this many detection frames in a row",
-           defaults);
-  keys.add(*cmd, "--wake-area", "wake.area", "...with at least this area (full-frame pixels)", defaults);
-  keys.add(*cmd, "--verify-frames", "track.verify_frames", "back to detect mode after this many tracked frames without a moving region",
-           defaults);
+  keys.add_switch(*cmd, "--no-enhance", "enhance.enabled", "false");
+  keys.add(*cmd, "--detect-every", "detect.every", defaults);
+  keys.add(*cmd, "--wake-frames", "wake.frames", defaults);
+  keys.add(*cmd, "--wake-area", "wake.area", defaults);
+  keys.add(*cmd, "--verify-frames", "track.verify_frames", defaults);
   cmd->add_option("--set", state->sets, "KEY=VALUE: any configuration key (repeatable), e.g. --set guidance.dead_band=0.2");
   state->enhance.add_to(*cmd, defaults);
   state->detect.add_to(*cmd, defaults, "--bg-learning-rate");

@@ -25,14 +25,9 @@ std::string first_name(const CLI::Option* option) {
 }  // namespace
 
 CLI::Option* KeyOptions::add(CLI::App& cmd, const std::string& flags, const std::string& key, const PipelineParams& defaults) {
-  return add(cmd, flags, key, standalone(config_key(key).help), defaults);
-}
-
-CLI::Option* KeyOptions::add(CLI::App& cmd, const std::string& flags, const std::string& key, const std::string& help,
-                             const PipelineParams& defaults) {
   Binding& b = bindings_.emplace_back();
   b.keys = {key};
-  b.option = cmd.add_option(flags, b.value, help + key_note(key, defaults));
+  b.option = cmd.add_option(flags, b.value, standalone(config_key(key).help) + key_note(key, defaults));
   const auto choices = config_choices(key);
   std::string type = choices.empty() ? (param_spec(key).max_items > 0 ? "A,B,..." : "VALUE") : "";
   for (const auto& c : choices) type += (type.empty() ? "" : "|") + c;
@@ -41,16 +36,11 @@ CLI::Option* KeyOptions::add(CLI::App& cmd, const std::string& flags, const std:
 }
 
 CLI::Option* KeyOptions::add_switch(CLI::App& cmd, const std::string& flags, const std::string& key, const std::string& value) {
-  return add_switch(cmd, flags, key, value, standalone(config_key(key).help));
-}
-
-CLI::Option* KeyOptions::add_switch(CLI::App& cmd, const std::string& flags, const std::string& key, const std::string& value,
-                                    const std::string& help) {
   Binding& b = bindings_.emplace_back();
   b.keys = {key};
   b.value = value;
   b.is_switch = true;
-  const std::string description = help + " [" + key + ": " + value + "]";
+  const std::string description = standalone(config_key(key).help) + " [" + key + ": " + value + "]";
   b.option = cmd.add_flag(flags, description);
   return b.option;
 }

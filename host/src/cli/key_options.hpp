@@ -16,13 +16,8 @@ class KeyOptions {
   // FLAGS VALUE sets KEY (a list key takes comma-separated values). The help is the key's own (its spec,
   // aquavis/param_ranges.hpp) followed by the key, its range or names, and its value in `defaults`.
   CLI::Option* add(CLI::App& cmd, const std::string& flags, const std::string& key, const PipelineParams& defaults);
-  // The same with `help` in place of the key's own, for an option whose words must differ from the key's.
-  CLI::Option* add(CLI::App& cmd, const std::string& flags, const std::string& key, const std::string& help,
-                   const PipelineParams& defaults);
-  // FLAGS alone sets KEY to VALUE (a switch such as --gray); the help is the key's own, or `help`.
+  // FLAGS alone sets KEY to VALUE (a switch such as --gray); the help is the key's own.
   CLI::Option* add_switch(CLI::App& cmd, const std::string& flags, const std::string& key, const std::string& value);
-  CLI::Option* add_switch(CLI::App& cmd, const std::string& flags, const std::string& key, const std::string& value,
-                          const std::string& help);
   // FLAGS A,B,... sets KEYS[0] = A, KEYS[1] = B, ... (`help` says what the values are together).
   CLI::Option* add_split(CLI::App& cmd, const std::string& flags, const std::vector<std::string>& keys, const std::string& help,
                          const PipelineParams& defaults);
