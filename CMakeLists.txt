@@ -21,19 +21,15 @@ include(GNUInstallDirs)
 include(AquavisWarnings)
 include(AquavisEmbed)
 
+# Optional parts, each ON by default. A part that is ON and whose dependency is missing stops the
+# configure with the option and the Debian package to install (cmake/AquavisDependencies.cmake).
+option(AQUAVIS_WITH_VULKAN "The Vulkan backend (libvulkan-dev, glslang-tools, spirv-tools)" ON)
+option(AQUAVIS_WITH_OPENCL "The OpenCL backend (ocl-icd-opencl-dev, opencl-headers)" ON)
+option(AQUAVIS_WITH_VIDEOIO "Video files, cameras and streams through OpenCV videoio (libopencv-videoio-dev)" ON)
+option(AQUAVIS_WITH_DNN "ONNX siam backbones through OpenCV dnn (libopencv-dnn-dev)" ON)
+
 # Every dependency is a Debian 12 package; nothing is downloaded.
-find_package(Vulkan 1.2 REQUIRED COMPONENTS glslangValidator)
-find_program(AQUAVIS_SPIRV_VAL spirv-val REQUIRED)
-find_package(OpenCL 1.2 REQUIRED)
-find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs videoio video bgsegm tracking dnn)
-find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(spdlog REQUIRED)
-find_package(fmt REQUIRED)
-find_package(nlohmann_json 3.10 REQUIRED)
-find_package(CLI11 REQUIRED)
-find_package(yaml-cpp 0.7 REQUIRED)
-find_package(TBB REQUIRED)  # oneTBB: the CPU backend's threads
-find_package(Threads REQUIRED)
+include(AquavisDependencies)
 
 add_subdirectory(host/src/core)  # plain types used by every layer
 add_subdirectory(kernels)
@@ -50,3 +46,4 @@ if(AQUAVIS_BUILD_TESTS)
 endif()
 
 include(AquavisInstall)
+aquavis_feature_summary()
