@@ -23,7 +23,7 @@ target_include_directories(aquavis_bench PUBLIC
 target_include_directories(aquavis_bench PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(aquavis_bench
   PUBLIC aquavis::aquavis nlohmann_json::nlohmann_json
-  PRIVATE aquavis::warnings ${OpenCV_LIBS} fmt::fmt spdlog::spdlog)
+  PRIVATE aquavis::warnings ${AQUAVIS_OPENCV_IMAGE} ${AQUAVIS_OPENCV_ANCHORS} fmt::fmt spdlog::spdlog)
 
 # The commit the numbers were measured on, stamped at every build (a configure-time stamp goes stale
 # after the next commit or edit); "-dirty" when tracked files differ from it, "unknown" without git.

@@ -54,13 +54,15 @@ namespace detail {
 using namespace detail;
 std::span<const std::uint32_t> spirv(std::string_view name) {
   static const std::pair<std::string_view, std::span<const std::uint32_t>> table[] = {
-@entries@  };
+@entries@  {std::string_view(), {}},  // the end; keeps the table valid when no Vulkan kernel is built
+  };
   for (const auto& [key, blob] : table) if (key == name) return blob;
   return {};
 }
 std::string_view opencl_source(std::string_view name) {
   static const std::pair<std::string_view, std::string_view> table[] = {
-@cl_entries@  };
+@cl_entries@  {std::string_view(), {}},  // the end; keeps the table valid when no OpenCL kernel is built
+  };
   for (const auto& [key, text] : table) if (key == name) return text;
   return {};
 }

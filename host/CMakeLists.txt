@@ -1,14 +1,76 @@
-# The aquavis library: the device layer and its three backends, all in one binary, chosen at run time.
-file(GLOB AQUAVIS_HOST_SOURCES CONFIGURE_DEPENDS
-  src/core/device_registry.cpp src/core/detector.cpp src/core/enhancer.cpp src/core/region_records.cpp src/core/pipeline.cpp src/core/guidance.cpp src/core/siam_checks.cpp src/core/config.cpp src/track/*.cpp src/scene/*.cpp src/eval/*.cpp src/cpu/*.cpp src/vulkan/*.cpp src/opencl/*.cpp src/io/*.cpp)
-add_library(aquavis ${AQUAVIS_HOST_SOURCES})
-add_library(aquavis::aquavis ALIAS aquavis)
-target_include_directories(aquavis PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(aquavis
+# The aquavis library, in three layers and one umbrella target (docs/architecture.md, "Build options
+# and targets"):
+#   aquavis::device    the device layer: registry, ops, the CPU backend and the Vulkan / OpenCL backends
+#                      that are built (AQUAVIS_WITH_*), with their embedded kernels (aquavis::kernels)
+#   aquavis::pipeline  what runs on a device: detector, enhancer, pipeline, guidance, config, trackers
+#   aquavis::io        files, videos, cameras and streams; CDnet / OTB scoring; the synthetic scene
+#   aquavis::aquavis   all of them: the one target embedders and the command link
+# Sources are globbed per folder (CONFIGURE_DEPENDS): a new file in a folder needs no CMake edit. The
+# files of host/src/core are named, each in its layer; the check at the end catches one left out.
+
+# --- aquavis::device -------------------------------------------------------------------------------
+set(AQUAVIS_DEVICE_CORE src/core/device_registry.cpp src/core/siam_checks.cpp src/core/region_records.cpp)
+file(GLOB AQUAVIS_DEVICE_SOURCES CONFIGURE_DEPENDS src/ops/*.cpp src/cpu/*.cpp)
+if(AQUAVIS_WITH_VULKAN)
+  file(GLOB AQUAVIS_VULKAN_SOURCES CONFIGURE_DEPENDS src/vulkan/*.cpp)
+  list(APPEND AQUAVIS_DEVICE_SOURCES ${AQUAVIS_VULKAN_SOURCES})
+endif()
+if(AQUAVIS_WITH_OPENCL)
+  file(GLOB AQUAVIS_OPENCL_SOURCES CONFIGURE_DEPENDS src/opencl/*.cpp)
+  list(APPEND AQUAVIS_DEVICE_SOURCES ${AQUAVIS_OPENCL_SOURCES})
+endif()
+add_library(aquavis_device STATIC ${AQUAVIS_DEVICE_CORE} ${AQUAVIS_DEVICE_SOURCES})
+add_library(aquavis::device ALIAS aquavis_device)
+target_link_libraries(aquavis_device
   PUBLIC aquavis::types aquavis::reference
-  PRIVATE aquavis::kernels aquavis::kernel_constants aquavis::warnings
-          Vulkan::Vulkan OpenCL::OpenCL TBB::tbb Eigen3::Eigen yaml-cpp spdlog::spdlog fmt::fmt ${OpenCV_LIBS} Threads::Threads)
-target_compile_definitions(aquavis PRIVATE CL_TARGET_OPENCL_VERSION=120)
+  PRIVATE aquavis::kernels aquavis::kernel_constants aquavis::warnings aquavis::numerics TBB::tbb Threads::Threads)
+if(AQUAVIS_WITH_VULKAN)
+  target_link_libraries(aquavis_device PRIVATE Vulkan::Vulkan)
+endif()
+if(AQUAVIS_WITH_OPENCL)
+  target_link_libraries(aquavis_device PRIVATE OpenCL::OpenCL spdlog::spdlog)
+  target_compile_definitions(aquavis_device PRIVATE CL_TARGET_OPENCL_VERSION=120)
+endif()
+# Only the registry asks which backends are built (a file-level definition: the other sources compile
+# the same in every variant, so ccache shares them).
+set_source_files_properties(src/core/device_registry.cpp PROPERTIES
+  COMPILE_DEFINITIONS "AQUAVIS_HAS_VULKAN=${AQUAVIS_HAS_VULKAN};AQUAVIS_HAS_OPENCL=${AQUAVIS_HAS_OPENCL}")
 # The CPU path's hot loops: -O3 lets GCC vectorise the column passes (measured: see docs/benchmarks.md).
 set_source_files_properties(src/cpu/cpu_msrcr.cpp PROPERTIES COMPILE_OPTIONS "-O3")
+
+# --- aquavis::pipeline -----------------------------------------------------------------------------
+set(AQUAVIS_PIPELINE_CORE src/core/detector.cpp src/core/enhancer.cpp src/core/pipeline.cpp src/core/guidance.cpp
+    src/core/config.cpp)
+file(GLOB AQUAVIS_PIPELINE_SOURCES CONFIGURE_DEPENDS src/track/*.cpp)
+add_library(aquavis_pipeline STATIC ${AQUAVIS_PIPELINE_CORE} ${AQUAVIS_PIPELINE_SOURCES})
+add_library(aquavis::pipeline ALIAS aquavis_pipeline)
+target_link_libraries(aquavis_pipeline
+  PUBLIC aquavis::device
+  PRIVATE aquavis::kernel_constants aquavis::warnings aquavis::numerics Eigen3::Eigen yaml-cpp
+          ${AQUAVIS_OPENCV_IMAGE} ${AQUAVIS_OPENCV_DNN})
+set_source_files_properties(src/track/siam_backbone.cpp PROPERTIES COMPILE_DEFINITIONS "AQUAVIS_HAS_DNN=${AQUAVIS_HAS_DNN}")
+
+# --- aquavis::io -----------------------------------------------------------------------------------
+file(GLOB AQUAVIS_IO_SOURCES CONFIGURE_DEPENDS src/io/*.cpp src/eval/*.cpp src/scene/*.cpp)
+add_library(aquavis_io STATIC ${AQUAVIS_IO_SOURCES})
+add_library(aquavis::io ALIAS aquavis_io)
+target_link_libraries(aquavis_io
+  PUBLIC aquavis::types
+  PRIVATE aquavis::warnings aquavis::numerics spdlog::spdlog ${AQUAVIS_OPENCV_IMAGE} ${AQUAVIS_OPENCV_VIDEOIO})
+set_source_files_properties(src/io/frame_io.cpp PROPERTIES COMPILE_DEFINITIONS "AQUAVIS_HAS_VIDEOIO=${AQUAVIS_HAS_VIDEOIO}")
+
+# --- aquavis::aquavis ------------------------------------------------------------------------------
+add_library(aquavis INTERFACE)
+add_library(aquavis::aquavis ALIAS aquavis)
+target_link_libraries(aquavis INTERFACE aquavis::device aquavis::pipeline aquavis::io)
+
+# Every source of host/src/core is in one of the layers (or in aquavis::types, host/src/core/CMakeLists.txt).
+file(GLOB _aquavis_core_sources RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/src/core CONFIGURE_DEPENDS src/core/*.cpp)
+get_target_property(_aquavis_types_sources aquavis_types SOURCES)
+foreach(src IN LISTS _aquavis_core_sources)
+  if(NOT src IN_LIST _aquavis_types_sources AND NOT src/core/${src} IN_LIST AQUAVIS_DEVICE_CORE
+     AND NOT src/core/${src} IN_LIST AQUAVIS_PIPELINE_CORE)
+    message(FATAL_ERROR "host/src/core/${src} belongs to no target: add it to AQUAVIS_DEVICE_CORE or AQUAVIS_PIPELINE_CORE "
+                        "in host/CMakeLists.txt, or to aquavis_types in host/src/core/CMakeLists.txt")
+  endif()
+endforeach()
