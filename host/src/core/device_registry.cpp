@@ -23,8 +23,16 @@ std::optional<Backend> parse_backend(std::string_view name) {
 std::vector<DeviceInfo> enumerate_devices(Backend backend) {
   switch (backend) {
     case Backend::cpu: return cpu_devices();
+#if AQUAVIS_HAS_VULKAN
     case Backend::vulkan: return vulkan_devices();
+#else
+    case Backend::vulkan: throw Error(ErrorKind::backend_unavailable, "aquavis was built without Vulkan (AQUAVIS_WITH_VULKAN=OFF)");
+#endif
+#if AQUAVIS_HAS_OPENCL
     case Backend::opencl: return opencl_devices();
+#else
+    case Backend::opencl: throw Error(ErrorKind::backend_unavailable, "aquavis was built without OpenCL (AQUAVIS_WITH_OPENCL=OFF)");
+#endif
   }
   return {};
 }
@@ -61,8 +69,16 @@ std::unique_ptr<Device> open_device(Backend backend, int index) {
   }
   switch (backend) {
     case Backend::cpu: return open_cpu_device(index);
+#if AQUAVIS_HAS_VULKAN
     case Backend::vulkan: return open_vulkan_device(index);
+#else
+    case Backend::vulkan: break;  // not built: enumerate_devices threw above
+#endif
+#if AQUAVIS_HAS_OPENCL
     case Backend::opencl: return open_opencl_device(index);
+#else
+    case Backend::opencl: break;  // not built: enumerate_devices threw above
+#endif
   }
   throw Error(ErrorKind::backend_unavailable, "unknown backend");
 }

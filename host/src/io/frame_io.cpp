@@ -5,7 +5,9 @@
 #include <functional>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#if AQUAVIS_HAS_VIDEOIO
 #include <opencv2/videoio.hpp>
+#endif
 #include <set>
 #include <system_error>
 #include <thread>
@@ -88,6 +90,7 @@ class ListSource final : public FrameSource {
   std::optional<ImageDesc> first_;
 };
 
+#if AQUAVIS_HAS_VIDEOIO
 // Videos, cameras and streams: everything OpenCV's VideoCapture reads.
 class CaptureSource final : public FrameSource {
  public:
@@ -214,6 +217,7 @@ class CaptureSource final : public FrameSource {
   double t_offset_ = 0;    // t of the current connection's first timestamp
   bool fresh_connection_ = false;
 };
+#endif
 
 bool is_url(const std::string& s) {
   const auto colon = s.find("://");
@@ -226,6 +230,7 @@ bool is_camera_index(const std::string& s) {
   return !s.empty() && s.size() <= 3 && std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c); });
 }
 
+#if AQUAVIS_HAS_VIDEOIO
 void set_low_latency(cv::VideoCapture& cap) {
   // One frame of driver buffering: a pipeline slower than the camera gets the newest frame, not an old one.
   // (V4L2 honours it; FFmpeg ignores it and buffers by its own options.)
@@ -289,6 +294,18 @@ std::unique_ptr<FrameSource> open_video(const fs::path& p, const SourceOptions& 
   if (!opened || !cap->isOpened()) throw io_error(p, "cannot open the video (unsupported or corrupt)");
   return std::make_unique<CaptureSource>(p.string(), MediaKind::video, std::move(cap), o);
 }
+
+#else
+// Built without OpenCV videoio (AQUAVIS_WITH_VIDEOIO=OFF): images and folders only.
+Error no_videoio(const std::string& input, const char* what) {
+  return io_error(input, std::string("cannot open the ") + what +
+                             ": aquavis was built without OpenCV videoio (AQUAVIS_WITH_VIDEOIO=OFF); images and folders of "
+                             "images still work");
+}
+std::unique_ptr<FrameSource> open_camera(const std::string& input, const SourceOptions&) { throw no_videoio(input, "camera"); }
+std::unique_ptr<FrameSource> open_stream(const std::string& url, const SourceOptions&) { throw no_videoio(url, "stream"); }
+std::unique_ptr<FrameSource> open_video(const fs::path& p, const SourceOptions&) { throw no_videoio(p.string(), "video"); }
+#endif
 
 cv::Mat as_mat(const HostImage& img) {
   return cv::Mat(img.desc.height, img.desc.width, CV_8UC(img.desc.channels), const_cast<std::uint8_t*>(img.bytes.data()));
@@ -355,6 +372,7 @@ class FolderSink final : public FrameSink {
   int written_ = 0;
 };
 
+#if AQUAVIS_HAS_VIDEOIO
 class VideoSink final : public FrameSink {
  public:
   VideoSink(fs::path p, double fps) : path_(std::move(p)), fps_(fps > 0 ? fps : 15.0) {}
@@ -381,6 +399,16 @@ class VideoSink final : public FrameSink {
   cv::VideoWriter writer_;
   int written_ = 0;
 };
+
+#else
+class VideoSink final : public FrameSink {
+ public:
+  VideoSink(const fs::path& p, double) { throw no_videoio(p.string(), "output video"); }
+  void write(const Frame&) override {}
+  void close() override {}
+  int frames_written() const override { return 0; }
+};
+#endif
 
 }  // namespace
 

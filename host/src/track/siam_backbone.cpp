@@ -1,6 +1,8 @@
 #include "aquavis/siam_backbone.hpp"
 
+#if AQUAVIS_HAS_DNN
 #include <opencv2/dnn.hpp>
+#endif
 #include <opencv2/imgproc.hpp>
 #include <system_error>
 
@@ -8,6 +10,7 @@
 
 namespace aquavis {
 
+#if AQUAVIS_HAS_DNN
 struct OnnxBackbone::Impl {
   std::filesystem::path path;
   cv::dnn::Net net;
@@ -28,11 +31,25 @@ OnnxBackbone::OnnxBackbone(const std::filesystem::path& model) : impl_(std::make
   impl_->net.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
 }
 
+#else
+// Built without OpenCV dnn (AQUAVIS_WITH_DNN=OFF): asking for a backbone is an error, whatever the file.
+struct OnnxBackbone::Impl {
+  std::filesystem::path path;
+};
+
+OnnxBackbone::OnnxBackbone(const std::filesystem::path& model) {
+  throw Error(ErrorKind::invalid_argument, "siam backbone " + model.string() +
+                                               ": aquavis was built without OpenCV dnn (AQUAVIS_WITH_DNN=OFF), so it "
+                                               "cannot run ONNX backbones; use the hand-made features (track.siam.backbone_onnx \"\")");
+}
+#endif
+
 OnnxBackbone::~OnnxBackbone() = default;
 OnnxBackbone::OnnxBackbone(OnnxBackbone&&) noexcept = default;
 OnnxBackbone& OnnxBackbone::operator=(OnnxBackbone&&) noexcept = default;
 const std::filesystem::path& OnnxBackbone::path() const { return impl_->path; }
 
+#if AQUAVIS_HAS_DNN
 FeatureMaps OnnxBackbone::features(ConstImageView crop) {
   check_view(crop, "backbone crop");
   const cv::Mat pixels(crop.desc.height, crop.desc.width, CV_8UC(crop.desc.channels), const_cast<std::uint8_t*>(crop.data), crop.stride_bytes);
@@ -54,6 +71,12 @@ FeatureMaps OnnxBackbone::features(ConstImageView crop) {
   maps.values.assign(p, p + std::size_t(maps.channels) * std::size_t(maps.height) * std::size_t(maps.width));
   return maps;
 }
+
+#else
+FeatureMaps OnnxBackbone::features(ConstImageView) {
+  throw Error(ErrorKind::invalid_argument, "aquavis was built without OpenCV dnn (AQUAVIS_WITH_DNN=OFF)");
+}
+#endif
 
 HostImage crop_pixels(ConstImageView frame, const reference::siam::CropWindow& crop, reference::siam::FillColour fill, int samples) {
   check_view(frame, "siam frame");
