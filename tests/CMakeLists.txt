@@ -3,8 +3,11 @@ include(GoogleTest)
 
 add_library(aquavis_test_support STATIC support/backends.cpp support/test_images.cpp support/exact_msrcr.cpp)
 target_include_directories(aquavis_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(aquavis_test_support PUBLIC aquavis::aquavis aquavis::kernel_constants GTest::gtest ${OpenCV_LIBS}
-                      PRIVATE aquavis::warnings)
+target_link_libraries(aquavis_test_support PUBLIC aquavis::aquavis aquavis::kernel_constants GTest::gtest ${AQUAVIS_OPENCV_IMAGE}
+                      PRIVATE aquavis::warnings aquavis::numerics)
+# Which backends this build has (AQUAVIS_WITH_*): a case per backend either way, skipped when not built.
+set_source_files_properties(support/backends.cpp PROPERTIES
+  COMPILE_DEFINITIONS "AQUAVIS_HAS_VULKAN=${AQUAVIS_HAS_VULKAN};AQUAVIS_HAS_OPENCL=${AQUAVIS_HAS_OPENCL}")
 
 # Tests run with the Vulkan validation layer on; any validation message fails the test.
 set(AQUAVIS_TEST_ENV "AQUAVIS_VULKAN_VALIDATION=1" "AQUAVIS_CACHE_DIR=${CMAKE_BINARY_DIR}/test-cache"
@@ -12,7 +15,8 @@ set(AQUAVIS_TEST_ENV "AQUAVIS_VULKAN_VALIDATION=1" "AQUAVIS_CACHE_DIR=${CMAKE_BI
 
 function(aquavis_test name label)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE aquavis_test_support GTest::gtest_main aquavis::warnings)
+  # aquavis::numerics: the tests compute expected values that must match the reference bit for bit.
+  target_link_libraries(${name} PRIVATE aquavis_test_support GTest::gtest_main aquavis::warnings aquavis::numerics)
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} ENVIRONMENT "${AQUAVIS_TEST_ENV}" DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -31,10 +35,12 @@ find_program(AQUAVIS_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(NOT AQUAVIS_DEBIAN_PYTHON)
   set(AQUAVIS_DEBIAN_PYTHON python3)
 endif()
-aquavis_test(siam_backbone_test parity parity/siam_backbone_test.cpp)
+if(AQUAVIS_WITH_DNN)
+  aquavis_test(siam_backbone_test parity parity/siam_backbone_test.cpp)
+  target_compile_definitions(siam_backbone_test PRIVATE AQUAVIS_PYTHON="${AQUAVIS_DEBIAN_PYTHON}"
+                             AQUAVIS_TINY_BACKBONE_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/siam/make_tiny_backbone.py")
+endif()
 aquavis_test(siam_tracker_test parity parity/siam_tracker_test.cpp)
-target_compile_definitions(siam_backbone_test PRIVATE AQUAVIS_PYTHON="${AQUAVIS_DEBIAN_PYTHON}"
-                           AQUAVIS_TINY_BACKBONE_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/siam/make_tiny_backbone.py")
 aquavis_test(pipeline_test parity parity/pipeline_test.cpp)
 aquavis_test(pipeline_uploads_test parity parity/pipeline_uploads_test.cpp)
 aquavis_test(reference_fidelity_test reference reference/msrcr_fidelity_test.cpp)
@@ -44,11 +50,16 @@ aquavis_test(cpu_threads_test device parity/cpu_threads_test.cpp)
 target_link_libraries(cpu_threads_test PRIVATE TBB::tbb)
 aquavis_test(cli_test cli cli/cli_test.cpp)
 target_compile_definitions(cli_test PRIVATE AQUAVIS_EXE="$<TARGET_FILE:aquavis_cli>")
+target_link_libraries(cli_test PRIVATE ${AQUAVIS_OPENCV_VIDEOIO})
+# Its one video test needs videoio; without it, the test that a video is a clear error instead.
+set_source_files_properties(cli/cli_test.cpp PROPERTIES COMPILE_DEFINITIONS "AQUAVIS_HAS_VIDEOIO=${AQUAVIS_HAS_VIDEOIO}")
 add_dependencies(cli_test aquavis_cli)
-aquavis_test(run_test cli cli/run_test.cpp)
-target_compile_definitions(run_test PRIVATE AQUAVIS_EXE="$<TARGET_FILE:aquavis_cli>")
-target_link_libraries(run_test PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
-add_dependencies(run_test aquavis_cli)
+if(AQUAVIS_WITH_VIDEOIO)  # `aquavis run` on videos, cameras and streams
+  aquavis_test(run_test cli cli/run_test.cpp)
+  target_compile_definitions(run_test PRIVATE AQUAVIS_EXE="$<TARGET_FILE:aquavis_cli>")
+  target_link_libraries(run_test PRIVATE nlohmann_json::nlohmann_json Threads::Threads ${AQUAVIS_OPENCV_VIDEOIO})
+  add_dependencies(run_test aquavis_cli)
+endif()
 aquavis_test(config_test cli cli/config_test.cpp)
 aquavis_test(bench_test cli cli/bench_test.cpp)
 target_compile_definitions(bench_test PRIVATE AQUAVIS_EXE="$<TARGET_FILE:aquavis_cli>")
@@ -62,22 +73,15 @@ add_test(NAME package_consumer
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/package/consume.cmake)
 set_tests_properties(package_consumer PROPERTIES LABELS package TIMEOUT 600)
 
-# The OpenCL kernels' GPU code path (one column per work-item, tiled transpose, global atomics), forced on
-# PoCL so that CI checks it bit for bit too (the default on CPU devices is the vectorised path).
-add_test(NAME msrcr_parity_opencl_gpu_path COMMAND msrcr_parity_test --gtest_filter=*opencl*)
-set_tests_properties(msrcr_parity_opencl_gpu_path PROPERTIES LABELS parity
-  ENVIRONMENT "${AQUAVIS_TEST_ENV};AQUAVIS_OPENCL_TUNING=vec=1,unroll=1,fused=0,parts=0")
 aquavis_test(data_detection_test data data/detection_data_test.cpp)
 aquavis_test(data_tracking_test data data/tracking_data_test.cpp)
-add_test(NAME background_parity_opencl_gpu_path COMMAND background_parity_test --gtest_filter=*opencl*)
-set_tests_properties(background_parity_opencl_gpu_path PROPERTIES LABELS parity
-  ENVIRONMENT "${AQUAVIS_TEST_ENV};AQUAVIS_OPENCL_TUNING=vec=1,unroll=1,fused=0,parts=0")
-add_test(NAME regions_parity_opencl_gpu_path COMMAND regions_parity_test --gtest_filter=*opencl*)
-set_tests_properties(regions_parity_opencl_gpu_path PROPERTIES LABELS parity
-  ENVIRONMENT "${AQUAVIS_TEST_ENV};AQUAVIS_OPENCL_TUNING=vec=1,unroll=1,fused=0,parts=0")
-add_test(NAME fct_parity_opencl_gpu_path COMMAND fct_parity_test --gtest_filter=*opencl*)
-set_tests_properties(fct_parity_opencl_gpu_path PROPERTIES LABELS parity
-  ENVIRONMENT "${AQUAVIS_TEST_ENV};AQUAVIS_OPENCL_TUNING=vec=1,unroll=1,fused=0,parts=0")
-add_test(NAME siam_parity_opencl_gpu_path COMMAND siam_parity_test --gtest_filter=*opencl*)
-set_tests_properties(siam_parity_opencl_gpu_path PROPERTIES LABELS parity
-  ENVIRONMENT "${AQUAVIS_TEST_ENV};AQUAVIS_OPENCL_TUNING=vec=1,unroll=1,fused=0,parts=0")
+
+# The OpenCL kernels' GPU code path (one column per work-item, tiled transpose, global atomics), forced on
+# PoCL so that CI checks it bit for bit too (the default on CPU devices is the vectorised path).
+if(AQUAVIS_WITH_OPENCL)
+  foreach(family msrcr background regions fct siam)
+    add_test(NAME ${family}_parity_opencl_gpu_path COMMAND ${family}_parity_test --gtest_filter=*opencl*)
+    set_tests_properties(${family}_parity_opencl_gpu_path PROPERTIES LABELS parity
+      ENVIRONMENT "${AQUAVIS_TEST_ENV};AQUAVIS_OPENCL_TUNING=vec=1,unroll=1,fused=0,parts=0")
+  endforeach()
+endif()

@@ -8,11 +8,14 @@
 #include <fstream>
 #include <sstream>
 #include <opencv2/imgcodecs.hpp>
+#if AQUAVIS_HAS_VIDEOIO
 #include <opencv2/videoio.hpp>
+#endif
 
 #include "aquavis/otb.hpp"
 #include "aquavis/synthetic_scene.hpp"
 #include "command.hpp"
+#include "support/backends.hpp"
 #include "support/test_images.hpp"
 
 namespace fs = std::filesystem;
@@ -65,6 +68,7 @@ TEST_F(Cli, AFolderKeepsItsFileNames) {
   EXPECT_TRUE(fs::exists(dir / "out/b.png"));
 }
 
+#if AQUAVIS_HAS_VIDEOIO
 TEST_F(Cli, AVideoBecomesAVideoWithEveryFrame) {
   const fs::path in = dir / "in.avi";
   {
@@ -84,6 +88,37 @@ TEST_F(Cli, AVideoBecomesAVideoWithEveryFrame) {
     ++frames;
   }
   EXPECT_EQ(frames, 5);
+}
+#else
+TEST_F(Cli, WithoutVideoioVideosCamerasAndStreamsAreClearInputErrors) {
+  std::ofstream(dir / "in.avi") << "not opened";
+  for (const std::string input : {(dir / "in.avi").string(), std::string("rtsp://127.0.0.1:1/x")}) {
+    const auto r = run("enhance " + input + " -o " + (dir / "out.avi").string() + " --backend cpu -q");
+    EXPECT_EQ(r.code, 3) << r.output;
+    EXPECT_NE(r.output.find("built without OpenCV videoio (AQUAVIS_WITH_VIDEOIO=OFF)"), std::string::npos) << r.output;
+  }
+  const auto in = write_png("in.png", 40, 30);
+  EXPECT_EQ(run("enhance " + in.string() + " -o " + (dir / "out.png").string() + " --backend cpu -q").code, 0);
+}
+#endif
+
+// A backend configured OFF (AQUAVIS_WITH_VULKAN=OFF, ...): listed as not built, and asking for it is exit 4.
+TEST_F(Cli, ABackendThatIsNotBuiltIsListedAndAbsent) {
+  const auto in = write_png("in.png", 40, 30);
+  int checked = 0;
+  for (const auto& [backend, name] : {std::pair{aquavis::Backend::vulkan, "Vulkan"}, std::pair{aquavis::Backend::opencl, "OpenCL"}}) {
+    if (aquavis::test::backend_built(backend)) continue;
+    ++checked;
+    const std::string message = std::string("aquavis was built without ") + name;
+    const auto devices = run("devices");
+    EXPECT_EQ(devices.code, 0) << devices.output;
+    EXPECT_NE(devices.output.find(message), std::string::npos) << devices.output;
+    const auto r = run("enhance " + in.string() + " -o " + (dir / "out.png").string() + " --backend " +
+                       std::string(aquavis::to_string(backend)));
+    EXPECT_EQ(r.code, 4) << r.output;
+    EXPECT_NE(r.output.find(message), std::string::npos) << r.output;
+  }
+  if (checked == 0) GTEST_SKIP() << "every backend is built";
 }
 
 TEST_F(Cli, AMissingInputIsAnIoError) {
