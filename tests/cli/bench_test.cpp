@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <set>
@@ -61,7 +62,16 @@ TEST_F(Bench, EveryStageOnEveryBackendBesideItsAnchorsWithTheMachineRecord) {
                      (dir / "b.md").string() + " --plot " + (dir / "b.png").string());
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_EQ(r.output.find("vulkan validation:"), std::string::npos) << r.output;
-  EXPECT_EQ(r.output.find("skipped"), std::string::npos) << "no row may be skipped here:\n" << r.output;
+  // Without the OpenCL backend (AQUAVIS_WITH_OPENCL=OFF) the bench has no OpenCL device to point OpenCV's
+  // OpenCL anchor at: its rows are the only ones that may be skipped then.
+  std::string rows = r.output;
+  if (!aquavis::test::backend_built(aquavis::Backend::opencl)) {
+    std::istringstream lines(r.output);
+    rows.clear();
+    for (std::string line; std::getline(lines, line);)
+      if (line.find("opencv_mog2_ocl") == std::string::npos) rows += line + "\n";
+  }
+  EXPECT_EQ(rows.find("skipped"), std::string::npos) << "no row may be skipped here:\n" << r.output;
   const json j = read_json(dir / "b.json");
 
   const json& m = j.at("machine");
