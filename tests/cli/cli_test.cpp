@@ -92,7 +92,7 @@ TEST_F(Cli, AVideoBecomesAVideoWithEveryFrame) {
 #else
 TEST_F(Cli, WithoutVideoioVideosCamerasAndStreamsAreClearInputErrors) {
   std::ofstream(dir / "in.avi") << "not opened";
-  for (const std::string input : {(dir / "in.avi").string(), std::string("rtsp://127.0.0.1:1/x")}) {
+  for (const std::string& input : {(dir / "in.avi").string(), std::string("rtsp://127.0.0.1:1/x")}) {
     const auto r = run("enhance " + input + " -o " + (dir / "out.avi").string() + " --backend cpu -q");
     EXPECT_EQ(r.code, 3) << r.output;
     EXPECT_NE(r.output.find("built without OpenCV videoio (AQUAVIS_WITH_VIDEOIO=OFF)"), std::string::npos) << r.output;

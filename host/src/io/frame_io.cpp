@@ -59,11 +59,13 @@ void check_same_size(const HostImage& img, const std::optional<ImageDesc>& first
                                                  " (all frames of an input must have one size)");
 }
 
+#if AQUAVIS_HAS_VIDEOIO  // the frames of videos, cameras and streams
 std::string frame_name(int index) {
   char name[32];
   std::snprintf(name, sizeof name, "frame_%06d", index + 1);
   return name;
 }
+#endif
 
 class ListSource final : public FrameSource {
  public:
