@@ -2,7 +2,7 @@
 # Installs the Debian 12 packages aquavis needs, only those missing (idempotent). Uses sudo when not root.
 set -euo pipefail
 packages=(
-  cmake ninja-build g++ pkg-config git
+  cmake ninja-build g++ pkg-config git ccache
   libvulkan-dev vulkan-validationlayers glslang-tools spirv-tools mesa-vulkan-drivers vulkan-tools
   ocl-icd-opencl-dev opencl-headers pocl-opencl-icd clinfo
   libopencv-dev libopencv-contrib-dev libeigen3-dev
