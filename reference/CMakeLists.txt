@@ -1,6 +1,7 @@
 # The specification: plain scalar C++, compiled without FMA contraction (aquavis::numerics, AquavisWarnings.cmake).
-add_library(aquavis_reference STATIC background.cpp box_blur.cpp downscale.cpp fct.cpp morphology.cpp msrcr.cpp regions.cpp
-            siam_features.cpp xcorr.cpp)
+# Globbed: a new family's reference needs no edit here.
+file(GLOB AQUAVIS_REFERENCE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(aquavis_reference STATIC ${AQUAVIS_REFERENCE_SOURCES})
 add_library(aquavis::reference ALIAS aquavis_reference)
 target_include_directories(aquavis_reference PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

@@ -10,13 +10,6 @@
 #include <cstdint>
 #include <initializer_list>
 
-#include "background_abi.h"
-#include "downscale_abi.h"
-#include "fct_abi.h"
-#include "msrcr_abi.h"
-#include "regions_abi.h"
-#include "siam_features_abi.h"
-#include "xcorr_abi.h"
 
 // A push-constant member of a family's X-macro, as C++ declares it.
 #define AQV_VK_PUSH_TYPE_uint std::uint32_t
@@ -48,18 +41,17 @@
 namespace aquavis::vk {
 
 // The descriptor-set layout and push-constant range of every pipeline on the device: one layout shared by
-// all families, the union of their ABIs. Its bindings are MSRCR's (the family with the most), by number:
-// 0..8 storage buffers, 9 a uniform buffer, 10..15 uniform texel buffers. The other families bind storage
-// buffers only, at numbers their headers give from 0 up (checked by storage_bindings in their
-// vk_<family>.cpp). The push-constant range is the largest family's block; every dispatch pushes its own
-// family's block from offset 0.
+// all families, a union large enough for each. Its bindings are sized for MSRCR (the family with the most;
+// vk_msrcr.cpp checks its header against them), by number: 0..8 storage buffers, 9 a uniform buffer,
+// 10..15 uniform texel buffers. The other families bind storage buffers only, at numbers their headers
+// give from 0 up (checked by storage_bindings in their vk_<family>.cpp). The push-constant range is the
+// 128 bytes every Vulkan device offers (maxPushConstantsSize >= 128); AQV_VK_PUSH_STRUCT checks each
+// family's block against it and every dispatch pushes its own family's block from offset 0. So a new
+// family needs no edit here unless it wants a kind of binding the union lacks.
 constexpr std::uint32_t layout_bindings = 16;
 constexpr std::uint32_t layout_uniform_buffer = 9;
 constexpr std::uint32_t layout_first_texel_buffer = 10;
-constexpr std::uint32_t layout_push_bytes =
-    4 * std::max({0 AQV_MSRCR_PUSH(AQV_VK_PUSH_ONE), 0 AQV_BG_PUSH(AQV_VK_PUSH_ONE), 0 AQV_REGIONS_PUSH(AQV_VK_PUSH_ONE),
-                  0 AQV_DOWNSCALE_PUSH(AQV_VK_PUSH_ONE), 0 AQV_FCT_PUSH(AQV_VK_PUSH_ONE), 0 AQV_XCORR_PUSH(AQV_VK_PUSH_ONE),
-                  0 AQV_SIAM_FEATURES_PUSH(AQV_VK_PUSH_ONE)});
+constexpr std::uint32_t layout_push_bytes = 128;
 
 constexpr VkDescriptorType descriptor_type(std::uint32_t binding) {
   if (binding == layout_uniform_buffer) return VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
@@ -76,13 +68,5 @@ constexpr bool storage_bindings(std::initializer_list<std::uint32_t> bindings) {
   }
   return true;
 }
-
-// MSRCR's bindings are the shared layout.
-static_assert(AQV_MSRCR_BINDING_COUNT == layout_bindings);
-static_assert(AQV_MSRCR_BINDING_TABLES_UNIFORM == layout_uniform_buffer);
-static_assert(AQV_MSRCR_BINDING_INTENSITY_TEXELS == layout_first_texel_buffer);
-static_assert(storage_bindings({AQV_MSRCR_BINDING_INPUT, AQV_MSRCR_BINDING_OUTPUT, AQV_MSRCR_BINDING_TABLES,
-                                AQV_MSRCR_BINDING_INTENSITY, AQV_MSRCR_BINDING_PLANES_A, AQV_MSRCR_BINDING_PLANES_B,
-                                AQV_MSRCR_BINDING_RETINEX, AQV_MSRCR_BINDING_HISTOGRAM, AQV_MSRCR_BINDING_BOUNDS}));
 
 }  // namespace aquavis::vk

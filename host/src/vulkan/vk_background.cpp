@@ -16,6 +16,7 @@
 #include "aquavis/ops/background_model.hpp"
 #include "aquavis/reference/background.hpp"
 #include "background_constants.h"
+#include "background_abi.h"
 #include "vk_device.hpp"
 
 namespace aquavis::vk {

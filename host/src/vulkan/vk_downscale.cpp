@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "aquavis/ops/downscale.hpp"
+#include "downscale_abi.h"
 #include "vk_device.hpp"
 
 namespace aquavis::vk {

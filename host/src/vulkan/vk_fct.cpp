@@ -25,6 +25,7 @@
 
 #include "aquavis/ops/fct_scorer.hpp"
 #include "fct_constants.h"
+#include "fct_abi.h"
 #include "vk_device.hpp"
 
 namespace aquavis::vk {

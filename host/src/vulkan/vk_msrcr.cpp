@@ -29,6 +29,16 @@
 #include "vk_device.hpp"
 
 namespace aquavis::vk {
+
+// MSRCR's bindings are the shared layout (vk_abi.hpp).
+static_assert(AQV_MSRCR_BINDING_COUNT == layout_bindings);
+static_assert(AQV_MSRCR_BINDING_TABLES_UNIFORM == layout_uniform_buffer);
+static_assert(AQV_MSRCR_BINDING_INTENSITY_TEXELS == layout_first_texel_buffer);
+static_assert(storage_bindings({AQV_MSRCR_BINDING_INPUT, AQV_MSRCR_BINDING_OUTPUT, AQV_MSRCR_BINDING_TABLES,
+                                AQV_MSRCR_BINDING_INTENSITY, AQV_MSRCR_BINDING_PLANES_A, AQV_MSRCR_BINDING_PLANES_B,
+                                AQV_MSRCR_BINDING_RETINEX, AQV_MSRCR_BINDING_HISTOGRAM, AQV_MSRCR_BINDING_BOUNDS}));
+
+
 namespace {
 
 // The kernels' bindings, constants, push block and tables layout: kernels/common/msrcr_abi.h.

@@ -23,6 +23,7 @@
 #include "aquavis/ops/mask_regions.hpp"  // before region_records.hpp, which needs RegionList
 #include "../core/region_records.hpp"
 #include "region_constants.h"
+#include "regions_abi.h"
 #include "vk_device.hpp"
 
 namespace aquavis::vk {

@@ -12,6 +12,7 @@
 
 #include "aquavis/ops/siam_features.hpp"
 #include "siam_constants.h"
+#include "siam_features_abi.h"
 #include "vk_device.hpp"
 
 namespace aquavis::vk {

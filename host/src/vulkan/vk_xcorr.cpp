@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "aquavis/ops/cross_correlation.hpp"
+#include "xcorr_abi.h"
 #include "vk_device.hpp"
 
 namespace aquavis::vk {
