@@ -2,7 +2,7 @@
 // validate() checks the parameter structs against these ranges, the key table of config.cpp reads its
 // ranges and help from here, and the command line's options take their help from the key table.
 // Constraints between two fields (low + high clip < 100, min_rects <= max_rects) stay in validate().
-// The stages outside types.cpp (detector, pipeline, guidance, siam tracker) check with check_param_range().
+// Every stage checks a single field with check_param_range() (types.cpp through its Checks helper).
 #pragma once
 #include <cstddef>
 #include <limits>

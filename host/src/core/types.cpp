@@ -58,8 +58,7 @@ class Checks {
   explicit Checks(std::string stage) : stage_(std::move(stage)) {}
   [[noreturn]] void fail(const std::string& what) const { throw Error(ErrorKind::invalid_argument, stage_ + ": " + what); }
   void range(double value, std::string_view key, const std::string& name, const std::string& note = "") const {
-    const ParamRange& r = param_range(key);
-    if (!r.contains(value)) fail(name + " must be " + r.requirement() + note);
+    check_param_range(stage_, value, key, name, note);
   }
 
  private:

@@ -1,7 +1,8 @@
 // Area downscaling (the reduced-frame detection mode) on the Vulkan backend, byte for byte
 // reference::downscale_area. One enqueue records one dispatch of kernels/vulkan/downscale_area.comp,
 // one invocation per output word; the sizes and the factor travel as push constants, the channel count
-// as a specialisation constant (kernels/common/downscale_abi.h). The integer mean needs no scratch buffer: the op owns only its pipeline.
+// as a specialisation constant (kernels/common/downscale_abi.h). The integer mean needs no scratch
+// buffer: the op owns only its pipeline.
 #include <array>
 #include <string>
 #include <utility>
