@@ -87,19 +87,6 @@ ClFctScorer::ClFctScorer(ClDevice& device, const Spec& spec) : FctScorer(spec), 
   const int channels = spec.channels;
   const fct::FeatureBank& bank = setup().bank;
   const int w = setup().frame_width, h = setup().frame_height;
-  // The kernels read the integral image without bounds checks: every rectangle must lie inside the box.
-  for (int i = 0; i < bank.count; ++i) {
-    const std::int32_t* f = bank.feature(i);
-    bool ok = f[0] >= 1 && f[0] <= AQV_FCT_MAX_RECTS;
-    for (int r = 0; ok && r < f[0]; ++r) {
-      const std::int32_t* rect = f + 1 + 5 * r;
-      ok = rect[0] >= 0 && rect[1] >= 0 && rect[2] >= 1 && rect[3] >= 1 && rect[2] <= bank.box_w - rect[0] &&
-           rect[3] <= bank.box_h - rect[1] && (rect[4] == 1 || rect[4] == -1);
-    }
-    if (!ok) throw Error(ErrorKind::invalid_argument, "FCT: feature " + std::to_string(i) + " of the bank is malformed");
-  }
-  if (setup().coarse.empty() || setup().fine.empty() || setup().positives.empty())
-    throw Error(ErrorKind::invalid_argument, "FCT: the coarse, fine and positive offset lists must not be empty");
   const std::size_t ii_words = (std::size_t(w) + 1) * (std::size_t(h) + 1);
   if (ii_words >= std::size_t(UINT_MAX) || ii_words * sizeof(cl_uint) > device.max_allocation())
     throw Error(ErrorKind::invalid_argument, "FCT on OpenCL: the integral image of a " + to_string(frame_desc()) + " frame (" +

@@ -19,6 +19,18 @@ void FctScorer::check(const Spec& spec) {
   if (bank.count < 1 || bank.count > AQV_FCT_MAX_FEATURES || bank.words.size() != std::size_t(bank.count) * AQV_FCT_FEATURE_WORDS)
     throw Error(ErrorKind::invalid_argument, "FCT: the feature bank must hold 1 to " + std::to_string(AQV_FCT_MAX_FEATURES) +
                                                  " features of " + std::to_string(AQV_FCT_FEATURE_WORDS) + " words each");
+  for (int i = 0; i < bank.count; ++i) {
+    const std::int32_t* f = bank.feature(i);
+    bool ok = f[0] >= 1 && f[0] <= AQV_FCT_MAX_RECTS;
+    for (int r = 0; ok && r < f[0]; ++r) {
+      const std::int32_t* rect = f + 1 + 5 * r;  // x, y, w, h, sign
+      ok = rect[0] >= 0 && rect[1] >= 0 && rect[2] >= 1 && rect[3] >= 1 && rect[2] <= bank.box_w - rect[0] &&
+           rect[3] <= bank.box_h - rect[1] && (rect[4] == 1 || rect[4] == -1);
+    }
+    if (!ok) throw Error(ErrorKind::invalid_argument, "FCT: feature " + std::to_string(i) + " of the bank is malformed");
+  }
+  if (setup.coarse.empty() || setup.fine.empty() || setup.positives.empty())
+    throw Error(ErrorKind::invalid_argument, "FCT: the coarse, fine and positive offset lists must not be empty");
 }
 
 FctScorer::FctScorer(const Spec& spec)
