@@ -165,3 +165,33 @@ TEST(Kalman, AnAdaptiveStillStepStopsExtrapolatingJitter) {
     cv_rate.correct({3.0 * t + (t % 2 ? 5 : -5), 0});
   }
 }
+
+TEST(Kalman, TheInnovationGateUsesTheVelocityOnlyWhileItExplainsTheMotion) {
+  // Steady motion (3 px/frame): the gate opens after 3 measurements and the prediction leads like plain CV.
+  KalmanPredictor cv(KalmanModel::constant_velocity, 3.0, 25.0), gated(KalmanModel::constant_velocity, 3.0, 25.0, 0, 6.0);
+  cv.reset({0, 0});
+  gated.reset({0, 0});
+  for (int t = 1; t <= 20; ++t) {
+    const Point2 a = cv.predict(), b = gated.predict();
+    if (t <= 3) {
+      EXPECT_EQ(b.x, 3.0 * (t - 1)) << "closed until 3 measurements: the last position, frame " << t;
+    }
+    if (t > 8) {
+      EXPECT_TRUE(gated.gate_open()) << t;
+      EXPECT_EQ(a.x, b.x) << t;
+    }
+    cv.correct({3.0 * t, 0});
+    gated.correct({3.0 * t, 0});
+  }
+  // A jump no velocity explains (40 px against r = 25 px^2) closes it: the search stays at the last position.
+  (void)gated.predict();
+  gated.correct({3.0 * 21 + 40, 0});
+  EXPECT_FALSE(gated.gate_open());
+  const Point2 held = gated.predict();
+  EXPECT_EQ(held.x, 3.0 * 21 + 40);
+  // Without a gate, and with model off, nothing changes.
+  KalmanPredictor off(KalmanModel::off, 1, 1, 0, 6.0);
+  off.reset({5, 5});
+  EXPECT_TRUE(off.gate_open());
+  EXPECT_EQ(off.predict().x, 5.0);
+}

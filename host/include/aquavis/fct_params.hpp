@@ -49,6 +49,9 @@ struct FctParams {
   // 0.1 is level or above at every frame on all three sets and loses less on real targets at a low frame
   // rate; it gives up part of the gain on smooth motion. Siam, shared: 0.504 with 0.1, 0.489 with 0.
   double still_step_rate = 0.1;
+  // Search at the prediction only while the moving model's normalised innovations are small (KalmanPredictor's
+  // innovation_gate; 0: always). FCT only.
+  double innovation_gate = 0.0;
   // Tracker state. The confidence of a frame is its best naive-Bayes score divided by the typical score of
   // the tracked frames so far (an exponential mean, weight confidence_memory for the newest): about 1
   // while the target looks as it did. Below min_confidence the frame is PREDICTED (the box coasts on the

@@ -21,7 +21,13 @@ class KalmanPredictor {
   // step variance becomes the larger of r and an exponential mean, with this weight for the newest, of
   // half the squared step between measurements. A target that jitters by more than r from frame to frame
   // (a low frame rate) is then still explained by holding still rather than by a velocity.
-  KalmanPredictor(KalmanModel model, double process_noise, double measurement_noise, double still_step_rate = 0);
+  // `innovation_gate` (0: off): predict() returns the last measured position, not the filter's prediction,
+  // unless the moving model's normalised innovation (squared, chi-square with 2 degrees of freedom when
+  // the model fits) was at most the gate on the last measurement and on average (exponential mean,
+  // weight 0.3) over the recent ones, and at least 3 measurements came since reset(): the velocity is
+  // used only while it explains the motion. The filter itself runs on unchanged.
+  KalmanPredictor(KalmanModel model, double process_noise, double measurement_noise, double still_step_rate = 0,
+                  double innovation_gate = 0);
   ~KalmanPredictor();
   KalmanPredictor(KalmanPredictor&&) noexcept;
   KalmanPredictor& operator=(KalmanPredictor&&) noexcept;
@@ -31,6 +37,7 @@ class KalmanPredictor {
   void correct(Point2 measured);
   Point2 position() const;      // the current estimate
   Point2 velocity() const;      // px / frame (0 with KalmanModel::off)
+  bool gate_open() const;       // innovation_gate: whether predict() uses the velocity now (true without a gate)
 
  private:
   struct State;

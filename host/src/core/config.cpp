@@ -295,6 +295,7 @@ const std::vector<Key>& table() {
       number("track.kalman.process_noise", AQV_FIELD(track.process_noise)),
       number("track.kalman.measurement_noise", AQV_FIELD(track.measurement_noise)),
       number("track.kalman.still_step_rate", AQV_FIELD(track.still_step_rate)),
+      number("track.kalman.gate", AQV_FIELD(track.innovation_gate)),
       section("track.state"),
       number("track.state.min_confidence", AQV_FIELD(track.min_confidence)),
       number("track.state.confidence_memory", AQV_FIELD(track.confidence_memory)),

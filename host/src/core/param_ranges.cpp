@@ -187,6 +187,9 @@ const std::vector<ParamSpec>& param_specs() {
       number("track.kalman.still_step_rate", closed(0, 1),
              "imm: the still model's step variance follows the measured steps (weight of the newest; 0: stays r). For low frame "
              "rates."),
+      number("track.kalman.gate", closed(0, 1000),
+             "fct: search at the prediction only while the moving model's normalised innovation (chi-square, 2 dof) is at "
+             "most this, on the last frame and on average; else at the last position. 0: always at the prediction."),
       section("track.state", "Tracking, predicted and lost: the tracker's state from its confidence."),
       number("track.state.min_confidence", half_open(0, 10),
              "Below this confidence (score / typical score) a frame is predicted; 0: when the best candidate looks like "

@@ -133,6 +133,7 @@ void validate(const FctParams& p) {
   check.range(p.process_noise, "track.kalman.process_noise", "Kalman process noise");
   check.range(p.measurement_noise, "track.kalman.measurement_noise", "Kalman measurement noise");
   check.range(p.still_step_rate, "track.kalman.still_step_rate", "still step rate");
+  check.range(p.innovation_gate, "track.kalman.gate", "innovation gate");
   check.range(p.min_confidence, "track.state.min_confidence", "min confidence");
   check.range(p.confidence_memory, "track.state.confidence_memory", "confidence memory");
   check.range(p.max_predicted, "track.state.max_predicted", "max predicted frames");

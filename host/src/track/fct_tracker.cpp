@@ -36,7 +36,8 @@ namespace fct = reference::fct;
 class FctTracker final : public Tracker {
  public:
   FctTracker(Device& device, const FctParams& params)
-      : device_(device), params_(params), kalman_(params.kalman, params.process_noise, params.measurement_noise, params.still_step_rate),
+      : device_(device), params_(params), kalman_(params.kalman, params.process_noise, params.measurement_noise, params.still_step_rate,
+                                   params.innovation_gate),
         rng_(params.seed), host_frame_(device) {
     validate(params_);
     ring_ = fct::offsets_in_ring(params_.negative_inner, params_.negative_outer);

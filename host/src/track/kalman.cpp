@@ -67,6 +67,11 @@ struct KalmanPredictor::State {
   Point2 last;
   double still_step_rate = 0;  // 0: the still model's step variance stays r
   double mean_step = 0;        // exponential mean of half the squared step between measurements (px^2)
+  double gate = 0;             // innovation_gate; 0: off
+  double mean_nis = 0;         // exponential mean of the moving model's normalised innovation squared
+  double last_nis = 0;
+  int measured = 0;            // measurements since reset()
+  bool open() const { return gate <= 0 || (measured >= 3 && last_nis <= gate && mean_nis <= gate); }
 
   Eigen::VectorXd blended() const {  // the estimate: the models' states weighted by their probabilities
     Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
@@ -75,9 +80,10 @@ struct KalmanPredictor::State {
   }
 };
 
-KalmanPredictor::KalmanPredictor(KalmanModel model, double q, double r, double still_step_rate)
+KalmanPredictor::KalmanPredictor(KalmanModel model, double q, double r, double still_step_rate, double innovation_gate)
     : s_(std::make_unique<State>()) {
   s_->model = model;
+  s_->gate = model == KalmanModel::off ? 0.0 : innovation_gate;
   s_->still_step_rate = model == KalmanModel::interacting ? still_step_rate : 0.0;
   if (model == KalmanModel::off) return;
   if (model == KalmanModel::constant_acceleration) {
@@ -106,6 +112,8 @@ KalmanPredictor& KalmanPredictor::operator=(KalmanPredictor&&) noexcept = defaul
 void KalmanPredictor::reset(Point2 p) {
   s_->last = p;
   s_->mean_step = 0;
+  s_->mean_nis = s_->last_nis = 0;
+  s_->measured = 0;
   if (s_->n == 0) return;
   if (s_->still_step_rate > 0) s_->filters[1].Q(0, 0) = s_->filters[1].Q(1, 1) = s_->R(0, 0);  // as built
   for (Filter& f : s_->filters) {
@@ -153,7 +161,7 @@ Point2 KalmanPredictor::predict() {
     f.P = f.F * P0[j] * f.F.transpose() + f.Q;
   }
   s_->weight = predicted_weight;
-  return position();
+  return s_->open() ? position() : s_->last;
 }
 
 void KalmanPredictor::correct(Point2 z) {
@@ -176,6 +184,11 @@ void KalmanPredictor::correct(Point2 z) {
     f.x += K * innovation;
     f.P = (I - K * s_->H) * f.P;
     const double d2 = innovation.dot(S_inv * innovation);
+    if (j == 0) {  // the moving model (the constructor's order): is its velocity explaining the motion?
+      s_->last_nis = d2;
+      s_->mean_nis = s_->measured == 0 ? d2 : s_->mean_nis + 0.3 * (d2 - s_->mean_nis);
+      ++s_->measured;
+    }
     likelihood(Eigen::Index(j)) = std::exp(-0.5 * d2) / (2 * std::numbers::pi * std::sqrt(S.determinant()));
   }
   const Eigen::VectorXd w = s_->weight.cwiseProduct(likelihood);
@@ -188,6 +201,8 @@ Point2 KalmanPredictor::position() const {
   const Eigen::VectorXd x = s_->blended();
   return {x(0), x(1)};
 }
+
+bool KalmanPredictor::gate_open() const { return s_->open(); }
 
 Point2 KalmanPredictor::velocity() const {
   if (s_->n == 0) return {0, 0};
