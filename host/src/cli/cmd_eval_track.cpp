@@ -1,18 +1,24 @@
 // aquavis eval track SEQ_DIR...: OTB-style scores of the tracker (and, without motion prediction, the
 // ablation), optionally beside OpenCV's MIL, KCF and CSRT on the same frames in the same run; success and
-// precision plots. Frames are decoded before timing, so fps is the tracker's own speed.
+// precision plots. Frames are decoded before timing, so fps is the tracker's own speed. Sequences of the
+// fixed tuning / validation split (aquavis/tracking_split.hpp) are summarised per set, with the spread of
+// the per-sequence AUCs, so that a default chosen on one set is seen on the other.
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <opencv2/tracking.hpp>
 #include <opencv2/video/tracking.hpp>
 
 #include "aquavis/error.hpp"
 #include "aquavis/io.hpp"
 #include "aquavis/otb.hpp"
+#include "aquavis/pipeline.hpp"
+#include "aquavis/tracking_split.hpp"
 #include "cli_common.hpp"
 #include "track_options.hpp"
 
@@ -74,27 +80,69 @@ cv::Mat as_mat(const HostImage& img) {
   return cv::Mat(img.desc.height, img.desc.width, CV_8UC(img.desc.channels), const_cast<std::uint8_t*>(img.bytes.data()));
 }
 
+// The runs of one set of sequences, summarised: each sequence weighs the same.
+struct SetSummary {
+  std::string set;                     // tuning, validation, other (outside the split) or all
+  std::vector<std::string> sequences;
+  std::vector<Run> mean;               // per tracker, in the runs' order
+  std::vector<otb::Spread> auc;        // per tracker: the spread of the per-sequence AUCs
+  std::string ablation;                // "" without an ablation
+};
+
 struct EvalTrackCommand {
   std::vector<std::string> roots;
   bool anchors = false;
-  std::string plots;
+  std::string plots, split = "all", json, markdown;
+  std::vector<std::string> models, sets;
   int frame_step = 1;
   int seeds = 1;
   TrackOptions track;
   DeviceOptions device;
 
-  std::uint32_t first_seed() const { return track.resolved().track.seed; }
+  // The tracker options, then --set.
+  PipelineParams params() const {
+    PipelineParams p = track.resolved();
+    apply_set_options(sets, p);
+    validate(p.track);
+    return p;
+  }
+  std::uint32_t first_seed() const { return params().track.seed; }
 
-  // The ablation, seed by seed: each seed's mean AUC over the sequences, with prediction (all[s][0])
-  // and without (all[s][1]); one FCT run moves by about 0.1 from seed to seed on 12 synthetic sequences,
-  // so the two are compared per seed, on the same random features.
-  void print_ablation(const std::vector<std::vector<Run>>& all) const {
-    const std::size_t n = all[0][0].seed_aucs.size();
+  // --models, or --kalman and (unless it is off) no prediction, the ablation.
+  std::vector<KalmanModel> kalman_models() const {
+    std::vector<KalmanModel> out;
+    for (const auto& name : models) {
+      PipelineParams p;
+      set_config_value(p, "track.kalman.model", name, "--models " + name);
+      out.push_back(p.track.kalman);
+    }
+    if (!out.empty()) return out;
+    const KalmanModel model = params().track.kalman;
+    out.push_back(model);
+    if (model != KalmanModel::off) out.push_back(KalmanModel::off);
+    return out;
+  }
+
+  std::string label(KalmanModel model) const {
+    PipelineParams p = params();
+    p.track.kalman = model;
+    std::string name = "aquavis " + config_value(p, "track.tracker");
+    if (model == KalmanModel::off) return name + (models.empty() ? " (no prediction)" : "");
+    name += "+kalman(" + config_value(p, "track.kalman.model");
+    if (p.tracker == TrackerKind::fct && p.track.innovation_gate > 0) name += fmt::format(", gate {:g}", p.track.innovation_gate);
+    return name + ")";
+  }
+
+  // The ablation, seed by seed: each seed's mean AUC over the sequences, with the first model
+  // (all[s][0]) and without prediction (all[s][off]); one FCT run moves by about 0.1 from seed to seed on
+  // 12 synthetic sequences, so the two are compared per seed, on the same random features.
+  std::string ablation(const std::vector<const std::vector<Run>*>& all, std::size_t off) const {
+    const std::size_t n = (*all[0])[0].seed_aucs.size();
     std::vector<double> with(n, 0.0), without(n, 0.0);
-    for (const auto& runs : all)
+    for (const auto* runs : all)
       for (std::size_t k = 0; k < n; ++k) {
-        with[k] += runs[0].seed_aucs[k] / double(all.size());
-        without[k] += runs[1].seed_aucs[k] / double(all.size());
+        with[k] += (*runs)[0].seed_aucs[k] / double(all.size());
+        without[k] += (*runs)[off].seed_aucs[k] / double(all.size());
       }
     int higher = 0, lower = 0;
     double lowest = 1e9, highest = -1e9, sum = 0;
@@ -108,8 +156,8 @@ struct EvalTrackCommand {
     }
     const std::string over = n == 1 ? fmt::format("seed {}", first_seed())
                                     : fmt::format("seeds {}..{}", first_seed(), first_seed() + std::uint32_t(n - 1));
-    std::printf("ablation over %s: %s minus no prediction, mean AUC %+.3f (%+.3f to %+.3f); higher on %d, equal on %d, lower on %d\n",
-                over.c_str(), all[0][0].tracker.c_str(), sum / double(n), lowest, highest, higher, int(n) - higher - lower, lower);
+    return fmt::format("ablation over {}: {} minus no prediction, mean AUC {:+.3f} ({:+.3f} to {:+.3f}); higher on {}, equal on {}, lower on {}",
+                       over, (*all[0])[0].tracker, sum / double(n), lowest, highest, higher, int(n) - higher - lower, lower);
   }
 
   std::vector<Run> evaluate(const otb::Sequence& full, Device& dev) const {
@@ -127,12 +175,16 @@ struct EvalTrackCommand {
     const std::size_t n = std::min(frames.size(), seq.truth.size());
     if (!seq.truth[0]) throw Error(ErrorKind::io, seq.root.string() + ": the first frame has no ground-truth box to start from");
     std::vector<Run> runs;
+    const PipelineParams base = params();
     // --seeds N: FCT's features and negatives are random; one run per seed, scored as their mean.
-    auto ours = [&](const std::string& label, KalmanModel model) {
+    auto ours = [&](const std::string& name, KalmanModel model) {
       std::vector<Run> per_seed;
       for (int k = 0; k < seeds; ++k) {
-        auto tracker = track.make(dev, model, first_seed() + std::uint32_t(k));
-        per_seed.push_back(run_tracker(label, seq, n, [&] { tracker->init(frames[0].view(), *seq.truth[0]); }, [&](std::size_t i) {
+        PipelineParams p = base;
+        p.track.kalman = model;
+        p.track.seed = base.track.seed + std::uint32_t(k);
+        auto tracker = make_tracker(dev, p);
+        per_seed.push_back(run_tracker(name, seq, n, [&] { tracker->init(frames[0].view(), *seq.truth[0]); }, [&](std::size_t i) {
           const TrackResult r = tracker->update(frames[i].view());
           return r.state == TrackState::lost ? std::nullopt : std::optional<Box>(r.box);
         }));
@@ -140,19 +192,17 @@ struct EvalTrackCommand {
       runs.push_back(mean_of(per_seed));
       for (const Run& r : per_seed) runs.back().seed_aucs.push_back(r.scores.auc);
     };
-    const KalmanModel model = track.resolved().track.kalman;
-    ours(track.label(model), model);
-    if (model != KalmanModel::off) ours(track.label(KalmanModel::off) + " (no prediction)", KalmanModel::off);
+    for (const KalmanModel model : kalman_models()) ours(label(model), model);
     if (anchors) {
       const std::vector<std::pair<std::string, std::function<cv::Ptr<cv::Tracker>()>>> opencv{
           {"opencv MIL", [] { return cv::TrackerMIL::create(); }},
           {"opencv KCF", [] { return cv::TrackerKCF::create(); }},
           {"opencv CSRT", [] { return cv::TrackerCSRT::create(); }}};
-      for (const auto& [label, make] : opencv) {
+      for (const auto& [name, make] : opencv) {
         cv::Ptr<cv::Tracker> t = make();
         bool warned = false;
         const Box& b = *seq.truth[0];
-        runs.push_back(run_tracker(label, seq, n,
+        runs.push_back(run_tracker(name, seq, n,
                                    [&] {
                                      t->init(as_mat(frames[0]), cv::Rect(int(std::lround(b.x)), int(std::lround(b.y)),
                                                                          int(std::lround(b.w)), int(std::lround(b.h))));
@@ -164,7 +214,7 @@ struct EvalTrackCommand {
                                      try {
                                        if (!t->update(as_mat(frames[i]), r)) return std::optional<Box>();
                                      } catch (const cv::Exception& e) {
-                                       if (!warned) spdlog::warn("{} on {} frame {}: {}", label, seq.name, i + 1, e.what());
+                                       if (!warned) spdlog::warn("{} on {} frame {}: {}", name, seq.name, i + 1, e.what());
                                        warned = true;
                                        return std::optional<Box>();
                                      }
@@ -175,40 +225,174 @@ struct EvalTrackCommand {
     return runs;
   }
 
+  static std::string set_of(const otb::Sequence& seq) {
+    const auto s = otb::split_of(seq.name);
+    return s ? otb::to_string(*s) : "other";
+  }
+
+  // The sequences of `set` ("all": every one), their mean per tracker, the spread of their AUCs and the ablation.
+  SetSummary summarise(const std::string& set, const std::vector<otb::Sequence>& sequences, const std::vector<std::vector<Run>>& all) const {
+    SetSummary out{set, {}, {}, {}, {}};
+    std::vector<const std::vector<Run>*> of_set;
+    for (std::size_t s = 0; s < sequences.size(); ++s)
+      if (set == "all" || set_of(sequences[s]) == set) {
+        out.sequences.push_back(sequences[s].name);
+        of_set.push_back(&all[s]);
+      }
+    for (std::size_t t = 0; t < all[0].size(); ++t) {
+      std::vector<Run> of_tracker;
+      std::vector<double> aucs;
+      for (const auto* runs : of_set) {
+        of_tracker.push_back((*runs)[t]);
+        aucs.push_back((*runs)[t].scores.auc);
+      }
+      out.mean.push_back(mean_of(of_tracker));
+      out.auc.push_back(otb::spread(aucs));
+    }
+    const auto ms = kalman_models();
+    const auto off = std::find(ms.begin(), ms.end(), KalmanModel::off);
+    if (ms.size() > 1 && ms[0] != KalmanModel::off && off != ms.end() && !all[0][0].seed_aucs.empty())
+      out.ablation = ablation(of_set, std::size_t(off - ms.begin()));
+    return out;
+  }
+
+  static nlohmann::json scores_json(const Run& r) {
+    return {{"tracker", r.tracker}, {"frames", r.scores.frames}, {"success_rate", r.scores.success_rate}, {"auc", r.scores.auc},
+            {"precision20", r.scores.precision20}, {"mean_centre_error", r.scores.mean_centre_error}, {"fps", r.fps},
+            {"seed_aucs", r.seed_aucs}};
+  }
+
+  nlohmann::json to_json(const std::vector<otb::Sequence>& sequences, const std::vector<std::vector<Run>>& all,
+                         const std::vector<SetSummary>& summaries) const {
+    nlohmann::json j{{"seeds", seeds}, {"first_seed", first_seed()}, {"frame_step", frame_step}, {"split", split},
+                     {"sequences", nlohmann::json::array()}, {"sets", nlohmann::json::array()}};
+    for (std::size_t s = 0; s < sequences.size(); ++s) {
+      nlohmann::json runs = nlohmann::json::array();
+      for (const Run& r : all[s]) runs.push_back(scores_json(r));
+      j["sequences"].push_back({{"name", sequences[s].name}, {"set", set_of(sequences[s])}, {"runs", runs}});
+    }
+    for (const SetSummary& m : summaries) {
+      nlohmann::json trackers = nlohmann::json::array();
+      for (std::size_t t = 0; t < m.mean.size(); ++t) {
+        nlohmann::json row = scores_json(m.mean[t]);
+        row.erase("seed_aucs");
+        row["fps_median"] = row["fps"];
+        row.erase("fps");
+        row["auc_spread"] = {{"min", m.auc[t].min}, {"max", m.auc[t].max}, {"stddev", m.auc[t].stddev}};
+        trackers.push_back(row);
+      }
+      nlohmann::json set{{"set", m.set}, {"sequences", m.sequences}, {"trackers", trackers}};
+      if (!m.ablation.empty()) set["ablation"] = m.ablation;
+      j["sets"].push_back(set);
+    }
+    return j;
+  }
+
+  std::string to_markdown(const std::vector<otb::Sequence>& sequences, const std::vector<std::vector<Run>>& all,
+                          const std::vector<SetSummary>& summaries) const {
+    std::string md = seeds > 1 ? fmt::format("aquavis rows: the mean of {} runs, seeds {}..{}.\n\n", seeds, first_seed(),
+                                             first_seed() + std::uint32_t(seeds - 1))
+                               : std::string();
+    for (const SetSummary& m : summaries) {
+      md += fmt::format("### {} ({} sequences: {})\n\n", m.set, m.sequences.size(), fmt::join(m.sequences, ", "));
+      md += "| tracker | mean AUC | AUC min | AUC max | AUC sd | SR > 0.5 | P @ 20 px | CLE px | fps (median) |\n";
+      md += "|---|--:|--:|--:|--:|--:|--:|--:|--:|\n";
+      for (std::size_t t = 0; t < m.mean.size(); ++t) {
+        const Run& r = m.mean[t];
+        md += fmt::format("| {} | {:.3f} | {:.3f} | {:.3f} | {:.3f} | {:.3f} | {:.3f} | {:.1f} | {:.1f} |\n", r.tracker, r.scores.auc,
+                          m.auc[t].min, m.auc[t].max, m.auc[t].stddev, r.scores.success_rate, r.scores.precision20,
+                          r.scores.mean_centre_error, r.fps);
+      }
+      if (!m.ablation.empty()) md += "\n" + m.ablation + "\n";
+      md += "\n";
+    }
+    md += "### AUC per sequence\n\n| sequence | set |";
+    for (const Run& r : all[0]) md += " " + r.tracker + " |";
+    md += "\n|---|---|";
+    for (std::size_t t = 0; t < all[0].size(); ++t) md += "--:|";
+    md += "\n";
+    for (std::size_t s = 0; s < sequences.size(); ++s) {
+      md += "| " + sequences[s].name + " | " + set_of(sequences[s]) + " |";
+      for (const Run& r : all[s]) md += fmt::format(" {:.3f} |", r.scores.auc);
+      md += "\n";
+    }
+    return md;
+  }
+
+  static void check_writable(const std::string& path, const char* option) {
+    if (path.empty()) return;
+    const std::filesystem::path parent = std::filesystem::absolute(path).parent_path();
+    std::error_code ec;
+    if (!std::filesystem::is_directory(parent, ec))
+      throw Error(ErrorKind::io, std::string(option) + " " + path + ": cannot write: no folder " + parent.string());
+  }
+  static void write(const std::string& path, const std::string& text) {
+    std::ofstream out(path, std::ios::binary);
+    out << text;
+    if (!out) throw Error(ErrorKind::io, path + ": cannot write");
+  }
+
   void run() const {
-    track.check();
-    if (seeds > 1 && track.resolved().tracker != TrackerKind::fct)
+    const PipelineParams p = params();
+    if (seeds > 1 && p.tracker != TrackerKind::fct)
       throw Error(ErrorKind::invalid_argument, "--seeds: only the fct tracker draws random features; siam gives the same boxes every run");
+    const auto chosen = otb::parse_split(split);
+    if (!chosen) throw Error(ErrorKind::invalid_argument, "--split: '" + split + "' is not all, tuning or validation");
+    (void)kalman_models();  // a bad --models name fails before any frame is read
+    check_writable(json, "--json");
+    check_writable(markdown, "--markdown");
     std::vector<otb::Sequence> sequences;
-    for (const auto& r : roots) sequences.push_back(otb::open_sequence(r));
+    for (const auto& r : roots) {
+      otb::Sequence seq = otb::open_sequence(r);
+      if (*chosen != otb::Split::all && otb::split_of(seq.name) != chosen) {
+        spdlog::info("--split {}: {} is not in it, skipped", split, seq.name);
+        continue;
+      }
+      sequences.push_back(std::move(seq));
+    }
+    if (sequences.empty())
+      throw Error(ErrorKind::invalid_argument, fmt::format("--split {}: none of the sequences is in it (it holds {})", split,
+                                                           fmt::join(otb::split_sequences(*chosen), ", ")));
     auto dev = device.open();
     std::vector<std::vector<Run>> all;
     if (seeds > 1) std::printf("aquavis rows: the mean of %d runs, seeds %u..%u\n", seeds, first_seed(), first_seed() + std::uint32_t(seeds - 1));
-    std::printf("%-12s %-30s %7s %7s %7s %8s %9s\n", "sequence", "tracker", "SR>0.5", "AUC", "P@20", "CLE px", "fps");
+    std::printf("%-13s %-11s %-36s %7s %7s %7s %8s %9s\n", "sequence", "set", "tracker", "SR>0.5", "AUC", "P@20", "CLE px", "fps");
     for (const auto& seq : sequences) {
       all.push_back(evaluate(seq, *dev));
       for (const auto& r : all.back())
-        std::printf("%-12s %-30s %7.3f %7.3f %7.3f %8.1f %9.1f\n", seq.name.c_str(), r.tracker.c_str(), r.scores.success_rate,
-                    r.scores.auc, r.scores.precision20, r.scores.mean_centre_error, r.fps);
+        std::printf("%-13s %-11s %-36s %7.3f %7.3f %7.3f %8.1f %9.1f\n", seq.name.c_str(), set_of(seq).c_str(), r.tracker.c_str(),
+                    r.scores.success_rate, r.scores.auc, r.scores.precision20, r.scores.mean_centre_error, r.fps);
       if (!plots.empty()) {
         std::vector<otb::Curve> curves;
         for (const auto& r : all.back()) curves.push_back({r.tracker, r.scores});
         otb::write_plots(std::filesystem::path(plots) / (seq.name + ".png"), seq.name, curves);
       }
     }
-    // The mean over sequences, each sequence weighing the same (as the anchors in shared/data were taken).
-    std::vector<otb::Curve> mean;
-    std::printf("%-12s %-30s %7s %7s %7s %8s %9s\n", "mean", "", "SR>0.5", "AUC", "P@20", "CLE px", "fps (median)");
-    for (std::size_t t = 0; t < all[0].size(); ++t) {
-      std::vector<Run> of_tracker;
-      for (const auto& runs : all) of_tracker.push_back(runs[t]);
-      const Run m = mean_of(of_tracker);
-      std::printf("%-12s %-30s %7.3f %7.3f %7.3f %8.1f %9.1f\n", "mean", m.tracker.c_str(), m.scores.success_rate, m.scores.auc,
-                  m.scores.precision20, m.scores.mean_centre_error, m.fps);
-      mean.push_back({m.tracker, m.scores});
+    // Per set (tuning, validation, other), then all of them when there is more than one set; each sequence
+    // weighs the same (as the anchors in shared/data were taken), and the spread says how far one
+    // sequence can move the mean.
+    std::vector<SetSummary> summaries;
+    for (const std::string set : {"tuning", "validation", "other"})
+      if (std::any_of(sequences.begin(), sequences.end(), [&](const otb::Sequence& s) { return set_of(s) == set; }))
+        summaries.push_back(summarise(set, sequences, all));
+    if (summaries.size() > 1) summaries.push_back(summarise("all", sequences, all));
+    for (const SetSummary& m : summaries) {
+      std::printf("%s: %zu sequences (%s)\n", m.set.c_str(), m.sequences.size(), fmt::format("{}", fmt::join(m.sequences, ", ")).c_str());
+      std::printf("%-13s %-36s %7s %7s %7s %8s %9s %7s %7s %7s\n", ("mean " + m.set).c_str(), "", "SR>0.5", "AUC", "P@20", "CLE px",
+                  "fps med", "AUC min", "max", "sd");
+      for (std::size_t t = 0; t < m.mean.size(); ++t) {
+        const Run& r = m.mean[t];
+        std::printf("%-13s %-36s %7.3f %7.3f %7.3f %8.1f %9.1f %7.3f %7.3f %7.3f\n", ("mean " + m.set).c_str(), r.tracker.c_str(),
+                    r.scores.success_rate, r.scores.auc, r.scores.precision20, r.scores.mean_centre_error, r.fps, m.auc[t].min, m.auc[t].max,
+                    m.auc[t].stddev);
+      }
+      if (!m.ablation.empty()) std::printf("%s\n", m.ablation.c_str());
     }
-    if (all[0].size() > 1 && !all[0][1].seed_aucs.empty()) print_ablation(all);
+    if (!json.empty()) write(json, to_json(sequences, all, summaries).dump(2) + "\n");
+    if (!markdown.empty()) write(markdown, to_markdown(sequences, all, summaries));
     if (!plots.empty()) {
+      std::vector<otb::Curve> mean;
+      for (const Run& r : summaries.back().mean) mean.push_back({r.tracker, r.scores});
       otb::write_plots(std::filesystem::path(plots) / "overall.png", fmt::format("{} sequences", sequences.size()), mean);
       spdlog::info("plots written to {}", plots);
     }
@@ -222,6 +406,17 @@ void add_eval_track_command(CLI::App& eval) {
   auto* cmd = eval.add_subcommand("track", "OTB success/precision of the tracker on OTB or VOT sequences");
   cmd->add_option("SEQ_DIR", state->roots, "sequence folders: img/ + groundtruth_rect.txt (OTB) or groundtruth.txt (VOT)")->required();
   cmd->add_flag("--anchors", state->anchors, "also run OpenCV's MIL, KCF and CSRT on the same frames");
+  cmd->add_option("--split", state->split,
+                  "all, tuning or validation: keep only the sequences of that set of the fixed split of shared/data/tracking "
+                  "(docs/benchmarks.md); results are summarised per set either way")
+      ->capture_default_str();
+  cmd->add_option("--models", state->models,
+                  "Kalman models to score side by side (cv, ca, imm, off; comma-separated), in place of --kalman and no prediction; "
+                  "the ablation compares the first with off when off is among them")
+      ->delimiter(',');
+  cmd->add_option("--set", state->sets, "KEY=VALUE: any configuration key (repeatable), e.g. --set track.kalman.gate=6");
+  cmd->add_option("--json", state->json, "write every score, per sequence and per set, as JSON");
+  cmd->add_option("--markdown", state->markdown, "write the per-set summaries and the AUC per sequence as markdown tables");
   cmd->add_option("--plots", state->plots, "folder for success and precision plots (PNG), per sequence and overall");
   cmd->add_option("--frame-step", state->frame_step, "track every N-th frame only (a robot at 1/N of the frame rate)")
       ->check(CLI::Range(1, 30))->capture_default_str();
