@@ -51,7 +51,7 @@ aquavis_test(cpu_threads_test device parity/cpu_threads_test.cpp)
 target_link_libraries(cpu_threads_test PRIVATE TBB::tbb)
 aquavis_test(cli_test cli cli/cli_test.cpp)
 target_compile_definitions(cli_test PRIVATE AQUAVIS_EXE="$<TARGET_FILE:aquavis_cli>")
-target_link_libraries(cli_test PRIVATE ${AQUAVIS_OPENCV_VIDEOIO})
+target_link_libraries(cli_test PRIVATE nlohmann_json::nlohmann_json ${AQUAVIS_OPENCV_VIDEOIO})
 # Its one video test needs videoio; without it, the test that a video is a clear error instead.
 set_source_files_properties(cli/cli_test.cpp PROPERTIES COMPILE_DEFINITIONS "AQUAVIS_HAS_VIDEOIO=${AQUAVIS_HAS_VIDEOIO}")
 add_dependencies(cli_test aquavis_cli)

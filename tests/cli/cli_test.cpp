@@ -2,11 +2,13 @@
 // and nothing half-written.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #if AQUAVIS_HAS_VIDEOIO
 #include <opencv2/videoio.hpp>
@@ -523,4 +525,60 @@ TEST_F(Cli, EvalTrackSeedsScoresTheMeanOfOneRunPerSeedAndTheAblationSeedBySeed) 
   const auto siam = run("eval track " + seq + " --backend cpu --tracker siam --seeds 2");
   EXPECT_NE(siam.code, 0);
   EXPECT_NE(siam.output.find("--seeds"), std::string::npos) << siam.output;
+}
+
+// The split is matched by folder name: synthetic scenes written as "Crossing" (tuning) and "Girl"
+// (validation), beside one outside the split, need no data set.
+TEST_F(Cli, EvalTrackSplitKeepsOneSetAndSummarisesEachSetWithItsSpread) {
+  for (const char* name : {"Crossing", "Girl", "fish"})
+    ASSERT_EQ(run("scene " + (dir / name).string() + " --frames 12 --width 160 --height 120 --speed 2").code, 0);
+  const std::string seqs = (dir / "Crossing").string() + " " + (dir / "Girl").string() + " " + (dir / "fish").string();
+  auto r = run("eval track " + seqs + " --backend cpu --split tuning");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("Crossing      tuning"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("Girl          "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("tuning: 1 sequences (Crossing)"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("validation: "), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("all: "), std::string::npos) << "one set: no 'all' summary\n" << r.output;
+
+  r = run("eval track " + seqs + " --backend cpu --models cv,off --json " + (dir / "e.json").string() + " --markdown " +
+          (dir / "e.md").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* line : {"tuning: 1 sequences (Crossing)", "validation: 1 sequences (Girl)", "other: 1 sequences (fish)",
+                           "all: 3 sequences (Crossing, Girl, fish)", "AUC min", "aquavis fct+kalman(cv) minus no prediction"})
+    EXPECT_NE(r.output.find(line), std::string::npos) << line << "\n" << r.output;
+  std::ifstream in(dir / "e.json");
+  const auto j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["sequences"].size(), 3u);
+  EXPECT_EQ(j["sequences"][1]["set"], "validation");
+  ASSERT_EQ(j["sets"].size(), 4u);
+  const auto& all = j["sets"][3];
+  EXPECT_EQ(all["set"], "all");
+  ASSERT_EQ(all["trackers"].size(), 2u);
+  EXPECT_EQ(all["trackers"][0]["tracker"], "aquavis fct+kalman(cv)");
+  EXPECT_EQ(all["trackers"][1]["tracker"], "aquavis fct");
+  // The spread is over the per-sequence AUCs of the set, and the mean is their mean.
+  std::vector<double> aucs;
+  for (const auto& s : j["sequences"]) aucs.push_back(s["runs"][0]["auc"].get<double>());
+  const double mean = (aucs[0] + aucs[1] + aucs[2]) / 3;
+  EXPECT_NEAR(all["trackers"][0]["auc"].get<double>(), mean, 1e-9);
+  EXPECT_DOUBLE_EQ(all["trackers"][0]["auc_spread"]["min"].get<double>(), *std::min_element(aucs.begin(), aucs.end()));
+  EXPECT_DOUBLE_EQ(all["trackers"][0]["auc_spread"]["max"].get<double>(), *std::max_element(aucs.begin(), aucs.end()));
+  double ss = 0;
+  for (double a : aucs) ss += (a - mean) * (a - mean);
+  EXPECT_NEAR(all["trackers"][0]["auc_spread"]["stddev"].get<double>(), std::sqrt(ss / 3), 1e-9);
+  EXPECT_EQ(j["sets"][0]["trackers"][0]["auc_spread"]["stddev"].get<double>(), 0.0) << "one sequence";
+  std::ifstream md(dir / "e.md");
+  const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("### validation (1 sequences: Girl)"), std::string::npos) << text;
+  EXPECT_NE(text.find("| Girl | validation |"), std::string::npos) << text;
+
+  r = run("eval track " + (dir / "Crossing").string() + " --backend cpu --split validation");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("Girl, Deer"), std::string::npos) << "names what the set holds\n" << r.output;
+  EXPECT_EQ(run("eval track " + seqs + " --backend cpu --split test").code, 2);
+  EXPECT_EQ(run("eval track " + seqs + " --backend cpu --models cv,fast").code, 2);
+  r = run("eval track " + (dir / "fish").string() + " --backend cpu --models cv --set track.kalman.gate=6");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("aquavis fct+kalman(cv, gate 6)"), std::string::npos) << r.output;
 }

@@ -8,6 +8,7 @@
 #include "aquavis/io.hpp"
 #include "aquavis/otb.hpp"
 #include "aquavis/tracker.hpp"
+#include "aquavis/tracking_split.hpp"
 
 using namespace aquavis;
 
@@ -46,6 +47,22 @@ TEST(TrackingData, FctBeatsOpenCvMilOnTheFiveSequences) {
   std::cout << "mean AUC, FCT + Kalman (defaults): " << with_prediction << "\n";
   RecordProperty("fct_kalman_mean_auc", std::to_string(with_prediction));
   EXPECT_GT(with_prediction, 0.289);
+}
+
+// Every sequence of shared/data/tracking is in the fixed split, and every name of the split is a folder there
+// (a renamed or added folder would otherwise fall out of both sets silently).
+TEST(TrackingData, TheSplitNamesEverySharedSequenceOnce) {
+  const char* root = std::getenv("AQUAVIS_DATA");
+  if (!root) GTEST_SKIP() << "AQUAVIS_DATA is not set";
+  const std::filesystem::path tracking = std::filesystem::path(root) / "tracking";
+  int folders = 0;
+  for (const auto& e : std::filesystem::directory_iterator(tracking))
+    if (e.is_directory()) {
+      ++folders;
+      EXPECT_TRUE(otb::split_of(e.path().filename().string())) << e.path() << " is in neither set";
+    }
+  for (const auto& name : otb::split_sequences(otb::Split::all)) EXPECT_TRUE(std::filesystem::is_directory(tracking / name)) << name;
+  EXPECT_EQ(folders, 11);
 }
 
 }  // namespace

@@ -1,11 +1,13 @@
 // OTB / VOT ground truth and the OTB scores, on files and boxes the test writes.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
 #include "aquavis/error.hpp"
 #include "aquavis/otb.hpp"
+#include "aquavis/tracking_split.hpp"
 
 using namespace aquavis;
 namespace fs = std::filesystem;
@@ -59,3 +61,31 @@ TEST(OtbScores, SuccessPrecisionAndLostFrames) {
 }
 
 }  // namespace
+
+TEST(TrackingSplit, ElevenSequencesOnceEachSixTuningFiveValidation) {
+  using aquavis::otb::Split;
+  const auto tuning = aquavis::otb::split_sequences(Split::tuning), validation = aquavis::otb::split_sequences(Split::validation);
+  EXPECT_EQ(tuning, (std::vector<std::string>{"Crossing", "Dog1", "Jogging-1", "DragonBaby", "bag", "MountainBike6"}));
+  EXPECT_EQ(validation, (std::vector<std::string>{"Girl", "Deer", "Surfer", "Surfing06", "wakeboard7"}));
+  EXPECT_EQ(aquavis::otb::split_sequences(Split::all).size(), 11u);
+  for (const auto& n : tuning) EXPECT_EQ(aquavis::otb::split_of(n), Split::tuning) << n;
+  for (const auto& n : validation) EXPECT_EQ(aquavis::otb::split_of(n), Split::validation) << n;
+  EXPECT_FALSE(aquavis::otb::split_of("crossing")) << "matched exactly, as the folders are spelled";
+  EXPECT_FALSE(aquavis::otb::split_of("fish"));
+  EXPECT_EQ(aquavis::otb::parse_split("validation"), Split::validation);
+  EXPECT_EQ(aquavis::otb::parse_split("all"), Split::all);
+  EXPECT_FALSE(aquavis::otb::parse_split("test"));
+  EXPECT_STREQ(aquavis::otb::to_string(Split::tuning), "tuning");
+}
+
+TEST(TrackingSplit, SpreadOfPerSequenceValues) {
+  const auto s = aquavis::otb::spread({0.2, 0.4, 0.6, 0.8});
+  EXPECT_EQ(s.n, 4u);
+  EXPECT_DOUBLE_EQ(s.mean, 0.5);
+  EXPECT_DOUBLE_EQ(s.min, 0.2);
+  EXPECT_DOUBLE_EQ(s.max, 0.8);
+  EXPECT_NEAR(s.stddev, std::sqrt(0.05), 1e-12);  // population: (0.09 + 0.01 + 0.01 + 0.09) / 4
+  const auto one = aquavis::otb::spread({0.3});
+  EXPECT_DOUBLE_EQ(one.stddev, 0.0);
+  EXPECT_EQ(aquavis::otb::spread({}).n, 0u);
+}
