@@ -38,7 +38,11 @@ struct FctParams {
   // runs vary by +-0.1 with the seed; as the mean of many seeds (eval track --seeds), imm minus off, every
   // frame / every 2nd: shared +0.001 / -0.020, figure-of-eight +0.018 / +0.130, burst-and-glide fish
   // (scene --path wander) -0.000 / -0.034 (docs/benchmarks.md, "Over many seeds").
-  KalmanModel kalman = KalmanModel::interacting;
+  // Issue 15: chosen on the tuning set of the fixed split alone (docs/benchmarks.md, "FCT's motion model"),
+  // mean of seeds 1-10: off 0.379, imm 0.379 (+0.001), imm with the innovation gate 0.379 (+0.001), cv
+  // 0.370, ca 0.276. No model beats the last position by more than the seed noise (+0.005), so off is the
+  // default; imm stays the choice at a low frame rate (figure-of-eight at every 2nd frame: +0.052).
+  KalmanModel kalman = KalmanModel::off;
   double process_noise = 3.0;      // q: spectral density of the white acceleration (jerk for CA), px^2/frame^k
   double measurement_noise = 25.0; // r: variance of a measured position, px^2 (FCT's jitter is a few px)
   // imm: the still model's step variance follows the measured steps (KalmanPredictor; 0: fixed at r).
