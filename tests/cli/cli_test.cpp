@@ -409,7 +409,7 @@ TEST_F(Cli, BadTrackInputsAreClearErrors) {
 
 TEST_F(Cli, EvalTrackScoresOtbSequencesAndWritesPlots) {
   write_tracking_sequence(dir / "seq", 20);
-  const auto r = run("eval track " + (dir / "seq").string() + " --backend cpu --plots " + (dir / "plots").string());
+  const auto r = run("eval track " + (dir / "seq").string() + " --backend cpu --kalman imm --plots " + (dir / "plots").string());
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("aquavis fct+kalman(imm)"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("aquavis fct (no prediction)"), std::string::npos) << r.output;
@@ -504,14 +504,14 @@ TEST_F(Cli, EvalTrackSeedsScoresTheMeanOfOneRunPerSeedAndTheAblationSeedBySeed) 
   const std::string with = "aquavis fct+kalman(imm)", without = "aquavis fct (no prediction)";
   double single_with = 0, single_without = 0;
   for (int seed : {5, 6}) {
-    const auto r = run("eval track " + seq + " --backend cpu --seed " + std::to_string(seed));
+    const auto r = run("eval track " + seq + " --backend cpu --kalman imm --seed " + std::to_string(seed));
     ASSERT_EQ(r.code, 0) << r.output;
     ASSERT_GE(auc_of(r.output, "fish", with), 0.0) << r.output;  // -1: no such row
     ASSERT_GE(auc_of(r.output, "fish", without), 0.0) << r.output;
     single_with += auc_of(r.output, "fish", with) / 2;
     single_without += auc_of(r.output, "fish", without) / 2;
   }
-  const auto r = run("eval track " + seq + " --backend cpu --seed 5 --seeds 2");
+  const auto r = run("eval track " + seq + " --backend cpu --kalman imm --seed 5 --seeds 2");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("the mean of 2 runs, seeds 5..6"), std::string::npos) << r.output;
   EXPECT_NEAR(auc_of(r.output, "fish", with), single_with, 0.0011) << r.output;  // printed to 3 decimals

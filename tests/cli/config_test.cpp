@@ -210,6 +210,7 @@ const std::map<std::string, Field>& number_fields() {
       {"track.kalman.process_noise", AQV_TEST_FIELD(track.process_noise)},
       {"track.kalman.measurement_noise", AQV_TEST_FIELD(track.measurement_noise)},
       {"track.kalman.still_step_rate", AQV_TEST_FIELD(track.still_step_rate)},
+      {"track.kalman.gate", AQV_TEST_FIELD(track.innovation_gate)},
       {"track.state.min_confidence", AQV_TEST_FIELD(track.min_confidence)},
       {"track.state.confidence_memory", AQV_TEST_FIELD(track.confidence_memory)},
       {"track.state.max_predicted", AQV_TEST_FIELD(track.max_predicted)},
@@ -398,7 +399,7 @@ TEST(Config, CommandLineValuesGoThroughTheSameTable) {
   EXPECT_TRUE(contains(error_of([&] { set_config_value(p, "wake.nope", "1", "--set"); }), "unknown configuration key 'wake.nope'"));
   EXPECT_TRUE(contains(error_of([&] { set_config_value(p, "track", "1", "--set"); }), "unknown configuration key 'track'"));
   const PipelineParams defaults;
-  EXPECT_EQ(config_value(defaults, "track.kalman.model"), "imm");
+  EXPECT_EQ(config_value(defaults, "track.kalman.model"), "\"off\"");  // quoted: a bare off is a YAML boolean
   EXPECT_EQ(config_value(defaults, "enhance.msrcr.sigmas"), "[5, 24, 48]");
   EXPECT_EQ(config_choices("track.tracker"), (std::vector<std::string>{"fct", "siam"}));
   EXPECT_EQ(config_choices("track.kalman.model").size(), 4u);
