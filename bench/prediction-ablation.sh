@@ -5,7 +5,8 @@
 #   eight      12 synthetic scenes on the smooth figure-of-eight path (scene seeds 2-7, fish speed 1 and 2)
 #   wander     32 synthetic scenes on burst-and-glide paths (scene seeds 1-16, fish speed 1 and 2)
 # all 200 frames of 320x240 at 15 fps (the synthetic ones). The tracker's own options go after the script's
-# name (e.g. `--kalman cv --process-noise 10`); the default is the default tracker.
+# name (e.g. `--kalman cv --process-noise 10`); with none, `--kalman imm` (FCT's default is no prediction since
+# issue 15, which has no ablation).
 #
 #   bench/prediction-ablation.sh [track options...]     (AQUAVIS=path/to/aquavis, OUT=folder, SEEDS=N)
 #
@@ -17,6 +18,7 @@ cd "$(dirname "$0")/.."
 aquavis=${AQUAVIS:-$PWD/build/aquavis}
 out=${OUT:-$PWD/prediction-ablation}
 seeds=${SEEDS:-10}
+[ $# -gt 0 ] || set -- --kalman imm
 [ -x "$aquavis" ] || { echo "prediction-ablation: no aquavis binary at $aquavis (set AQUAVIS)" >&2; exit 2; }
 mkdir -p "$out/eight" "$out/wander"
 
