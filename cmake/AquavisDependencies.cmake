@@ -61,6 +61,18 @@ if(AQUAVIS_WITH_DNN)
     aquavis_missing_dependency(AQUAVIS_WITH_DNN "OpenCV's dnn module (ONNX siam backbones)" "libopencv-dnn-dev")
   endif()
   set(AQUAVIS_OPENCV_DNN opencv_dnn)
+  # The build prepares the shipped NanoTrack model (scripts/prepare_nanotrack.py) with Debian's python3
+  # and python3-onnx, not a virtualenv's; the tracker runs the same step on a --model head that needs it.
+  find_program(AQUAVIS_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  if(NOT AQUAVIS_DEBIAN_PYTHON)
+    find_program(AQUAVIS_DEBIAN_PYTHON NAMES python3)
+  endif()
+  if(AQUAVIS_DEBIAN_PYTHON)
+    execute_process(COMMAND ${AQUAVIS_DEBIAN_PYTHON} -c "import onnx" RESULT_VARIABLE _aquavis_onnx_rc OUTPUT_QUIET ERROR_QUIET)
+  endif()
+  if(NOT AQUAVIS_DEBIAN_PYTHON OR NOT _aquavis_onnx_rc EQUAL 0)
+    aquavis_missing_dependency(AQUAVIS_WITH_DNN "python3 with the onnx module (the NanoTrack model's prepare step)" "python3-onnx")
+  endif()
 endif()
 
 # --- Always needed -------------------------------------------------------------------------------
@@ -84,7 +96,7 @@ endforeach()
 add_feature_info(backend-vulkan AQUAVIS_WITH_VULKAN "the Vulkan backend: GLSL kernels -> validated SPIR-V (AQUAVIS_WITH_VULKAN)")
 add_feature_info(backend-opencl AQUAVIS_WITH_OPENCL "the OpenCL backend: OpenCL C 1.2 kernels (AQUAVIS_WITH_OPENCL)")
 add_feature_info(opencv-videoio AQUAVIS_WITH_VIDEOIO "video files, V4L2 cameras and network streams via OpenCV videoio (AQUAVIS_WITH_VIDEOIO)")
-add_feature_info(opencv-dnn AQUAVIS_WITH_DNN "ONNX siam backbones via OpenCV dnn (AQUAVIS_WITH_DNN)")
+add_feature_info(opencv-dnn AQUAVIS_WITH_DNN "ONNX siam backbones and the nano tracker via OpenCV dnn (AQUAVIS_WITH_DNN)")
 
 # Called at the end of the top-level CMakeLists.txt: which backends and features this build has.
 function(aquavis_feature_summary)
