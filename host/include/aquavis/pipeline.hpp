@@ -22,6 +22,7 @@ namespace aquavis {
 enum class TrackerKind {
   fct,   // fast compressive tracker with Kalman prediction (FctParams)
   siam,  // SiamRPN-style tracker (SiamParams)
+  nano,  // NanoTrack v2, trained weights through OpenCV DNN (NanoParams)
 };
 
 struct PipelineParams {
@@ -47,6 +48,8 @@ struct PipelineParams {
   // The siam tracker's own parameters. Its motion model and states are shared with FCT's: make_tracker
   // takes kalman, process_noise, measurement_noise and max_predicted from `track`, not from here.
   SiamParams siam;
+  // The nano tracker's; its max_predicted comes from `track` as siam's does.
+  NanoParams nano;
 
   bool operator==(const PipelineParams&) const = default;
 
@@ -66,6 +69,8 @@ std::unique_ptr<Tracker> make_tracker(Device& device, const PipelineParams& para
 // The siam tracker's parameters as make_tracker uses them: params.siam with the motion model and
 // max_predicted of params.track.
 SiamParams effective_siam(const PipelineParams& params);
+// The nano tracker's: params.nano with max_predicted of params.track.
+NanoParams effective_nano(const PipelineParams& params);
 
 enum class PipelineMode { detect, track };
 std::string_view to_string(PipelineMode mode);

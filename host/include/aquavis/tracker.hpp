@@ -7,6 +7,7 @@
 #include "aquavis/box.hpp"
 #include "aquavis/device.hpp"
 #include "aquavis/fct_params.hpp"
+#include "aquavis/nano_params.hpp"
 #include "aquavis/siam_params.hpp"
 
 namespace aquavis {
@@ -68,5 +69,10 @@ std::unique_ptr<Tracker> make_fct_tracker(Device& device, const FctParams& param
 // The SiamRPN-style tracker (siam_params.hpp): crop features and correlations on `device`, proposal
 // selection on the host.
 std::unique_ptr<Tracker> make_siam_tracker(Device& device, const SiamParams& params);
+
+// The learned Siamese tracker (nano_params.hpp): NanoTrack v2 through OpenCV DNN on the host CPU; the
+// device only hands the frames over. Throws Error(io) / Error(invalid_argument) naming the model file
+// when params.model cannot be loaded, Error(invalid_argument) in a build without DNN.
+std::unique_ptr<Tracker> make_nano_tracker(Device& device, const NanoParams& params);
 
 }  // namespace aquavis

@@ -27,6 +27,7 @@ void TrackOptions::add_to(CLI::App& cmd, const PipelineParams& defaults, const s
   keys.add(cmd, "--refresh-interval", "track.siam.refresh_interval", defaults);
   keys.add(cmd, "--min-score", "track.siam.min_score", defaults);
   keys.add(cmd, "--backbone", "track.siam.backbone_onnx", defaults);
+  keys.add(cmd, "--model", "track.nano.model", defaults);
 }
 
 PipelineParams TrackOptions::resolved() const {
@@ -34,6 +35,7 @@ PipelineParams TrackOptions::resolved() const {
   keys.apply(p);
   validate(p.track);
   if (p.tracker == TrackerKind::siam) validate(effective_siam(p));
+  if (p.tracker == TrackerKind::nano) validate(effective_nano(p));
   return p;
 }
 
@@ -48,6 +50,8 @@ std::string TrackOptions::label(KalmanModel model) const {
   PipelineParams p = resolved();
   p.track.kalman = model;
   const std::string name = "aquavis " + config_value(p, "track.tracker");
+  // The nano tracker has no motion model (its procedure searches around the last centre).
+  if (p.tracker == TrackerKind::nano) return name;
   return model == KalmanModel::off ? name : name + "+kalman(" + config_value(p, "track.kalman.model") + ")";
 }
 

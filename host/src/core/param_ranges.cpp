@@ -130,8 +130,9 @@ const std::vector<ParamSpec>& param_specs() {
 
       section("track", "Track mode: the tracker, started from the detected box at full resolution."),
       other("track.tracker",
-            "fct: the fast compressive tracker; siam: the SiamRPN-style tracker (hand-made features or an ONNX backbone). "
-            "Both use track.kalman and track.state.max_predicted."),
+            "fct: the fast compressive tracker; siam: the SiamRPN-style tracker (hand-made features or an ONNX backbone); "
+            "nano: NanoTrack v2's trained weights through OpenCV DNN on the CPU (the learned tracker). fct and siam use "
+            "track.kalman; all use track.state.max_predicted."),
       number("track.verify_frames", at_least(0),
              "Back to detect mode when the track overlaps no moving region for this many frames in a row; 0 = no check."),
       section("track.fct", "The fast compressive tracker (Zhang, Zhang & Yang 2014)."),
@@ -175,6 +176,18 @@ const std::vector<ParamSpec>& param_specs() {
       number("track.siam.min_score", any_number(), "Below this class score a frame is predicted."),
       text("track.siam.backbone_onnx", "a file path or \"\"",
            "ONNX backbone (trained weights) run by OpenCV DNN in place of the hand-made features; \"\": hand-made features."),
+      section("track.nano",
+              "The learned Siamese tracker: NanoTrack v2 (trained weights, OpenCV DNN on the CPU) with its published "
+              "tracking procedure; the defaults are the model's own (docs/nano.md)."),
+      number("track.nano.context", closed(0, 4), "Template side sqrt((w + p)(h + p)) with p = context (w + h)."),
+      number("track.nano.window_influence", closed(0, 1), "Weight of the cosine window against the penalised score."),
+      number("track.nano.penalty_k", at_least(0), "Scale/aspect change penalty exp(-(r_c s_c - 1) k)."),
+      number("track.nano.size_rate", closed(0, 1), "Size smoothing: penalty x score x this share of the new size is taken."),
+      number("track.nano.min_size", closed(1, 1000), "The box's width and height stay at least this (px)."),
+      number("track.nano.min_score", closed(0, 1), "Below this score (softmax, 0..1) a frame is predicted."),
+      text("track.nano.model", "a folder or \"\"",
+           "A folder with nanotrack_backbone*.onnx and nanotrack_head*.onnx (a head OpenCV 4.6 refuses is prepared "
+           "with python3-onnx); \"\": the shipped NanoTrack v2."),
       section("track.kalman", "Motion prediction of the target's centre (time in frames)."),
       other("track.kalman.model",
             "imm: constant velocity mixed with holding still (follows steady motion, falls back to the last position on erratic "

@@ -22,6 +22,7 @@ void validate(const PipelineParams& p) {
   validate(p.detect);
   validate(p.track);
   if (p.tracker == TrackerKind::siam) validate(effective_siam(p));
+  if (p.tracker == TrackerKind::nano) validate(effective_nano(p));
   check_param_range("pipeline", double(p.detect_every), "detect.every", "detect_every");
   check_param_range("pipeline", double(p.wake_frames), "wake.frames", "wake_frames");
   check_param_range("pipeline", double(p.wake_area), "wake.area", "wake_area");
@@ -48,10 +49,17 @@ SiamParams effective_siam(const PipelineParams& params) {
   return s;
 }
 
+NanoParams effective_nano(const PipelineParams& params) {
+  NanoParams n = params.nano;
+  n.max_predicted = params.track.max_predicted;
+  return n;
+}
+
 std::unique_ptr<Tracker> make_tracker(Device& device, const PipelineParams& params) {
   switch (params.tracker) {
     case TrackerKind::fct: return make_fct_tracker(device, params.track);
     case TrackerKind::siam: return make_siam_tracker(device, effective_siam(params));
+    case TrackerKind::nano: return make_nano_tracker(device, effective_nano(params));
   }
   throw Error(ErrorKind::invalid_argument, "pipeline: unknown tracker kind " + std::to_string(int(params.tracker)));
 }
