@@ -39,6 +39,13 @@ if(AQUAVIS_WITH_DNN)
   aquavis_test(siam_backbone_test parity parity/siam_backbone_test.cpp)
   target_compile_definitions(siam_backbone_test PRIVATE AQUAVIS_PYTHON="${AQUAVIS_DEBIAN_PYTHON}"
                              AQUAVIS_TINY_BACKBONE_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/siam/make_tiny_backbone.py")
+  # The nano tracker needs the shipped model (it ships, so these run in CI). MEAN_IOU_FLOOR: measured
+  # 0.798 on the synthetic scene (2-vCPU VM, OpenCV 4.6), the floor well below it.
+  aquavis_test(nano_tracker_test parity parity/nano_tracker_test.cpp)
+  target_compile_definitions(nano_tracker_test PRIVATE AQUAVIS_NANO_MODEL_DIR="${PROJECT_SOURCE_DIR}/models/nanotrack-v2"
+                             MEAN_IOU_FLOOR=0.65)
+  aquavis_test(data_nano_test data data/nano_data_test.cpp)
+  target_link_libraries(data_nano_test PRIVATE ${AQUAVIS_OPENCV_ANCHORS})
 endif()
 aquavis_test(siam_tracker_test parity parity/siam_tracker_test.cpp)
 aquavis_test(pipeline_test parity parity/pipeline_test.cpp)

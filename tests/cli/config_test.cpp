@@ -207,6 +207,12 @@ const std::map<std::string, Field>& number_fields() {
       {"track.siam.refresh_score", AQV_TEST_FIELD(siam.refresh_score)},
       {"track.siam.distractor_ratio", AQV_TEST_FIELD(siam.distractor_ratio)},
       {"track.siam.min_score", AQV_TEST_FIELD(siam.min_score)},
+      {"track.nano.context", AQV_TEST_FIELD(nano.context)},
+      {"track.nano.window_influence", AQV_TEST_FIELD(nano.window_influence)},
+      {"track.nano.penalty_k", AQV_TEST_FIELD(nano.penalty_k)},
+      {"track.nano.size_rate", AQV_TEST_FIELD(nano.size_rate)},
+      {"track.nano.min_size", AQV_TEST_FIELD(nano.min_size)},
+      {"track.nano.min_score", AQV_TEST_FIELD(nano.min_score)},
       {"track.kalman.process_noise", AQV_TEST_FIELD(track.process_noise)},
       {"track.kalman.measurement_noise", AQV_TEST_FIELD(track.measurement_noise)},
       {"track.kalman.still_step_rate", AQV_TEST_FIELD(track.still_step_rate)},
@@ -225,6 +231,7 @@ const std::map<std::string, Field>& number_fields() {
 std::optional<std::string> rejection(const std::string& key, const Field& f, double v) {
   PipelineParams p;
   if (key.rfind("track.siam.", 0) == 0) p.tracker = TrackerKind::siam;  // the siam tracker is validated when chosen
+  if (key.rfind("track.nano.", 0) == 0) p.tracker = TrackerKind::nano;  // as the nano tracker
   f.set(p, v);
   if (f.partner) f.partner(p);
   try {
@@ -400,7 +407,7 @@ TEST(Config, CommandLineValuesGoThroughTheSameTable) {
   const PipelineParams defaults;
   EXPECT_EQ(config_value(defaults, "track.kalman.model"), "imm");
   EXPECT_EQ(config_value(defaults, "enhance.msrcr.sigmas"), "[5, 24, 48]");
-  EXPECT_EQ(config_choices("track.tracker"), (std::vector<std::string>{"fct", "siam"}));
+  EXPECT_EQ(config_choices("track.tracker"), (std::vector<std::string>{"fct", "siam", "nano"}));
   EXPECT_EQ(config_choices("track.kalman.model").size(), 4u);
   EXPECT_TRUE(config_choices("wake.frames").empty());
 }
