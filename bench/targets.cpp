@@ -12,6 +12,7 @@ enum class Rule {
   min_ratio_to_anchor,  // the row's ratio_to_anchor >= threshold
   min_fps,              // the row's fps >= threshold
   max_slowdown_vs,      // the row's median <= threshold x the median of the `versus` impl's row
+  min_speedup_vs,       // the row's fps >= threshold x the fps of the `versus` impl's row
 };
 
 struct Target {
@@ -39,6 +40,11 @@ constexpr Target kTargets[] = {
      240, Rule::min_fps, 500},
     {"issue 6", "pipeline enhance + track on the CPU >= 300 fps at 320x240", "pipeline", "enhance+track", "cpu", 320, 240,
      Rule::min_fps, 300},
+    // The learned tracker (nano: its networks run on the host CPU through OpenCV DNN), both halves of the target.
+    {"issue 15", "learned tracker on the CPU backend >= 100 fps at 320x240", "track", "grey", "cpu_nano", 320, 240,
+     Rule::min_fps, 100},
+    {"issue 15", "learned tracker on the CPU backend >= 1.5x CSRT's fps at 320x240, same run", "track", "grey", "cpu_nano",
+     320, 240, Rule::min_speedup_vs, 1.5, "opencv_csrt"},
 };
 
 // The fastest row of `impl` for the target's stage, variant and size (several devices may share a backend).
@@ -77,6 +83,13 @@ std::vector<TargetCheck> check_targets(const std::vector<BenchRow>& rows) {
             c.met = slowdown <= t.threshold;
             c.measured = fmt::format("{:.2f}x the {} time ({} vs {})", slowdown, t.versus, ms(r->median_ms),
                                      ms(v->median_ms));
+          }
+          break;
+        case Rule::min_speedup_vs:
+          if (const BenchRow* v = find(rows, t, t.versus)) {
+            const double speedup = r->fps / v->fps;
+            c.met = speedup >= t.threshold;
+            c.measured = fmt::format("{:.2f}x the {} fps ({:.0f} vs {:.0f} fps)", speedup, t.versus, r->fps, v->fps);
           }
           break;
       }

@@ -72,6 +72,9 @@ aquavis_test(config_test cli cli/config_test.cpp)
 aquavis_test(bench_test cli cli/bench_test.cpp)
 target_compile_definitions(bench_test PRIVATE AQUAVIS_EXE="$<TARGET_FILE:aquavis_cli>")
 target_link_libraries(bench_test PRIVATE nlohmann_json::nlohmann_json)
+if(AQUAVIS_WITH_DNN)  # the track stage's nano rows
+  target_compile_definitions(bench_test PRIVATE AQUAVIS_WITH_DNN)
+endif()
 add_dependencies(bench_test aquavis_cli)
 aquavis_test(data_enhancement_test data data/enhancement_data_test.cpp)
 

@@ -116,6 +116,9 @@ TEST_F(Bench, EveryStageOnEveryBackendBesideItsAnchorsWithTheMachineRecord) {
       for (const auto& b : backends) {
         impls.push_back(stage == "track" ? b + "_fct" : b);
         if (stage == "track") impls.push_back(b + "_siam");
+#ifdef AQUAVIS_WITH_DNN
+        if (stage == "track") impls.push_back(b + "_nano");
+#endif
       }
       if (std::count(backends.begin(), backends.end(), "opencl") && (stage == "gmm" || stage == "detect"))
         impls.emplace_back("opencv_mog2_ocl");
@@ -134,7 +137,9 @@ TEST_F(Bench, EveryStageOnEveryBackendBesideItsAnchorsWithTheMachineRecord) {
         EXPECT_NEAR(row->at("fps").get<double>(), 1000.0 / median, 1e-6 * 1000.0 / median);
         EXPECT_GT(row->at("ratio_to_anchor").get<double>(), 0) << stage << " " << impl;
         EXPECT_GT(row->at("setup_ms").get<double>(), 0);
-        const bool gpu_api = impl.starts_with("vulkan") || impl.starts_with("opencl");
+        // The nano tracker's networks run on the host CPU whatever its device, and it is given host frames:
+        // no device times on any backend.
+        const bool gpu_api = (impl.starts_with("vulkan") || impl.starts_with("opencl")) && !impl.ends_with("_nano");
         // Every stage reports device, upload and download times on the GPU APIs: from its own stream, or
         // (detect, track, pipeline) from the classes' last_timings(); the CPU backend and anchors none.
         for (const char* key : {"device_ms", "upload_ms", "download_ms"}) {
@@ -149,7 +154,7 @@ TEST_F(Bench, EveryStageOnEveryBackendBesideItsAnchorsWithTheMachineRecord) {
         }
       }
     }
-  EXPECT_EQ(j.at("targets").size(), 7u);
+  EXPECT_EQ(j.at("targets").size(), 9u);
   for (const auto& t : j.at("targets")) EXPECT_TRUE(t.at("met").is_null()) << "no target is at 160x120";
   EXPECT_TRUE(j.at("setup").empty());
 
