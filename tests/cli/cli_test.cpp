@@ -527,6 +527,22 @@ TEST_F(Cli, EvalTrackSeedsScoresTheMeanOfOneRunPerSeedAndTheAblationSeedBySeed) 
   EXPECT_NE(siam.output.find("--seeds"), std::string::npos) << siam.output;
 }
 
+// The nano tracker has no motion model: one run whatever --kalman says, no "(no prediction)" row, and a
+// line that says so.
+TEST_F(Cli, EvalTrackRunsNanoOnceWithoutAnAblation) {
+  ASSERT_EQ(run("scene " + (dir / "fish").string() + " --frames 12 --width 160 --height 120 --speed 2").code, 0);
+  const auto r = run("eval track " + (dir / "fish").string() + " --backend cpu --tracker nano --kalman imm");
+  if (r.code == 2 && r.output.find("without OpenCV dnn") != std::string::npos) GTEST_SKIP() << "built without OpenCV dnn";
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("aquavis nano has no motion model: one run, no \"(no prediction)\" ablation row"), std::string::npos)
+      << r.output;
+  EXPECT_GE(auc_of(r.output, "fish", "aquavis nano"), 0.0) << r.output;
+  const std::size_t said = r.output.find("(no prediction)");  // in the line above only: no such row
+  EXPECT_EQ(r.output.find("(no prediction)", said + 1), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("kalman("), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("ablation over"), std::string::npos) << r.output;
+}
+
 // The split is matched by folder name: synthetic scenes written as "Crossing" (tuning) and "Girl"
 // (validation), beside one outside the split, need no data set.
 TEST_F(Cli, EvalTrackSplitKeepsOneSetAndSummarisesEachSetWithItsSpread) {

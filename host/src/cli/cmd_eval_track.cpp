@@ -108,7 +108,10 @@ struct EvalTrackCommand {
   }
   std::uint32_t first_seed() const { return params().track.seed; }
 
-  // --models, or --kalman and (unless it is off) no prediction, the ablation.
+  // The nano tracker has no motion model (--kalman does nothing there): one run, no ablation.
+  bool has_motion_model() const { return params().tracker != TrackerKind::nano; }
+
+  // --models, or --kalman and (unless it is off) no prediction, the ablation; without a motion model, off alone.
   std::vector<KalmanModel> kalman_models() const {
     std::vector<KalmanModel> out;
     for (const auto& name : models) {
@@ -116,6 +119,7 @@ struct EvalTrackCommand {
       set_config_value(p, "track.kalman.model", name, "--models " + name);
       out.push_back(p.track.kalman);
     }
+    if (!has_motion_model()) return {KalmanModel::off};
     if (!out.empty()) return out;
     const KalmanModel model = params().track.kalman;
     out.push_back(model);
@@ -127,6 +131,7 @@ struct EvalTrackCommand {
     PipelineParams p = params();
     p.track.kalman = model;
     std::string name = "aquavis " + config_value(p, "track.tracker");
+    if (!has_motion_model()) return name;
     if (model == KalmanModel::off) return name + (models.empty() ? " (no prediction)" : "");
     name += "+kalman(" + config_value(p, "track.kalman.model");
     if (p.tracker == TrackerKind::fct && p.track.innovation_gate > 0) name += fmt::format(", gate {:g}", p.track.innovation_gate);
@@ -355,6 +360,9 @@ struct EvalTrackCommand {
                                                            fmt::join(otb::split_sequences(*chosen), ", ")));
     auto dev = device.open();
     std::vector<std::vector<Run>> all;
+    if (!has_motion_model())
+      std::printf("aquavis %s has no motion model: one run, no \"(no prediction)\" ablation row (--kalman and --models do not apply)\n",
+                  config_value(p, "track.tracker").c_str());
     if (seeds > 1) std::printf("aquavis rows: the mean of %d runs, seeds %u..%u\n", seeds, first_seed(), first_seed() + std::uint32_t(seeds - 1));
     std::printf("%-13s %-11s %-36s %7s %7s %7s %8s %9s\n", "sequence", "set", "tracker", "SR>0.5", "AUC", "P@20", "CLE px", "fps");
     for (const auto& seq : sequences) {
