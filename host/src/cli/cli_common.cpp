@@ -3,12 +3,21 @@
 #include <spdlog/spdlog.h>
 
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 
 #include "aquavis/error.hpp"
 
 namespace aquavis::cli {
+
+void check_output_folder(const std::string& path, const char* option) {
+  if (path.empty()) return;
+  const std::filesystem::path parent = std::filesystem::absolute(path).parent_path();
+  std::error_code ec;
+  if (!std::filesystem::is_directory(parent, ec))
+    throw Error(ErrorKind::io, std::string(option) + " " + path + ": cannot write: no folder " + parent.string());
+}
 
 void DeviceOptions::add_to(CLI::App& app) {
   app.add_option("--backend", backend, "cpu, vulkan or opencl (default: a hardware GPU through Vulkan, then OpenCL, else cpu)")

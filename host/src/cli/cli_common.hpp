@@ -11,6 +11,10 @@
 
 namespace aquavis::cli {
 
+// Throws Error(io) "OPTION PATH: cannot write: no folder DIR" when the folder of an output file the
+// command will write at its end does not exist: a long run finds that out before, not after it.
+void check_output_folder(const std::string& path, const char* option);
+
 // Documented in README.md and docs/cli.md.
 enum ExitCode : int {
   exit_ok = 0,

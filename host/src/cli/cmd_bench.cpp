@@ -56,20 +56,12 @@ struct BenchCommand {
     return o;
   }
 
-  // A full run takes minutes: find an output that cannot be written before, not after it.
-  static void check_writable(const std::string& path, const char* option) {
-    if (path.empty()) return;
-    const std::filesystem::path parent = std::filesystem::absolute(path).parent_path();
-    std::error_code ec;
-    if (!std::filesystem::is_directory(parent, ec))
-      throw Error(ErrorKind::io, std::string(option) + " " + path + ": cannot write: no folder " + parent.string());
-  }
 
   void run() const {
     const bench::BenchOptions o = options();
-    check_writable(json, "--json");
-    check_writable(markdown, "--markdown");
-    check_writable(plot, "--plot");
+    check_output_folder(json, "--json");
+    check_output_folder(markdown, "--markdown");
+    check_output_folder(plot, "--plot");
     if (!plot.empty() && std::filesystem::path(plot).extension() != ".png")
       throw Error(ErrorKind::invalid_argument, "--plot " + plot + ": the plot is a PNG; name it FILE.png");
     // Before describe_machine(): the setup probes fork before this process starts any driver.

@@ -324,13 +324,6 @@ struct EvalTrackCommand {
     return md;
   }
 
-  static void check_writable(const std::string& path, const char* option) {
-    if (path.empty()) return;
-    const std::filesystem::path parent = std::filesystem::absolute(path).parent_path();
-    std::error_code ec;
-    if (!std::filesystem::is_directory(parent, ec))
-      throw Error(ErrorKind::io, std::string(option) + " " + path + ": cannot write: no folder " + parent.string());
-  }
   static void write(const std::string& path, const std::string& text) {
     std::ofstream out(path, std::ios::binary);
     out << text;
@@ -344,8 +337,8 @@ struct EvalTrackCommand {
     const auto chosen = otb::parse_split(split);
     if (!chosen) throw Error(ErrorKind::invalid_argument, "--split: '" + split + "' is not all, tuning or validation");
     (void)kalman_models();  // a bad --models name fails before any frame is read
-    check_writable(json, "--json");
-    check_writable(markdown, "--markdown");
+    check_output_folder(json, "--json");
+    check_output_folder(markdown, "--markdown");
     std::vector<otb::Sequence> sequences;
     for (const auto& r : roots) {
       otb::Sequence seq = otb::open_sequence(r);
