@@ -532,7 +532,7 @@ TEST_F(Cli, EvalTrackSeedsScoresTheMeanOfOneRunPerSeedAndTheAblationSeedBySeed) 
 TEST_F(Cli, EvalTrackRunsNanoOnceWithoutAnAblation) {
   ASSERT_EQ(run("scene " + (dir / "fish").string() + " --frames 12 --width 160 --height 120 --speed 2").code, 0);
   const auto r = run("eval track " + (dir / "fish").string() + " --backend cpu --tracker nano --kalman imm");
-  if (r.code == 2 && r.output.find("without OpenCV dnn") != std::string::npos) GTEST_SKIP() << "built without OpenCV dnn";
+  if (r.code == 2 && r.output.find("AQUAVIS_WITH_DNN=OFF") != std::string::npos) GTEST_SKIP() << "built without OpenCV dnn";
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("aquavis nano has no motion model: one run, no \"(no prediction)\" ablation row"), std::string::npos)
       << r.output;
