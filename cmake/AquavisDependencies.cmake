@@ -36,15 +36,16 @@ if(AQUAVIS_WITH_OPENCL)
 endif()
 
 # --- OpenCV --------------------------------------------------------------------------------------
-set(_aquavis_opencv_optional)
+# The OpenCV modules the build options add; AquavisInstall.cmake asks an embedder's build for the same.
+set(AQUAVIS_OPENCV_OPTION_COMPONENTS)
 if(AQUAVIS_WITH_VIDEOIO)
-  list(APPEND _aquavis_opencv_optional videoio)
+  list(APPEND AQUAVIS_OPENCV_OPTION_COMPONENTS videoio)
 endif()
 if(AQUAVIS_WITH_DNN)
-  list(APPEND _aquavis_opencv_optional dnn)
+  list(APPEND AQUAVIS_OPENCV_OPTION_COMPONENTS dnn)
 endif()
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs video bgsegm tracking
-             OPTIONAL_COMPONENTS ${_aquavis_opencv_optional})
+             OPTIONAL_COMPONENTS ${AQUAVIS_OPENCV_OPTION_COMPONENTS})
 set(AQUAVIS_OPENCV_IMAGE opencv_core opencv_imgproc opencv_imgcodecs)
 set(AQUAVIS_OPENCV_ANCHORS opencv_video opencv_bgsegm opencv_tracking)
 set(AQUAVIS_OPENCV_VIDEOIO)
