@@ -30,6 +30,7 @@ aquavis_test(detector_test parity parity/detector_test.cpp)
 aquavis_test(fct_parity_test parity parity/fct_parity_test.cpp)
 aquavis_test(tracker_test parity parity/tracker_test.cpp)
 aquavis_test(siam_parity_test parity parity/siam_parity_test.cpp)
+aquavis_test(nn_parity_test parity parity/nn_parity_test.cpp)
 # The backbone test writes its ONNX model with Debian's python3 (python3-onnx), not a virtualenv's.
 find_program(AQUAVIS_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(NOT AQUAVIS_DEBIAN_PYTHON)

@@ -3,12 +3,14 @@
 // a backend that lacks the family's maker then fails to link, naming it.
 #pragma once
 #include "aquavis/ops/background_model.hpp"
+#include "aquavis/ops/conv2d.hpp"
 #include "aquavis/ops/cross_correlation.hpp"
 #include "aquavis/ops/downscale.hpp"
 #include "aquavis/ops/fct_scorer.hpp"
 #include "aquavis/ops/mask_regions.hpp"
 #include "aquavis/ops/msrcr.hpp"
 #include "aquavis/ops/siam_features.hpp"
+#include "aquavis/ops/squeeze_excite.hpp"
 
 #define AQUAVIS_OP_FAMILIES(X) \
   X(Msrcr)                     \
@@ -17,7 +19,9 @@
   X(Downscale)                 \
   X(FctScorer)                 \
   X(CrossCorrelation)          \
-  X(SiamFeatures)
+  X(SiamFeatures)              \
+  X(Conv2d)                    \
+  X(SqueezeExcite)
 
 // Inside a backend's namespace: declares `std::unique_ptr<Op> make(DeviceType&, const Op::Spec&)` for
 // every family, and defines `const OpTable& op_table()` whose makers cast the Device to DeviceType.
