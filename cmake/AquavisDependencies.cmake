@@ -62,18 +62,6 @@ if(AQUAVIS_WITH_DNN)
     aquavis_missing_dependency(AQUAVIS_WITH_DNN "OpenCV's dnn module (ONNX siam backbones)" "libopencv-dnn-dev")
   endif()
   set(AQUAVIS_OPENCV_DNN opencv_dnn)
-  # The build prepares the shipped NanoTrack model (scripts/prepare_nanotrack.py) with Debian's python3
-  # and python3-onnx, not a virtualenv's; the tracker runs the same step on a --model head that needs it.
-  find_program(AQUAVIS_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
-  if(NOT AQUAVIS_DEBIAN_PYTHON)
-    find_program(AQUAVIS_DEBIAN_PYTHON NAMES python3)
-  endif()
-  if(AQUAVIS_DEBIAN_PYTHON)
-    execute_process(COMMAND ${AQUAVIS_DEBIAN_PYTHON} -c "import onnx" RESULT_VARIABLE _aquavis_onnx_rc OUTPUT_QUIET ERROR_QUIET)
-  endif()
-  if(NOT AQUAVIS_DEBIAN_PYTHON OR NOT _aquavis_onnx_rc EQUAL 0)
-    aquavis_missing_dependency(AQUAVIS_WITH_DNN "python3 with the onnx module (the NanoTrack model's prepare step)" "python3-onnx")
-  endif()
 endif()
 
 # --- Always needed -------------------------------------------------------------------------------
@@ -85,6 +73,25 @@ find_package(CLI11 REQUIRED)
 find_package(yaml-cpp 0.7 REQUIRED)
 find_package(TBB REQUIRED)  # oneTBB: the CPU backend's threads
 find_package(Threads REQUIRED)
+
+# The nano tracker's model (docs/nano.md). Its ONNX files are read with protobuf and ONNX's own schema,
+# onnx.proto, as python3-onnx installs it; the build embeds the shipped pair (scripts/prepare_nanotrack.py)
+# with Debian's python3 and python3-onnx, not a virtualenv's, and the OpenCV path runs the same script on
+# a --model head that OpenCV 4.6 refuses.
+find_package(Protobuf 3.12 REQUIRED)
+find_program(AQUAVIS_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT AQUAVIS_DEBIAN_PYTHON)
+  find_program(AQUAVIS_DEBIAN_PYTHON NAMES python3)
+endif()
+if(AQUAVIS_DEBIAN_PYTHON)
+  execute_process(COMMAND ${AQUAVIS_DEBIAN_PYTHON} -c "import onnx, os; print(os.path.dirname(onnx.__file__))"
+                  RESULT_VARIABLE _aquavis_onnx_rc OUTPUT_VARIABLE _aquavis_onnx_dir OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+endif()
+if(NOT AQUAVIS_DEBIAN_PYTHON OR NOT _aquavis_onnx_rc EQUAL 0 OR NOT EXISTS "${_aquavis_onnx_dir}/onnx.proto")
+  message(FATAL_ERROR "python3 with the onnx module (its onnx.proto and the NanoTrack model's embed step) was not found.\n"
+                      "Install it (Debian 12: sudo apt-get install python3-onnx).")
+endif()
+set(AQUAVIS_ONNX_PROTO "${_aquavis_onnx_dir}/onnx.proto" CACHE FILEPATH "ONNX's schema, onnx.proto (python3-onnx)")
 
 foreach(part VULKAN OPENCL VIDEOIO DNN)
   if(AQUAVIS_WITH_${part})

@@ -52,21 +52,31 @@ target_link_libraries(aquavis_pipeline
 set_source_files_properties(src/track/siam_backbone.cpp PROPERTIES COMPILE_DEFINITIONS "AQUAVIS_HAS_DNN=${AQUAVIS_HAS_DNN}")
 # The nano tracker's model (docs/nano.md): the shipped NanoTrack v2 pair, prepared for OpenCV 4.6 at build
 # time (the head's Clip nodes rewritten), copied to the build tree and embedded as bytes with the prepare
-# script's text, so that the binary runs it with no files and can prepare a --model head itself.
-set(_aquavis_nano_defs "AQUAVIS_HAS_DNN=${AQUAVIS_HAS_DNN}")
-if(AQUAVIS_WITH_DNN)
-  set(_nano_src ${PROJECT_SOURCE_DIR}/models/nanotrack-v2)
-  set(_nano_out ${PROJECT_BINARY_DIR}/models/nanotrack-v2)
-  set(_nano_cpp ${CMAKE_CURRENT_BINARY_DIR}/embedded/nano_model_data.cpp)
-  set(_nano_script ${PROJECT_SOURCE_DIR}/scripts/prepare_nanotrack.py)
-  add_custom_command(OUTPUT ${_nano_cpp} ${_nano_out}/nanotrack_backbone_sim.onnx ${_nano_out}/nanotrack_head_sim.onnx
-    COMMAND ${AQUAVIS_DEBIAN_PYTHON} ${_nano_script} embed ${_nano_src}/nanotrack_backbone_sim.onnx
-            ${_nano_src}/nanotrack_head_sim.onnx ${_nano_out} ${_nano_cpp}
-    DEPENDS ${_nano_script} ${_nano_src}/nanotrack_backbone_sim.onnx ${_nano_src}/nanotrack_head_sim.onnx
-    COMMENT "NanoTrack v2: preparing the ONNX pair for OpenCV 4.6 and embedding it" VERBATIM)
-  target_sources(aquavis_pipeline PRIVATE ${_nano_cpp})
-  list(APPEND _aquavis_nano_defs "AQUAVIS_PYTHON=\"${AQUAVIS_DEBIAN_PYTHON}\"")
-endif()
+# script's text, so that the binary runs it with no files and can prepare a --model head itself. Both
+# engines read it: OpenCV dnn, and aquavis's own kernels through onnx.proto's generated reader.
+set(_nano_src ${PROJECT_SOURCE_DIR}/models/nanotrack-v2)
+set(_nano_out ${PROJECT_BINARY_DIR}/models/nanotrack-v2)
+set(_nano_cpp ${CMAKE_CURRENT_BINARY_DIR}/embedded/nano_model_data.cpp)
+set(_nano_script ${PROJECT_SOURCE_DIR}/scripts/prepare_nanotrack.py)
+add_custom_command(OUTPUT ${_nano_cpp} ${_nano_out}/nanotrack_backbone_sim.onnx ${_nano_out}/nanotrack_head_sim.onnx
+  COMMAND ${AQUAVIS_DEBIAN_PYTHON} ${_nano_script} embed ${_nano_src}/nanotrack_backbone_sim.onnx
+          ${_nano_src}/nanotrack_head_sim.onnx ${_nano_out} ${_nano_cpp}
+  DEPENDS ${_nano_script} ${_nano_src}/nanotrack_backbone_sim.onnx ${_nano_src}/nanotrack_head_sim.onnx
+  COMMENT "NanoTrack v2: preparing the ONNX pair for OpenCV 4.6 and embedding it" VERBATIM)
+target_sources(aquavis_pipeline PRIVATE ${_nano_cpp})
+set(_aquavis_nano_defs "AQUAVIS_HAS_DNN=${AQUAVIS_HAS_DNN}" "AQUAVIS_PYTHON=\"${AQUAVIS_DEBIAN_PYTHON}\"")
+# ONNX's schema -> onnx.pb.{h,cc} in the build tree (generated code: its own warnings are not ours).
+set(_onnx_dir ${CMAKE_CURRENT_BINARY_DIR}/onnx_proto)
+set(_onnx_generated ${_onnx_dir}/onnx.pb.cc ${_onnx_dir}/onnx.pb.h)
+get_filename_component(_onnx_proto_dir ${AQUAVIS_ONNX_PROTO} DIRECTORY)
+add_custom_command(OUTPUT ${_onnx_generated}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${_onnx_dir}
+  COMMAND protobuf::protoc --cpp_out=${_onnx_dir} -I${_onnx_proto_dir} ${AQUAVIS_ONNX_PROTO}
+  DEPENDS ${AQUAVIS_ONNX_PROTO} COMMENT "protoc: ONNX's schema (onnx.proto)" VERBATIM)
+target_sources(aquavis_pipeline PRIVATE ${_onnx_generated})
+set_source_files_properties(${_onnx_generated} PROPERTIES COMPILE_OPTIONS "-w")
+target_include_directories(aquavis_pipeline PRIVATE ${_onnx_dir})
+target_link_libraries(aquavis_pipeline PRIVATE protobuf::libprotobuf)
 set_source_files_properties(src/track/nano_model.cpp PROPERTIES COMPILE_DEFINITIONS "${_aquavis_nano_defs}")
 
 # --- aquavis::io -----------------------------------------------------------------------------------

@@ -6,7 +6,7 @@ packages=(
   libvulkan-dev vulkan-validationlayers glslang-tools spirv-tools mesa-vulkan-drivers vulkan-tools
   ocl-icd-opencl-dev opencl-headers pocl-opencl-icd clinfo
   libopencv-dev libopencv-contrib-dev libeigen3-dev
-  libgtest-dev libgmock-dev python3-onnx
+  libgtest-dev libgmock-dev python3-onnx protobuf-compiler libprotobuf-dev
   libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev libyaml-cpp-dev libtbb-dev
 )
 missing=()

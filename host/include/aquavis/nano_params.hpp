@@ -1,11 +1,15 @@
 // Parameters of the nano tracker: NanoTrack v2 (HonglinChu/SiamTrackers; a MobileNetV3 backbone and an
 // anchor-free, SiamBAN-style head with a pixel-wise correlation), trained weights run by OpenCV DNN on
-// the host CPU, with the model's published tracking procedure (docs/nano.md). The defaults are the
-// model's own (configv2.yaml, TRACK), not tuned here.
+// the host CPU or by aquavis's own kernels on the tracker's device, with the model's published tracking
+// procedure (docs/nano.md). The defaults are the model's own (configv2.yaml, TRACK), not tuned here.
 #pragma once
 #include <string>
 
 namespace aquavis {
+
+// Who runs the networks. automatic: OpenCV DNN when the tracker's device is the CPU backend and the build
+// has DNN (the faster of the two there, docs/nano.md), aquavis's kernels on every other device.
+enum class NanoEngine { automatic, opencv, aquavis };
 
 struct NanoParams {
   double context = 0.5;            // template side s_z = sqrt((w + c (w + h)) (h + c (w + h))), c = context
@@ -20,6 +24,7 @@ struct NanoParams {
   int max_predicted = 10;  // the command line and the pipeline set it from track.state.max_predicted
   // A folder holding nanotrack_backbone*.onnx and nanotrack_head*.onnx; empty: the shipped model.
   std::string model;
+  NanoEngine engine = NanoEngine::automatic;
 
   bool operator==(const NanoParams&) const = default;
 };

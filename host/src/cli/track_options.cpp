@@ -28,6 +28,7 @@ void TrackOptions::add_to(CLI::App& cmd, const PipelineParams& defaults, const s
   keys.add(cmd, "--min-score", "track.siam.min_score", defaults);
   keys.add(cmd, "--backbone", "track.siam.backbone_onnx", defaults);
   keys.add(cmd, "--model", "track.nano.model", defaults);
+  keys.add(cmd, "--engine", "track.nano.engine", defaults);
 }
 
 PipelineParams TrackOptions::resolved() const {

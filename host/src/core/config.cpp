@@ -296,6 +296,8 @@ const std::vector<Key>& table() {
       number("track.nano.min_size", AQV_FIELD(nano.min_size)),
       number("track.nano.min_score", AQV_FIELD(nano.min_score)),
       text("track.nano.model", AQV_FIELD(nano.model), &any_text),
+      named("track.nano.engine", AQV_FIELD(nano.engine),
+            {{"auto", NanoEngine::automatic}, {"opencv", NanoEngine::opencv}, {"aquavis", NanoEngine::aquavis}}),
       section("track.kalman"),
       named("track.kalman.model", AQV_FIELD(track.kalman),
             {{"cv", KalmanModel::constant_velocity}, {"ca", KalmanModel::constant_acceleration}, {"imm", KalmanModel::interacting},

@@ -131,7 +131,7 @@ const std::vector<ParamSpec>& param_specs() {
       section("track", "Track mode: the tracker, started from the detected box at full resolution."),
       other("track.tracker",
             "fct: the fast compressive tracker; siam: the SiamRPN-style tracker (hand-made features or an ONNX backbone); "
-            "nano: NanoTrack v2's trained weights through OpenCV DNN on the CPU (the learned tracker). fct and siam use "
+            "nano: NanoTrack v2's trained weights (the learned tracker; track.nano.engine runs it). fct and siam use "
             "track.kalman; all use track.state.max_predicted."),
       number("track.verify_frames", at_least(0),
              "Back to detect mode when the track overlaps no moving region for this many frames in a row; 0 = no check."),
@@ -177,8 +177,8 @@ const std::vector<ParamSpec>& param_specs() {
       text("track.siam.backbone_onnx", "a file path or \"\"",
            "ONNX backbone (trained weights) run by OpenCV DNN in place of the hand-made features; \"\": hand-made features."),
       section("track.nano",
-              "The learned Siamese tracker: NanoTrack v2 (trained weights, OpenCV DNN on the CPU) with its published "
-              "tracking procedure; the defaults are the model's own (docs/nano.md)."),
+              "The learned Siamese tracker: NanoTrack v2 (trained weights, run by OpenCV DNN or aquavis's kernels) with its "
+              "published tracking procedure; the defaults are the model's own (docs/nano.md)."),
       number("track.nano.context", closed(0, 4), "Template side sqrt((w + p)(h + p)) with p = context (w + h)."),
       number("track.nano.window_influence", closed(0, 1), "Weight of the cosine window against the penalised score."),
       number("track.nano.penalty_k", at_least(0), "Scale/aspect change penalty exp(-(r_c s_c - 1) k)."),
@@ -188,6 +188,9 @@ const std::vector<ParamSpec>& param_specs() {
       text("track.nano.model", "a folder or \"\"",
            "A folder with nanotrack_backbone*.onnx and nanotrack_head*.onnx (a head OpenCV 4.6 refuses is prepared "
            "with python3-onnx); \"\": the shipped NanoTrack v2."),
+      other("track.nano.engine",
+            "Who runs the networks: aquavis: aquavis's conv2d / squeeze-excite / xcorr kernels on the tracker's device (any "
+            "backend); opencv: OpenCV DNN on the host CPU; auto: opencv on the CPU backend (faster there), aquavis elsewhere."),
       section("track.kalman", "Motion prediction of the target's centre (time in frames)."),
       other("track.kalman.model",
             "imm: constant velocity mixed with holding still (follows steady motion, falls back to the last position on erratic "

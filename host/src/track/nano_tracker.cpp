@@ -1,8 +1,8 @@
-// The nano tracker: NanoTrack v2's trained networks (nano_model.hpp, OpenCV DNN on the host CPU) with the
-// model's published tracking procedure (SiamTrackers, NanoTrack/nanotrack/tracker/nano_tracker.py; pysot's
-// get_subwindow for the crops). Per frame: one search crop around the last centre, one backbone run on
-// it (the template's features are kept from init), the head, then the box from the best grid point on
-// the host. The device holds the frame only because the Tracker interface hands frames over on it.
+// The nano tracker: NanoTrack v2's trained networks (nano_model.hpp: OpenCV DNN on the host CPU, or
+// aquavis's kernels on the tracker's device) with the model's published tracking procedure (SiamTrackers,
+// NanoTrack/nanotrack/tracker/nano_tracker.py; pysot's get_subwindow for the crops). Per frame: one search
+// crop around the last centre (on the host), one backbone run on it (the template's features are kept
+// from init), the head, then the box from the best grid point on the host.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -39,7 +39,8 @@ constexpr int kCells = kScoreSize * kScoreSize;
 
 class NanoTracker final : public Tracker {
  public:
-  NanoTracker(Device& device, const NanoParams& params) : device_(device), params_(params), model_((validate(params), params.model)) {
+  NanoTracker(Device& device, const NanoParams& params)
+      : device_(device), params_(params), engine_(nano::make_engine((validate(params), nano::read_model_files(params.model)), params.engine, device)) {
     // The reference's window: np.outer(np.hanning(16), np.hanning(16)), hanning(n) = 0.5 - 0.5 cos(2 pi n / 15).
     std::array<double, kScoreSize> hann{};
     for (int i = 0; i < kScoreSize; ++i) hann[std::size_t(i)] = 0.5 - 0.5 * std::cos(2 * std::numbers::pi * i / (kScoreSize - 1));
@@ -63,7 +64,7 @@ class NanoTracker final : public Tracker {
     h_ = b.h;
     const cv::Scalar mean = cv::mean(as_mat(host));
     fill_ = host.desc.channels == 1 ? cv::Scalar(mean[0], mean[0], mean[0]) : mean;
-    model_.set_template(crop(host, kExemplarSize, std::round(template_side())).view());
+    engine_->set_template(crop(host, kExemplarSize, std::round(template_side())).view());
     misses_ = 0;
     started_ = true;
     last_ = {inside_frame(b), 1.0, TrackState::tracking};
@@ -77,7 +78,7 @@ class NanoTracker final : public Tracker {
     const ConstImageView host = host_pixels(frame);
     const double s_z = template_side(), scale_z = kExemplarSize / s_z;
     const double s_x = s_z * kInstanceSize / kExemplarSize;
-    const nano::HeadOutput out = model_.track(crop(host, kInstanceSize, std::round(s_x)).view());
+    const nano::HeadOutput out = engine_->track(crop(host, kInstanceSize, std::round(s_x)).view());
 
     // Grid points, in search-crop pixels from the crop's centre (the reference's generate_points):
     // ori = -(16 // 2) * 16 = -128, point (i, j) = (ori + 16 j, ori + 16 i), so -128 .. 112 each way. The
@@ -197,7 +198,7 @@ class NanoTracker final : public Tracker {
 
   Device& device_;
   NanoParams params_;
-  nano::Model model_;
+  std::unique_ptr<nano::Engine> engine_;
   std::array<double, kCells> window_{};
   std::unique_ptr<Stream> stream_;
   std::unique_ptr<DeviceImage> image_;
