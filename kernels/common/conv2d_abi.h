@@ -16,13 +16,11 @@
 #define AQV_CONV2D_SPEC_ACTIVATION 3 /* AQV_ACT_* (nn_constants.h) */
 #define AQV_CONV2D_SPEC_RESIDUAL 4   /* 1: add the residual tensor after the activation */
 #define AQV_CONV2D_SPEC_PLANES 5     /* output channels per invocation; divides out / groups */
-#define AQV_CONV2D_SPEC_COUNT 6
-
-/* Outputs per invocation along x (the shader's vec4). */
-#define AQV_CONV2D_OUTPUTS_X 4
+#define AQV_CONV2D_SPEC_VEC4S 6      /* outputs per invocation along x, in vec4s (4 outputs each) */
+#define AQV_CONV2D_SPEC_COUNT 7
 
 /* group_in, group_out: channels per group (in / groups, out / groups); pad: zero padding on every side;
- * chunks_x: invocations per output row (out_w / AQV_CONV2D_OUTPUTS_X rounded up); blocks: output-channel
+ * chunks_x: invocations per output row (out_w / (4 x VEC4S) rounded up); blocks: output-channel
  * blocks per map (out / PLANES); items: invocations in all (count x blocks x out_h x chunks_x). */
 #define AQV_CONV2D_PUSH(F) \
   F(uint, in_channels)     \

@@ -1,10 +1,11 @@
 // Grouped 2-D convolution with bias, activation and optional residual (reference::conv2d). One
-// invocation per OUTPUTS_X (4) consecutive outputs of one output row, for PLANES consecutive output
-// channels of one group (a vec4 accumulator each); invocations are numbered x chunk fastest, then row,
-// channel block and map. For every input channel of the group and kernel row it loads the input row
-// window the 4 outputs need ((4 - 1) * S + K values, zeros outside the map) into registers once, and
-// each tap then costs one weight read and a vec4 multiply-add per output channel: one input read feeds
-// up to K x PLANES x 4 / window multiply-adds. The weights are the same for all invocations of a block.
+// invocation per R = 4 x VEC4S consecutive outputs of one output row, for PLANES consecutive output
+// channels of one group (VEC4S vec4 accumulators each); invocations are numbered x chunk fastest, then
+// row, channel block and map. For every input channel of the group and kernel row it loads the input row
+// window the R outputs need ((R - 1) * S + K values, zeros outside the map) into registers once, and
+// each tap then costs one weight read and VEC4S vec4 multiply-adds per output channel: one input read
+// feeds up to K x PLANES x R / window multiply-adds, one weight read R. The weights are the same for all
+// invocations of a block.
 // The buffers are read directly (neighbouring invocations read neighbouring windows).
 // Summation order, per output: input channel, kernel row, kernel column, from 0 -- the reference's; taps
 // outside the map add a zero product, which leaves any sum unchanged. Multiply-adds may be fused: exact
@@ -22,8 +23,9 @@ layout(constant_id = AQV_CONV2D_SPEC_STRIDE) const uint S = 1;                //
 layout(constant_id = AQV_CONV2D_SPEC_ACTIVATION) const int ACT = AQV_ACT_NONE;  // AQV_ACT_*
 layout(constant_id = AQV_CONV2D_SPEC_RESIDUAL) const uint HAS_RESIDUAL = 0;   // 1: add the residual
 layout(constant_id = AQV_CONV2D_SPEC_PLANES) const uint OB = 1;               // output channels per invocation
+layout(constant_id = AQV_CONV2D_SPEC_VEC4S) const uint V = 1;                 // vec4s of outputs along x
 
-const uint R = AQV_CONV2D_OUTPUTS_X;
+const uint R = 4u * V;  // outputs along x
 const uint WIN = (R - 1u) * S + K;  // input columns under R outputs
 const uint TAPS = K * K;
 
@@ -51,8 +53,8 @@ void main() {
   const uint in_plane = pc.in_h * pc.in_w;
   const uint w_stride = pc.group_in * TAPS;  // between output channels
 
-  vec4 acc[OB];
-  for (uint b = 0u; b < OB; ++b) acc[b] = vec4(0.0);
+  vec4 acc[OB * V];
+  for (uint b = 0u; b < OB * V; ++b) acc[b] = vec4(0.0);
 
   for (uint c = 0u; c < pc.group_in; ++c) {
     const uint in_base = (n * pc.in_channels + first_in + c) * in_plane;
@@ -68,8 +70,15 @@ void main() {
         row[t] = (sx >= 0 && sx <= last_x) ? v : 0.0;
       }
       for (uint j = 0u; j < K; ++j) {
-        const vec4 v = vec4(row[j], row[j + S], row[j + 2u * S], row[j + 3u * S]);
-        for (uint b = 0u; b < OB; ++b) acc[b] += weights[w_base + b * w_stride + i * K + j] * v;
+        vec4 v[V];
+        for (uint u = 0u; u < V; ++u) {
+          const uint t = j + 4u * u * S;
+          v[u] = vec4(row[t], row[t + S], row[t + 2u * S], row[t + 3u * S]);
+        }
+        for (uint b = 0u; b < OB; ++b) {
+          const float wv = weights[w_base + b * w_stride + i * K + j];
+          for (uint u = 0u; u < V; ++u) acc[b * V + u] += wv * v[u];
+        }
       }
     }
   }
@@ -80,7 +89,7 @@ void main() {
     const float bv = bias[o0 + b];
     const uint at = out_base + b * pc.out_h * pc.out_w;
     for (uint q = 0u; q < outputs; ++q) {
-      float v = aqv_activate(ACT, acc[b][q] + bv);
+      float v = aqv_activate(ACT, acc[b * V + q / 4u][q % 4u] + bv);
       if (HAS_RESIDUAL != 0u) v += residual[at + q];
       dst[at + q] = v;
     }

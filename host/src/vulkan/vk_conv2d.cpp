@@ -1,11 +1,11 @@
 // Grouped 2-D convolution on the Vulkan backend (Conv2d; reference::conv2d). One enqueue records one
 // dispatch of kernels/vulkan/conv2d.comp reading the input, weight, bias (and residual) tensors and
-// writing the output tensor: one invocation per 4 outputs along a row for PLANES output channels of one
-// group, flattened over (map, channel block, row, x chunk) into 1-D workgroups of the device's local
-// size. The kernel side, stride, activation, residual flag and PLANES are chosen here once per plan and
-// baked into the pipeline as specialisation constants (so the tap loops have fixed bounds and the row
-// window lives in registers); the sizes travel as push constants. Without a residual the input buffer
-// fills the residual binding and the kernel (RESIDUAL = 0) never reads it.
+// writing the output tensor: one invocation per 4 or 8 outputs along a row (VEC4S) for PLANES output
+// channels of one group, flattened over (map, channel block, row, x chunk) into 1-D workgroups of the
+// device's local size. The kernel side, stride, activation, residual flag, PLANES and VEC4S are chosen
+// here once per plan and baked into the pipeline as specialisation constants (so the tap loops have
+// fixed bounds and the row window lives in registers); the sizes travel as push constants. Without a
+// residual the input buffer fills the residual binding and the kernel (RESIDUAL = 0) never reads it.
 #include <array>
 #include <cstdint>
 #include <string>
@@ -22,11 +22,15 @@ AQV_VK_PUSH_STRUCT(Conv2dPush, AQV_CONV2D_PUSH)
 static_assert(storage_bindings({AQV_CONV2D_BINDING_INPUT, AQV_CONV2D_BINDING_WEIGHTS, AQV_CONV2D_BINDING_BIAS,
                                 AQV_CONV2D_BINDING_RESIDUAL, AQV_CONV2D_BINDING_OUTPUT}));
 
-constexpr std::uint32_t outputs_x = AQV_CONV2D_OUTPUTS_X;
-// Output channels per invocation: each input read then feeds PLANES multiply-adds per tap. At most 8 (the
-// registers: 8 vec4 accumulators), and a divisor of the group's output channels so that a block never
-// straddles two groups. A GPU needs many invocations rather than fewer reads, so planes are only grouped
-// while enough invocations remain.
+// Output channels per invocation (PLANES): each input read then feeds PLANES multiply-adds per tap. At
+// most 8, and a divisor of the group's output channels so that a block never straddles two groups. On
+// lavapipe (2 threads) 8 planes ran pointwise_96to96 (16 x 16) 1.8x and pointwise_24to88 1.5x faster than 1.
+// Outputs along x (VEC4S): 8 instead of 4 at stride 1 on rows of 8 or more: the row window grows by 4
+// loads for 4 more outputs and each weight read feeds twice the outputs. On lavapipe (one thread) that
+// ran the pointwise layers 1.25-1.35x faster (96to96 1.85 -> 1.39 ms); at stride 2 and 3 the window grows
+// by 8 or 12 loads per 4 outputs and depthwise_96_5x5_s2 / dense_7x7_s3 ran 1.3x slower, hence stride 1.
+// A GPU needs many invocations rather than fewer reads, so outputs are only grouped while enough
+// invocations remain.
 constexpr std::uint32_t max_planes = 8;
 constexpr std::uint64_t min_items_software = 2;
 constexpr std::uint64_t min_items_gpu = 16384;
@@ -52,9 +56,13 @@ VulkanConv2d::VulkanConv2d(VulkanDevice& device, const Spec& spec) : Conv2d(spec
   const reference::Conv2dPlan& p = spec.plan;
   const reference::TensorShape os = p.output_shape();
   const std::uint32_t group_out = std::uint32_t(p.out_channels / p.groups);
-  const std::uint32_t chunks_x = div_up(std::uint32_t(os.width), outputs_x);
-  const std::uint64_t rows = std::uint64_t(os.count) * std::uint64_t(os.height) * chunks_x;
   const std::uint64_t min_items = device.info().software ? min_items_software : min_items_gpu;
+  const std::uint64_t maps_rows = std::uint64_t(os.count) * std::uint64_t(os.height);
+  const bool wide = p.stride == 1 && os.width >= 8 &&
+                    maps_rows * div_up(std::uint32_t(os.width), 8) * std::uint32_t(os.channels) >= min_items;
+  const std::uint32_t vec4s = wide ? 2 : 1;
+  const std::uint32_t chunks_x = div_up(std::uint32_t(os.width), 4 * vec4s);
+  const std::uint64_t rows = maps_rows * chunks_x;
   std::uint32_t planes = max_planes;
   while (planes > 1 && (group_out % planes != 0 || rows * (std::uint32_t(os.channels) / planes) < min_items)) planes /= 2;
   const std::uint64_t items = rows * (std::uint32_t(os.channels) / planes);
@@ -84,6 +92,7 @@ VulkanConv2d::VulkanConv2d(VulkanDevice& device, const Spec& spec) : Conv2d(spec
   k[AQV_CONV2D_SPEC_ACTIVATION] = std::uint32_t(p.activation);
   k[AQV_CONV2D_SPEC_RESIDUAL] = p.residual ? 1u : 0u;
   k[AQV_CONV2D_SPEC_PLANES] = planes;
+  k[AQV_CONV2D_SPEC_VEC4S] = vec4s;
   pipeline_ = device.pipeline("conv2d", k);
   grid_ = device.grid(items, local);
 }
