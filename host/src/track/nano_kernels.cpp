@@ -67,6 +67,21 @@ class KernelEngine final : public Engine {
     return out;
   }
 
+  std::vector<float> backbone(ConstImageView crop) override {
+    onnx::Network& net = crop.desc.width == kExemplarSize ? *template_backbone_ : *search_backbone_;
+    const std::vector<float> blob = input_blob(crop);
+    DeviceTensor& in = net.input(backbone_graph_.inputs[0]);
+    if (blob.size() != std::size_t(in.shape().elements()))
+      throw Error(ErrorKind::invalid_argument, "nano backbone: crops are 127 or 255 px squares, got " + to_string(crop.desc));
+    device_.upload_tensor(*stream_, blob.data(), in);
+    net.enqueue(*stream_);
+    const DeviceTensor& out = net.value(backbone_graph_.outputs[0]);
+    std::vector<float> features(std::size_t(out.shape().elements()));
+    device_.download_tensor(*stream_, out, features.data());
+    stream_->finish();
+    return features;
+  }
+
   std::string describe() const override {
     return "aquavis kernels on " + std::string(to_string(device_.info().backend)) + " (" + device_.info().name + "; backbone " +
            search_backbone_->summary() + ", head " + head_->summary() + ")";

@@ -220,6 +220,11 @@ class OpenCvEngine final : public Engine {
     return out;
   }
 
+  std::vector<float> backbone(ConstImageView crop) override {
+    const cv::Mat f = run(backbone_, backbone_name_, {{blob(crop), ""}});
+    return std::vector<float>(f.ptr<float>(), f.ptr<float>() + f.total());
+  }
+
   std::string describe() const override { return "OpenCV DNN on the CPU"; }
 
  private:

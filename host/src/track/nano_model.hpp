@@ -41,6 +41,9 @@ class Engine {
   virtual ~Engine() = default;
   virtual void set_template(ConstImageView crop) = 0;  // 8-bit B,G,R, kExemplarSize square
   virtual HeadOutput track(ConstImageView crop) = 0;   // 8-bit B,G,R, kInstanceSize square
+  // The backbone's features of a template- or search-sized crop, [C][8][8] or [C][16][16]: the parity
+  // checks between engines (docs/numerics.md, "The nano networks").
+  virtual std::vector<float> backbone(ConstImageView crop) = 0;
   // "OpenCV DNN on the CPU", "aquavis kernels on vulkan0 (llvmpipe)": for logs and the JSONL.
   virtual std::string describe() const = 0;
 };
