@@ -21,9 +21,6 @@ add_library(aquavis::bench ALIAS aquavis_bench)
 target_include_directories(aquavis_bench PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(aquavis_bench PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-if(AQUAVIS_WITH_DNN)  # the track stage's nano rows
-  target_compile_definitions(aquavis_bench PRIVATE AQUAVIS_WITH_DNN)
-endif()
 target_link_libraries(aquavis_bench
   PUBLIC aquavis::aquavis nlohmann_json::nlohmann_json
   PRIVATE aquavis::warnings ${AQUAVIS_OPENCV_IMAGE} ${AQUAVIS_OPENCV_ANCHORS} fmt::fmt spdlog::spdlog)

@@ -1,9 +1,9 @@
 // Stage "track": one frame of the FCT tracker -- upload, integral image, coarse-to-fine search, training
 // features on the device, the classifier update on the host -- and of the siam tracker (search-crop
 // features and both correlations on the device, proposal selection on the host; impl <backend>_siam)
-// on every device, and of the nano tracker (NanoTrack v2's networks through OpenCV DNN on the host CPU
-// whatever the device: its rows' impl <backend>_nano names the device the tracker was given, which only
-// holds the frame; built without OpenCV dnn there are no nano rows), beside OpenCV's TrackerMIL
+// on every device, and of the nano tracker (NanoTrack v2) with its default engine, impl <backend>_nano:
+// OpenCV DNN on the host CPU for the CPU backend (path 1), aquavis's kernels on the device for Vulkan and
+// OpenCL (path 2); and, impl cpu_nano_kernels, aquavis's kernels on the CPU backend. Beside OpenCV's TrackerMIL
 // (FCT's closest relative, the anchor), TrackerKCF and TrackerCSRT updating on the same frames in the
 // same run. The frames are the synthetic underwater scene (grey), the target its fish, started from the
 // true box. Device, upload and download times come from Tracker::last_timings (GPU-API backends); the
@@ -43,17 +43,20 @@ cv::Rect to_rect(const Box& b) { return {int(b.x), int(b.y), int(b.w), int(b.h)}
 
 enum class Kind { fct, siam, nano };
 
-DeviceJobMaker tracker_job(std::shared_ptr<const std::vector<cv::Mat>> frames, Box box, Kind kind) {
-  return [frames, box, kind](Device& device) -> std::unique_ptr<FrameJob> {
+DeviceJobMaker tracker_job(std::shared_ptr<const std::vector<cv::Mat>> frames, Box box, Kind kind,
+                           NanoEngine engine = NanoEngine::automatic) {
+  return [frames, box, kind, engine](Device& device) -> std::unique_ptr<FrameJob> {
     const cv::Mat& f0 = frames->front();
     const ImageDesc desc{f0.cols, f0.rows, 1, PixelFormat::u8};
     auto view = [frames, desc](std::size_t i) {
       const cv::Mat& f = (*frames)[SceneFrames::ping_pong(i, frames->size())];
       return ConstImageView{f.ptr<std::uint8_t>(0), desc, std::size_t(f.step)};
     };
+    NanoParams nano;
+    nano.engine = engine;
     std::shared_ptr<Tracker> tracker = kind == Kind::fct    ? make_fct_tracker(device, FctParams{})
                                        : kind == Kind::siam ? make_siam_tracker(device, SiamParams{})
-                                                            : make_nano_tracker(device, NanoParams{});
+                                                            : make_nano_tracker(device, nano);
     tracker->init(view(0), box);
     return lambda_job([tracker, view, t = std::size_t(1)]() mutable { tracker->update(view(t++)); },
                       [tracker] { return tracker->last_timings(); });
@@ -86,11 +89,11 @@ std::vector<BenchRow> run(const StageContext& ctx) {
     auto shared = std::shared_ptr<const std::vector<cv::Mat>>(&frames, [](const std::vector<cv::Mat>*) {});
     add_device_rows(ctx, rows, kStage, width, height, "grey", tracker_job(shared, box, Kind::fct), "_fct");
     add_device_rows(ctx, rows, kStage, width, height, "grey", tracker_job(shared, box, Kind::siam), "_siam");
-#ifdef AQUAVIS_WITH_DNN
     add_device_rows(ctx, rows, kStage, width, height, "grey", tracker_job(shared, box, Kind::nano), "_nano");
-#else
-    ctx.say(fmt::format("{} {}x{}: no nano rows: aquavis was built without OpenCV dnn", kStage, width, height));
-#endif
+    for (const auto& target : ctx.devices)
+      if (target.device->info().backend == Backend::cpu)
+        add_row(ctx, rows, device_row(kStage, target, width, height, "grey", "_nano_kernels"),
+                [&] { return tracker_job(shared, box, Kind::nano, NanoEngine::aquavis)(*target.device); });
   }
   return rows;
 }
