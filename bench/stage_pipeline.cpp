@@ -2,7 +2,8 @@
 // size, in its two modes:
 //   enhance+detect  the idle mode: MSRCR, then detection at half resolution; the tracker never wakes
 //                   (wake_area above the frame's area);
-//   enhance+track   the pipeline's defaults after it woke on the fish: MSRCR, FCT, and the detector that
+//   enhance+track   the pipeline after it woke on the fish, with FCT (the fast choice; the default tracker is
+//                   nano): MSRCR, FCT, and the detector that
 //                   verifies the track. Only frames processed in track mode are timed: when the track is
 //                   lost, the frames until it wakes again run untimed.
 // Beside them the same job written with OpenCV ("opencv_pipeline", the anchor): the float-GaussianBlur
@@ -44,6 +45,8 @@ class PipelineJob final : public FrameJob {
     desc_ = ImageDesc{f0.cols, f0.rows, 3, PixelFormat::u8};
     PipelineParams params;
     params.msrcr = msrcr;
+    // FCT, the fast choice: the issue-6 pipeline targets (enhance+track >= 300 fps) are FCT's.
+    params.tracker = TrackerKind::fct;
     // The default wake area is for 320x240; the same share of the frame at every size (the fish scales).
     params.wake_area = std::max<std::int64_t>(4, params.wake_area * f0.cols * f0.rows / (320 * 240));
     if (!track) params.wake_area = std::numeric_limits<std::int64_t>::max();  // the tracker stays asleep

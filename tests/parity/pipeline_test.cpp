@@ -1,6 +1,6 @@
 // The detect-then-track pipeline on the built-in synthetic scene, on every device: it wakes on the fish,
-// tracks it, and every backend reports the CPU backend's modes, regions and boxes (every stage is
-// bit-exact with its reference).
+// tracks it with FCT, and every backend reports the CPU backend's modes, regions and boxes (every stage
+// is bit-exact with its reference); and with its default tracker, nano, it wakes, tracks and names it.
 #include <gtest/gtest.h>
 
 #include "aquavis/error.hpp"
@@ -12,6 +12,12 @@ using namespace aquavis;
 
 namespace {
 
+PipelineParams with_fct() {
+  PipelineParams p;
+  p.tracker = TrackerKind::fct;
+  return p;
+}
+
 class PipelineOnDevice : public testing::TestWithParam<test::DeviceCase> {
  protected:
   void TearDown() override { test::expect_no_validation_messages(); }
@@ -21,8 +27,8 @@ TEST_P(PipelineOnDevice, WakesOnTheFishAndTracksItWithTheCpuBackendsResults) {
   AQV_OPEN_DEVICE_OR_SKIP(device, GetParam());
   auto cpu = open_device(Backend::cpu, 0);
   const SyntheticScene scene;
-  Pipeline pipeline(*device, PipelineParams{});
-  Pipeline reference(*cpu, PipelineParams{});
+  Pipeline pipeline(*device, with_fct());
+  Pipeline reference(*cpu, with_fct());
   int woke_at = -1, tracked = 0;
   double iou_sum = 0;
   for (int i = 0; i < 60; ++i) {
@@ -45,6 +51,27 @@ TEST_P(PipelineOnDevice, WakesOnTheFishAndTracksItWithTheCpuBackendsResults) {
   }
   EXPECT_GE(woke_at, 0) << "the pipeline never woke";
   EXPECT_LT(woke_at, 15);
+  ASSERT_GT(tracked, 20);
+  EXPECT_GT(iou_sum / tracked, 0.3) << "mean IoU of the tracked frames with the fish";
+}
+
+TEST(PipelineDefaults, TrackWithTheLearnedTrackerAndSayWhichRan) {
+  EXPECT_EQ(PipelineParams{}.tracker, TrackerKind::nano);
+  auto cpu = open_device(Backend::cpu, 0);
+  const SyntheticScene scene;
+  Pipeline pipeline(*cpu, PipelineParams{});
+  int tracked = 0;
+  double iou_sum = 0;
+  for (int i = 0; i < 60; ++i) {
+    const HostImage frame = scene.frame(i);
+    const PipelineFrame got = pipeline.process(frame.view(), i / 15.0);
+    if (!got.track) continue;
+    EXPECT_EQ(got.tracker.rfind("nano (", 0), 0u) << got.tracker;
+    if (got.track->state != TrackState::lost) {
+      ++tracked;
+      iou_sum += iou(got.track->box, scene.target_box(i));
+    }
+  }
   ASSERT_GT(tracked, 20);
   EXPECT_GT(iou_sum / tracked, 0.3) << "mean IoU of the tracked frames with the fish";
 }

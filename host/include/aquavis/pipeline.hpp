@@ -44,7 +44,10 @@ struct PipelineParams {
   // drifted by frame 15 and stayed confident), 15 frames 0.18, 5 frames 0.43, 3 frames 0.49.
   int verify_frames = 3;
   GuidanceParams guidance;
-  TrackerKind tracker = TrackerKind::fct;
+  // The learned tracker by default (its model ships): on sequences nobody tuned on it beat CSRT by 0.12
+  // mean AUC where FCT stayed below it (docs/benchmarks.md, "Tracking: tuning and validation sets");
+  // fct is the fast choice (a fraction of a millisecond a frame against nano's ~15 ms on 2 CPU cores).
+  TrackerKind tracker = TrackerKind::nano;
   // The siam tracker's own parameters. Its motion model and states are shared with FCT's: make_tracker
   // takes kalman, process_noise, measurement_noise and max_predicted from `track`, not from here.
   SiamParams siam;
@@ -82,6 +85,7 @@ struct PipelineFrame {
   bool detected = false;                     // detect mode: the detector ran on this frame
   std::vector<reference::Region> regions;    // detect mode: full-frame regions
   std::optional<TrackResult> track;          // track mode (the frame that wakes the tracker included)
+  std::string tracker;                       // with a track: Tracker::describe() of the tracker that ran
   std::optional<Guidance> guidance;          // from the track box, unless the track is lost
   double enhance_ms = 0, detect_ms = 0, track_ms = 0, total_ms = 0;
 };
@@ -115,6 +119,7 @@ class Pipeline {
   std::unique_ptr<FrameEnhancer> enhancer_;
   std::unique_ptr<Detector> detector_;
   std::unique_ptr<Tracker> tracker_;
+  std::string tracker_name_;  // tracker_->describe(), for every tracked frame
   std::unique_ptr<DeviceImage> raw_;  // enhancement off: the frame on the device
   std::unique_ptr<Stream> stream_;    // enhancement off: the raw frame's upload
   mutable HostImage enhanced_;        // the last enhanced frame, when downloaded (enhanced_current_)

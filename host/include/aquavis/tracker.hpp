@@ -2,6 +2,7 @@
 #pragma once
 #include <memory>
 #include <string_view>
+#include <string>
 #include <vector>
 
 #include "aquavis/box.hpp"
@@ -53,6 +54,9 @@ class Tracker {
   // True when the tracker reads the frame's host pixels: a caller that has them (or can download them
   // in a submission it makes anyway) should pass TrackerFrame::host.
   virtual bool uses_host_pixels() const { return false; }
+  // Which tracker this is and what runs it, for logs and the run JSONL: "fct", "siam (hand-made
+  // features)", "nano (aquavis kernels on vulkan ...)".
+  virtual std::string describe() const = 0;
 
  protected:
   // Checks a host frame as update would (started, the first frame's desc; nothing when `starting`) and

@@ -7,7 +7,8 @@
 namespace aquavis::cli {
 
 // {"frame" (1-based), "t" (s), "mode", "regions": [{"box": [x,y,w,h], "area"}], "track": {"box", "state",
-//  "score"} or null, "guidance": {"offset": [x,y], "size_ratio", "command"} or null,
+//  "score", "tracker" (Tracker::describe: "nano (OpenCV DNN on the CPU)", "fct", ...)} or null,
+//  "guidance": {"offset": [x,y], "size_ratio", "command"} or null,
 //  "ms": {"enhance", "detect", "track", "total"}}
 nlohmann::json frame_json(int frame_number, double t, const PipelineFrame& r);
 

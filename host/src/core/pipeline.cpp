@@ -37,6 +37,7 @@ Pipeline::Pipeline(Device& device, PipelineParams params) : device_(device), par
   if (params_.enhance) enhancer_ = std::make_unique<FrameEnhancer>(device_, params_.msrcr);
   detector_ = std::make_unique<Detector>(device_, params_.detect);
   tracker_ = make_tracker(device_, params_);
+  tracker_name_ = tracker_->describe();
 }
 
 SiamParams effective_siam(const PipelineParams& params) {
@@ -136,6 +137,7 @@ PipelineFrame Pipeline::process(ConstImageView frame, double t) {
       if (streak_ >= params_.wake_frames) {  // wake up: track from the detected box on this frame
         const auto t1 = std::chrono::steady_clock::now();
         out.track = tracker_->init(view, d.target->box);
+        out.tracker = tracker_name_;
         keep_timings(tracker_->last_timings());
         out.track_ms = ms_since(t1);
         mode_ = PipelineMode::track;
@@ -146,6 +148,7 @@ PipelineFrame Pipeline::process(ConstImageView frame, double t) {
   } else {
     const auto t0 = std::chrono::steady_clock::now();
     out.track = tracker_->update(view);
+    out.tracker = tracker_name_;
     keep_timings(tracker_->last_timings());
     out.track_ms = ms_since(t0);
     bool confirmed = true;

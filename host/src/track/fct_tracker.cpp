@@ -60,7 +60,7 @@ class FctTracker final : public Tracker {
     const fct::FrameResult r = run(frame.image, {start, false, choose_negatives()});
     learn(r);
     if (!classifier_.trained)
-      throw Error(ErrorKind::invalid_argument, "the initial box " + describe(box) + " leaves no room in the frame for background samples");
+      throw Error(ErrorKind::invalid_argument, "the initial box " + aquavis::describe(box) + " leaves no room in the frame for background samples");
     kalman_.reset(centre(start));
     misses_ = 0;
     typical_.reset();
@@ -97,6 +97,7 @@ class FctTracker final : public Tracker {
   }
 
   std::vector<DispatchTiming> last_timings() const override { return timings_; }
+  std::string describe() const override { return "fct"; }
 
  protected:
   const DeviceImage& upload_host_frame(ConstImageView frame, bool starting) override {

@@ -133,6 +133,7 @@ class NanoTracker final : public Tracker {
 
   std::vector<DispatchTiming> last_timings() const override { return timings_; }
   bool uses_host_pixels() const override { return true; }  // the crops are cut on the host
+  std::string describe() const override { return "nano (" + engine_->describe() + ")"; }
 
  protected:
   // The nano tracker reads only the host pixels, which Tracker::init/update pass along: the device image

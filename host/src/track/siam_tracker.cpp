@@ -216,6 +216,9 @@ class SiamTracker final : public Tracker {
   }
 
   std::vector<DispatchTiming> last_timings() const override { return timings_; }
+  std::string describe() const override {
+    return params_.backbone_onnx.empty() ? "siam (hand-made features)" : "siam (ONNX backbone " + params_.backbone_onnx + ")";
+  }
   // mean_colour (the crops' fill) and the ONNX backbone's crops read the frame on the host.
   bool uses_host_pixels() const override { return true; }
 
