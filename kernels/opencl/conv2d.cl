@@ -3,6 +3,7 @@
  *   AQV_VEC        lanes of a vector: consecutive outputs along x (1 on GPUs: one output per work-item)
  *   AQV_UNROLL     vectors per work-item in conv2d_pointwise (independent sums along the plane)
  *   AQV_OUTS       output channels per work-item (of one group): each input load feeds AQV_OUTS sums
+ *   AQV_ROWS       output rows per work-item in conv2d_rows (they share input rows)
  *   AQV_K, AQV_S, AQV_P  kernel side, stride, padding: fixed loop bounds and load shapes
  *   AQV_ACT        the activation (AQV_ACT_*), AQV_RESIDUAL 0 or 1
  * Tensors are [count][channels][h][w] floats, weights [out][in / groups][k][k]. Every output sums its
@@ -152,78 +153,125 @@ kernel void conv2d_pointwise(global const float* input, global const float* weig
 }
 
 /* Any kernel, stride and padding: a work-item takes AQV_VEC consecutive outputs x0 .. x0 + AQV_VEC - 1 of
- * output row y for AQV_OUTS channels. Per input channel and tap (i, j) the lanes read input row
- * y * S + i - P at x * S + j - P: one vector load (stride 1; stride 2 the even lanes of two) when all
- * lanes lie inside the row, else lane by lane with zeros outside (borders, a row's last block).
- * Work-item (b, y, g): b = x0 / AQV_VEC (x_blocks = ceil(ow / AQV_VEC)). */
+ * AQV_ROWS output rows y0 .. for AQV_OUTS channels. Per input channel it walks the input rows the output
+ * rows share (t < span = (ROWS - 1) x S + K) and per tap column j loads the lanes' inputs x * S + j - P
+ * once, feeding every output row r whose kernel row i = t - r x S is in 0..K-1, so that an output still
+ * sums in the order channel, kernel row, kernel column. Two paths, chosen per work-item:
+ * - interior (every lane of every tap column inside the row): fully unrolled, each tap one vector load
+ *   (stride 2: the even lanes of two, reading at most one float past the row, inside the next row or the
+ *   tensor's slack);
+ * - border (padding columns, a row's last block, maps narrower than the lanes): rolled loops that stage
+ *   the input row's span of (VEC - 1) x S + K floats, zeros outside the row, in private memory and take
+ *   the taps from there. Rolled, so that PoCL builds the program in seconds: fully unrolled border code
+ *   took 16-20 s to build for the 3x3 and 5x5 stride-2 depthwise layers.
+ * Rows past oh are computed from the rows that exist and not stored.
+ * Work-item (b, yb, g): x0 = b x AQV_VEC (x_blocks = ceil(ow / AQV_VEC)), y0 = yb x AQV_ROWS. */
+#ifndef AQV_ROWS
+#define AQV_ROWS 1
+#endif
+#define AQV_SPAN ((AQV_ROWS - 1) * AQV_S + AQV_K)
+#define AQV_REACH ((AQV_VEC - 1) * AQV_S + AQV_K)
+
+/* The lanes' inputs x * S + j - P of tap column j from `p` = the first lane's input, in SPACE memory. */
+#if AQV_S == 1 || AQV_VEC == 1
+#define AQV_TAP(p, SPACE) AQV_VLOAD(p)
+#elif AQV_S == 2 && AQV_VEC == 16
+#define AQV_TAP(p, SPACE) ((float16)(vload16(0, (p)).even, vload16(1, (p)).even))
+#elif AQV_S == 2 && AQV_VEC == 8
+#define AQV_TAP(p, SPACE) (vload16(0, (p)).even)
+#elif AQV_S == 2 && AQV_VEC == 4
+#define AQV_TAP(p, SPACE) (vload8(0, (p)).even)
+#elif AQV_S == 2 && AQV_VEC == 2
+#define AQV_TAP(p, SPACE) (vload4(0, (p)).even)
+#else
+#define AQV_TAP(p, SPACE) aqv_gather_##SPACE(p)
+#endif
+#define AQV_DEFINE_GATHER(SPACE)                                         \
+  inline floatv aqv_gather_##SPACE(SPACE const float* p) {               \
+    float lanes[AQV_VEC];                                                \
+    for (int l = 0; l < AQV_VEC; ++l) lanes[l] = p[l * AQV_S];           \
+    return AQV_VLOAD(lanes);                                             \
+  }
+AQV_DEFINE_GATHER(global)
+AQV_DEFINE_GATHER(private)
+
 kernel void conv2d_rows(global const float* input, global const float* weights, global const float* bias,
                         global const float* residual, global float* out, uint in_channels, uint out_channels,
                         uint groups, uint per_group_in, uint per_group_out, uint out_blocks, uint ih, uint iw,
-                        uint oh, uint ow, uint x_blocks, uint items) {
-  const uint b = (uint)get_global_id(0), y = (uint)get_global_id(1), g = (uint)get_global_id(2);
-  if (b >= x_blocks || y >= oh || g >= items) return;
+                        uint oh, uint ow, uint x_blocks, uint y_blocks, uint items) {
+  const uint b = (uint)get_global_id(0), yb = (uint)get_global_id(1), g = (uint)get_global_id(2);
+  if (b >= x_blocks || yb >= y_blocks || g >= items) return;
   const size_t in_plane = (size_t)ih * iw;
   AQV_OUT_CHANNELS
-  const int x0 = (int)(b * AQV_VEC);
-  floatv acc[AQV_OUTS];
-  _Pragma("unroll") for (int m = 0; m < AQV_OUTS; ++m) acc[m] = (floatv)(0.0f);
-  const int W = (int)iw;
-  for (uint c = 0; c < per_group_in; ++c, src += in_plane) {
-    _Pragma("unroll") for (int i = 0; i < AQV_K; ++i) {
-      const int sy = (int)y * AQV_S + i - AQV_P;
-      if (sy < 0 || sy >= (int)ih) continue;  // the whole row of taps is padding
-      global const float* row = src + (size_t)sy * iw;
-      _Pragma("unroll") for (int j = 0; j < AQV_K; ++j) {
-        const int sx0 = x0 * AQV_S + j - AQV_P, sx_last = sx0 + (AQV_VEC - 1) * AQV_S;
-        floatv v;
-        if (sx0 >= 0 && sx_last < W) {
-#if AQV_S == 1 || AQV_VEC == 1
-          v = AQV_VLOAD(row + sx0);
-#elif AQV_S == 2 && AQV_VEC == 16
-          v = (float16)(vload16(0, row + sx0).even, vload16(1, row + sx0).even);
-#elif AQV_S == 2 && AQV_VEC == 8
-          v = vload16(0, row + sx0).even;
-#elif AQV_S == 2 && AQV_VEC == 4
-          v = vload8(0, row + sx0).even;
-#elif AQV_S == 2 && AQV_VEC == 2
-          v = vload4(0, row + sx0).even;
-#else
-          float lanes[AQV_VEC];
-          _Pragma("unroll") for (int l = 0; l < AQV_VEC; ++l) lanes[l] = row[sx0 + l * AQV_S];
-          v = AQV_VLOAD(lanes);
-#endif
-        } else {
-          float lanes[AQV_VEC];
-          _Pragma("unroll") for (int l = 0; l < AQV_VEC; ++l) {
-            const int sx = sx0 + l * AQV_S;
-            lanes[l] = sx >= 0 && sx < W ? row[sx] : 0.0f;
+  const int x0 = (int)(b * AQV_VEC), y0 = (int)(yb * AQV_ROWS);
+  floatv acc[AQV_OUTS][AQV_ROWS];
+  _Pragma("unroll") for (int m = 0; m < AQV_OUTS; ++m)
+    _Pragma("unroll") for (int r = 0; r < AQV_ROWS; ++r) acc[m][r] = (floatv)(0.0f);
+  const int W = (int)iw, bx = x0 * AQV_S - AQV_P;  // input column of lane 0, tap column 0
+  if (bx >= 0 && bx + AQV_REACH <= W) {
+    for (uint c = 0; c < per_group_in; ++c, src += in_plane) {
+      _Pragma("unroll") for (int t = 0; t < AQV_SPAN; ++t) {
+        const int sy = y0 * AQV_S - AQV_P + t;
+        if (sy < 0 || sy >= (int)ih) continue;  // a row of padding taps
+        global const float* row = src + (size_t)sy * iw + bx;
+        _Pragma("unroll") for (int j = 0; j < AQV_K; ++j) {
+          const floatv v = AQV_TAP(row + j, global);
+          _Pragma("unroll") for (int r = 0; r < AQV_ROWS; ++r) {
+            const int i = t - r * AQV_S;
+            if (i < 0 || i >= AQV_K) continue;
+            const uint at = c * (AQV_K * AQV_K) + (uint)(i * AQV_K + j);
+            _Pragma("unroll") for (int m = 0; m < AQV_OUTS; ++m) acc[m][r] = mad((floatv)(wo[m][at]), v, acc[m][r]);
           }
-          v = AQV_VLOAD(lanes);
         }
-        const uint at = c * (AQV_K * AQV_K) + (uint)(i * AQV_K + j);
-        _Pragma("unroll") for (int m = 0; m < AQV_OUTS; ++m) acc[m] = mad((floatv)(wo[m][at]), v, acc[m]);
+      }
+    }
+  } else {
+    float span[AQV_REACH + 2 * AQV_VEC];  // + the second vector a stride-2 tap reads
+    for (int e = AQV_REACH; e < AQV_REACH + 2 * AQV_VEC; ++e) span[e] = 0.0f;
+    for (uint c = 0; c < per_group_in; ++c, src += in_plane) {
+      _Pragma("unroll 1") for (int t = 0; t < AQV_SPAN; ++t) {
+        const int sy = y0 * AQV_S - AQV_P + t;
+        if (sy < 0 || sy >= (int)ih) continue;
+        global const float* row = src + (size_t)sy * iw;
+        _Pragma("unroll 1") for (int e = 0; e < AQV_REACH; ++e) {
+          const int sx = bx + e;
+          span[e] = sx >= 0 && sx < W ? row[sx] : 0.0f;
+        }
+        _Pragma("unroll 1") for (int j = 0; j < AQV_K; ++j) {
+          const floatv v = AQV_TAP(span + j, private);
+          _Pragma("unroll") for (int r = 0; r < AQV_ROWS; ++r) {
+            const int i = t - r * AQV_S;
+            if (i < 0 || i >= AQV_K) continue;
+            const uint at = c * (AQV_K * AQV_K) + (uint)(i * AQV_K + j);
+            _Pragma("unroll") for (int m = 0; m < AQV_OUTS; ++m) acc[m][r] = mad((floatv)(wo[m][at]), v, acc[m][r]);
+          }
+        }
       }
     }
   }
   const uint valid = min((uint)AQV_VEC, ow - (uint)x0);
   _Pragma("unroll") for (int m = 0; m < AQV_OUTS; ++m) {
     if ((uint)m >= outs) continue;
-    const size_t at = (((size_t)n * out_channels + first_out + (uint)m) * oh + y) * ow + (uint)x0;
-    floatv r = aqv_activate(acc[m] + (floatv)(bo[m]));
-    if (valid == AQV_VEC) {
+    _Pragma("unroll") for (int r = 0; r < AQV_ROWS; ++r) {
+      const uint y = (uint)(y0 + r);
+      if (y >= oh) continue;
+      const size_t at = (((size_t)n * out_channels + first_out + (uint)m) * oh + y) * ow + (uint)x0;
+      floatv v = aqv_activate(acc[m][r] + (floatv)(bo[m]));
+      if (valid == AQV_VEC) {
 #if AQV_RESIDUAL
-      r += AQV_VLOAD(residual + at);
+        v += AQV_VLOAD(residual + at);
 #endif
-      AQV_VSTORE(r, out + at);
-    } else {
-      float lanes[AQV_VEC];
-      AQV_VSTORE(r, lanes);
-      for (uint l = 0; l < valid; ++l) {
+        AQV_VSTORE(v, out + at);
+      } else {
+        float lanes[AQV_VEC];
+        AQV_VSTORE(v, lanes);
+        for (uint l = 0; l < valid; ++l) {
 #if AQV_RESIDUAL
-        out[at + l] = lanes[l] + residual[at + l];
+          out[at + l] = lanes[l] + residual[at + l];
 #else
-        out[at + l] = lanes[l];
+          out[at + l] = lanes[l];
 #endif
+        }
       }
     }
   }

@@ -5,9 +5,9 @@
 //   product per map over the flat plane; a work-item takes unroll vectors of consecutive positions for
 //   kPointwiseOuts output channels, so that each input vector loaded feeds all of their sums.
 // - "conv2d_rows" (everything else: the stem, depthwise 3x3 / 5x5, strided and padded layers): a
-//   work-item takes a vector of consecutive outputs of one output row for kRowOuts output channels of
-//   one group (1 for depthwise layers), loading each tap's inputs as one vector inside the row and lane
-//   by lane at its borders.
+//   work-item takes a vector of consecutive outputs of a few output rows for kRowOuts output channels of
+//   one group (1 for depthwise layers), loading each input row's tap vectors once for all the output
+//   rows that use them: one vector load inside the row, lane by lane at its borders.
 // CPU devices such as PoCL (tuning vec > 1) run a work-group as a loop on one core: vectors of
 // tuning.vec lanes (fewer for narrow outputs), work-groups of about kGroupTerms vector multiply-adds.
 // GPUs (vec = 1) get one output position per work-item in the tuning's per-pixel work-groups.
@@ -25,8 +25,13 @@ namespace {
 // Output channels per pointwise work-item: 4 channels x unroll 4 vectors = 16 accumulators, each input
 // vector feeding 4 of them (as kFlatKernels in cl_xcorr.cpp).
 constexpr int kPointwiseOuts = 4;
-// Output channels per work-item of the other dense / grouped layers (depthwise: 1).
+// Output channels per work-item of the other dense / grouped layers (depthwise: 1), and output rows:
+// about kRowAccumulators vectors of sums (4 channels x 4 rows; depthwise 1 x 8), so that each input row
+// loaded feeds up to k output rows. On PoCL (2 AVX-512 cores, shared, best of 60) against one row per
+// work-item: depthwise 72 x 3x3 over 64x64 0.42 -> 0.17 ms, the 3 -> 16 3x3 stride-2 stem over 255x255
+// 0.35 -> 0.21 ms (8 rows for the stem were no faster; the machine was loaded, so these are rough).
 constexpr int kRowOuts = 4;
+constexpr int kRowAccumulators = 16;
 // CPU path: work-items per work-group up to about this many vector terms (a group has a fixed cost).
 constexpr std::size_t kGroupTerms = 8192;
 
@@ -48,6 +53,7 @@ class ClConv2d final : public Conv2d {
   std::size_t global_[3] = {1, 1, 1}, local_[3] = {1, 1, 1};
   cl_uint out_blocks_ = 0;  // work-items' channel blocks per group
   cl_uint x_blocks_ = 0;    // pointwise: blocks per plane; rows: vectors per output row
+  cl_uint y_blocks_ = 0;    // rows: blocks of output rows
   cl_uint items_ = 0;       // count x groups x out_blocks
 };
 
@@ -66,7 +72,7 @@ ClConv2d::ClConv2d(ClDevice& device, const Spec& spec) : Conv2d(spec), device_(d
   pointwise_ = p.kernel == 1 && p.stride == 1 && p.pad == 0;
   name_ = pointwise_ ? "conv2d_pointwise" : "conv2d_rows";
   const std::size_t plane = std::size_t(os.height) * std::size_t(os.width);
-  int vec = 1, unroll = 1, outs = 1;
+  int vec = 1, unroll = 1, outs = 1, rows = 1;
   if (pointwise_) {
     vec = t.vec;
     unroll = t.unroll;
@@ -78,10 +84,11 @@ ClConv2d::ClConv2d(ClDevice& device, const Spec& spec) : Conv2d(spec), device_(d
     // Vectors no wider than the output row (a depthwise 8x8 layer: 8 lanes, not 16 with 8 dropped).
     vec = int(std::min<std::size_t>(std::size_t(t.vec), floor_pow2(std::size_t(os.width))));
     outs = std::min(kRowOuts, per_group_out);
+    rows = std::min(std::clamp(kRowAccumulators / outs, 1, 8), p.out_height());
   }
   out_blocks_ = cl_uint((per_group_out + outs - 1) / outs);
   items_ = cl_uint(os.count) * cl_uint(p.groups) * out_blocks_;
-  const std::string options = "-DAQV_VEC=" + str(vec) + " -DAQV_UNROLL=" + str(unroll) + " -DAQV_OUTS=" + str(outs) +
+  const std::string options = "-DAQV_VEC=" + str(vec) + " -DAQV_UNROLL=" + str(unroll) + " -DAQV_OUTS=" + str(outs) + " -DAQV_ROWS=" + str(rows) +
                               " -DAQV_K=" + str(p.kernel) + " -DAQV_S=" + str(p.stride) + " -DAQV_P=" + str(p.pad) +
                               " -DAQV_ACT=" + str(int(p.activation)) + " -DAQV_RESIDUAL=" + str(p.residual ? 1 : 0);
   kernel_ = device.create_kernel(device.program("conv2d", options), name_);
@@ -92,7 +99,8 @@ ClConv2d::ClConv2d(ClDevice& device, const Spec& spec) : Conv2d(spec), device_(d
     plan_local({x_blocks_, items_, 1}, std::size_t(per_group_in) * std::size_t(outs * unroll), max_local);
   } else {
     x_blocks_ = cl_uint((std::size_t(os.width) + std::size_t(vec) - 1) / std::size_t(vec));
-    plan_local({x_blocks_, std::size_t(os.height), items_}, std::size_t(per_group_in * p.kernel * p.kernel * outs), max_local);
+    y_blocks_ = cl_uint((os.height + rows - 1) / rows);
+    plan_local({x_blocks_, y_blocks_, items_}, std::size_t(per_group_in * p.kernel * p.kernel * outs * rows), max_local);
   }
 }
 
@@ -141,7 +149,7 @@ void ClConv2d::record(Stream& stream, const DeviceTensor& input, const DeviceTen
     s.dispatch(name_, kernel, 2, global_, local_);
   } else {
     set_args(kernel, name_, in, w, b, r, o, in_channels, out_channels, groups, per_group_in, per_group_out, out_blocks_,
-             cl_uint(p.in_height), cl_uint(p.in_width), cl_uint(p.out_height()), cl_uint(p.out_width()), x_blocks_, items_);
+             cl_uint(p.in_height), cl_uint(p.in_width), cl_uint(p.out_height()), cl_uint(p.out_width()), x_blocks_, y_blocks_, items_);
     s.dispatch(name_, kernel, 3, global_, local_);
   }
 }
