@@ -7,7 +7,8 @@
 // - "conv2d_rows" (everything else: the stem, depthwise 3x3 / 5x5, strided and padded layers): a
 //   work-item takes a vector of consecutive outputs of a few output rows for kRowOuts output channels of
 //   one group (1 for depthwise layers), loading each input row's tap vectors once for all the output
-//   rows that use them: one vector load inside the row, lane by lane at its borders.
+//   rows that use them: one vector load per tap inside the row; work-items at a border (padding, a row's
+//   last block) stage each input row's span in private memory, zeros outside, in rolled loops.
 // CPU devices such as PoCL (tuning vec > 1) run a work-group as a loop on one core: vectors of
 // tuning.vec lanes (fewer for narrow outputs), work-groups of about kGroupTerms vector multiply-adds.
 // GPUs (vec = 1) get one output position per work-item in the tuning's per-pixel work-groups.
@@ -88,8 +89,9 @@ ClConv2d::ClConv2d(ClDevice& device, const Spec& spec) : Conv2d(spec), device_(d
   }
   out_blocks_ = cl_uint((per_group_out + outs - 1) / outs);
   items_ = cl_uint(os.count) * cl_uint(p.groups) * out_blocks_;
-  const std::string options = "-DAQV_VEC=" + str(vec) + " -DAQV_UNROLL=" + str(unroll) + " -DAQV_OUTS=" + str(outs) + " -DAQV_ROWS=" + str(rows) +
-                              " -DAQV_K=" + str(p.kernel) + " -DAQV_S=" + str(p.stride) + " -DAQV_P=" + str(p.pad) +
+  const std::string options = "-DAQV_VEC=" + str(vec) + " -DAQV_UNROLL=" + str(unroll) + " -DAQV_OUTS=" + str(outs) +
+                              " -DAQV_ROWS=" + str(rows) + " -DAQV_K=" + str(p.kernel) + " -DAQV_S=" + str(p.stride) +
+                              " -DAQV_P=" + str(p.pad) +
                               " -DAQV_ACT=" + str(int(p.activation)) + " -DAQV_RESIDUAL=" + str(p.residual ? 1 : 0);
   kernel_ = device.create_kernel(device.program("conv2d", options), name_);
   const std::size_t max_local = device.max_work_group(kernel_.get());
@@ -149,7 +151,8 @@ void ClConv2d::record(Stream& stream, const DeviceTensor& input, const DeviceTen
     s.dispatch(name_, kernel, 2, global_, local_);
   } else {
     set_args(kernel, name_, in, w, b, r, o, in_channels, out_channels, groups, per_group_in, per_group_out, out_blocks_,
-             cl_uint(p.in_height), cl_uint(p.in_width), cl_uint(p.out_height()), cl_uint(p.out_width()), x_blocks_, y_blocks_, items_);
+             cl_uint(p.in_height), cl_uint(p.in_width), cl_uint(p.out_height()), cl_uint(p.out_width()), x_blocks_, y_blocks_,
+             items_);
     s.dispatch(name_, kernel, 3, global_, local_);
   }
 }
