@@ -293,7 +293,7 @@ void write_tracking_sequence(const fs::path& root, int frames) {
 
 TEST_F(Cli, TrackWritesABoxPerFrameStartingWithTheInitialBox) {
   write_tracking_sequence(dir / "seq", 20);
-  const auto r = run("track " + (dir / "seq").string() + " --init 12.5,30,16,16 --backend cpu -q --boxes " +
+  const auto r = run("track " + (dir / "seq").string() + " --init 12.5,30,16,16 --tracker fct --backend cpu -q --boxes " +
                      (dir / "boxes.txt").string() + " --json " + (dir / "track.jsonl").string());
   ASSERT_EQ(r.code, 0) << r.output;
   std::ifstream boxes(dir / "boxes.txt");
@@ -409,7 +409,7 @@ TEST_F(Cli, BadTrackInputsAreClearErrors) {
 
 TEST_F(Cli, EvalTrackScoresOtbSequencesAndWritesPlots) {
   write_tracking_sequence(dir / "seq", 20);
-  const auto r = run("eval track " + (dir / "seq").string() + " --backend cpu --kalman imm --plots " + (dir / "plots").string());
+  const auto r = run("eval track " + (dir / "seq").string() + " --tracker fct --backend cpu --kalman imm --plots " + (dir / "plots").string());
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("aquavis fct+kalman(imm)"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("aquavis fct (no prediction)"), std::string::npos) << r.output;
@@ -504,14 +504,14 @@ TEST_F(Cli, EvalTrackSeedsScoresTheMeanOfOneRunPerSeedAndTheAblationSeedBySeed) 
   const std::string with = "aquavis fct+kalman(imm)", without = "aquavis fct (no prediction)";
   double single_with = 0, single_without = 0;
   for (int seed : {5, 6}) {
-    const auto r = run("eval track " + seq + " --backend cpu --kalman imm --seed " + std::to_string(seed));
+    const auto r = run("eval track " + seq + " --tracker fct --backend cpu --kalman imm --seed " + std::to_string(seed));
     ASSERT_EQ(r.code, 0) << r.output;
     ASSERT_GE(auc_of(r.output, "fish", with), 0.0) << r.output;  // -1: no such row
     ASSERT_GE(auc_of(r.output, "fish", without), 0.0) << r.output;
     single_with += auc_of(r.output, "fish", with) / 2;
     single_without += auc_of(r.output, "fish", without) / 2;
   }
-  const auto r = run("eval track " + seq + " --backend cpu --kalman imm --seed 5 --seeds 2");
+  const auto r = run("eval track " + seq + " --tracker fct --backend cpu --kalman imm --seed 5 --seeds 2");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("the mean of 2 runs, seeds 5..6"), std::string::npos) << r.output;
   EXPECT_NEAR(auc_of(r.output, "fish", with), single_with, 0.0011) << r.output;  // printed to 3 decimals
@@ -549,7 +549,7 @@ TEST_F(Cli, EvalTrackSplitKeepsOneSetAndSummarisesEachSetWithItsSpread) {
   for (const char* name : {"Crossing", "Girl", "fish"})
     ASSERT_EQ(run("scene " + (dir / name).string() + " --frames 12 --width 160 --height 120 --speed 2").code, 0);
   const std::string seqs = (dir / "Crossing").string() + " " + (dir / "Girl").string() + " " + (dir / "fish").string();
-  auto r = run("eval track " + seqs + " --backend cpu --split tuning");
+  auto r = run("eval track " + seqs + " --tracker fct --backend cpu --split tuning");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("Crossing      tuning"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("Girl          "), std::string::npos) << r.output;
@@ -557,7 +557,7 @@ TEST_F(Cli, EvalTrackSplitKeepsOneSetAndSummarisesEachSetWithItsSpread) {
   EXPECT_EQ(r.output.find("validation: "), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("all: "), std::string::npos) << "one set: no 'all' summary\n" << r.output;
 
-  r = run("eval track " + seqs + " --backend cpu --models cv,off --json " + (dir / "e.json").string() + " --markdown " +
+  r = run("eval track " + seqs + " --tracker fct --backend cpu --models cv,off --json " + (dir / "e.json").string() + " --markdown " +
           (dir / "e.md").string());
   ASSERT_EQ(r.code, 0) << r.output;
   for (const char* line : {"tuning: 1 sequences (Crossing)", "validation: 1 sequences (Girl)", "other: 1 sequences (fish)",
@@ -594,7 +594,7 @@ TEST_F(Cli, EvalTrackSplitKeepsOneSetAndSummarisesEachSetWithItsSpread) {
   EXPECT_NE(r.output.find("Girl, Deer"), std::string::npos) << "names what the set holds\n" << r.output;
   EXPECT_EQ(run("eval track " + seqs + " --backend cpu --split test").code, 2);
   EXPECT_EQ(run("eval track " + seqs + " --backend cpu --models cv,fast").code, 2);
-  r = run("eval track " + (dir / "fish").string() + " --backend cpu --models cv --set track.kalman.gate=6");
+  r = run("eval track " + (dir / "fish").string() + " --tracker fct --backend cpu --models cv --set track.kalman.gate=6");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("aquavis fct+kalman(cv, gate 6)"), std::string::npos) << r.output;
 }

@@ -163,9 +163,20 @@ TEST_F(Run, BadConfigurationsNameTheFileAndTheKey) {
 }
 
 TEST_F(Run, TheTrackerIsAChoiceThatRejectsUnknownNames) {
-  auto r = run_aquavis("run -q --backend cpu --frames 20 --tracker fct --json " + (dir / "fct.jsonl").string());
+  // The default: the learned tracker, named in the log and on every tracked JSON line.
+  auto r = run_aquavis("run -q --backend cpu --frames 20 --json " + (dir / "nano.jsonl").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "tracker: nano (")) << r.output;
+  const auto nano = json_lines(dir / "nano.jsonl");
+  EXPECT_GT(count_modes(nano, "track"), 0);
+  for (const auto& line : nano) {
+    if (line["track"].is_null()) continue;
+    EXPECT_EQ(line["track"]["tracker"].get<std::string>().rfind("nano (", 0), 0u) << line;
+  }
+  r = run_aquavis("run -q --backend cpu --frames 20 --tracker fct --json " + (dir / "fct.jsonl").string());
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_GT(count_modes(json_lines(dir / "fct.jsonl"), "track"), 0);
+  EXPECT_EQ(json_lines(dir / "fct.jsonl").back()["track"]["tracker"], "fct");
   r = run_aquavis("run -q --backend cpu --frames 20 --tracker siam --json " + (dir / "siam.jsonl").string());
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_GT(count_modes(json_lines(dir / "siam.jsonl"), "track"), 0);

@@ -97,6 +97,8 @@ class Pipeline {
   // Throws Error(invalid_argument) when a frame's size or channels differ from the first frame's.
   PipelineFrame process(ConstImageView frame, double t);
   PipelineMode mode() const { return mode_; }
+  // Tracker::describe() of the tracker the pipeline wakes: "nano (OpenCV DNN on the CPU)", "fct", ...
+  const std::string& tracker_name() const { return tracker_name_; }
   // The detector's region of interest (255 inside, 0 outside, the frame's size); see Detector::set_roi.
   void set_roi(ConstImageView roi);
   // The last detection (its mask when params.detect.download_mask); from the last frame with detected = true.

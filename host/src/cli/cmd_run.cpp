@@ -128,6 +128,7 @@ struct RunCommand {
       return p;
     };
     std::unique_ptr<Pipeline> pipeline = start_pipeline();
+    spdlog::info("tracker: {}", pipeline->tracker_name());
 
     RunStats stats;
     SceneScore score;

@@ -50,6 +50,7 @@ struct TrackCommand {
     LineFile boxes_out = boxes.empty() ? LineFile() : LineFile(boxes), json_out = json.empty() ? LineFile() : LineFile(json);
     auto dev = device.open();
     auto tracker = track.make(*dev);
+    spdlog::info("tracker: {}", tracker->describe());
     int lost_frames = 0;
     std::optional<TrackResult> last;  // the last frame's result, with the box written for it
     auto write = [&](int n, const TrackResult& r, bool corrupt) {
