@@ -543,6 +543,32 @@ TEST_F(Cli, EvalTrackRunsNanoOnceWithoutAnAblation) {
   EXPECT_EQ(r.output.find("ablation over"), std::string::npos) << r.output;
 }
 
+TEST_F(Cli, EvalTrackVotProtocolScoresAccuracyFailuresAndEaoForEveryTracker) {
+  ASSERT_EQ(run("scene " + (dir / "fish").string() + " --frames 30 --width 160 --height 120 --speed 2").code, 0);
+  auto r = run("eval track " + (dir / "fish").string() + " --tracker fct --backend cpu --protocol vot --anchors --json " +
+               (dir / "v.json").string() + " --markdown " + (dir / "v.md").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("VOT reset-based protocol: re-initialised 5 frames after a failure, 10-frame burn-in"), std::string::npos)
+      << r.output;
+  std::ifstream in(dir / "v.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["protocol"], "vot");
+  const auto& runs = j["sequences"][0]["runs"];
+  ASSERT_EQ(runs.size(), 4u) << "fct (no prediction by default: no ablation row), MIL, KCF, CSRT";
+  for (const auto& run : runs) {
+    EXPECT_EQ(run["vot"]["frames"], 30) << run;
+    EXPECT_GE(run["vot"]["failures"].get<int>(), 0) << run;
+    // An IoU, or null when every tracked frame fell in a burn-in (FCT and MIL fail often on this small fish).
+    if (!run["vot"]["accuracy"].is_null()) {
+      EXPECT_LE(run["vot"]["accuracy"].get<double>(), 1.0) << run;
+    }
+  }
+  EXPECT_GT(runs[3]["vot"]["accuracy"].get<double>(), 0.5) << "CSRT holds the fish: " << runs[3];
+  EXPECT_TRUE(fs::exists(dir / "v.md"));
+  EXPECT_EQ(run("eval track " + (dir / "fish").string() + " --tracker fct --backend cpu --protocol vot --seeds 3").code, 2);
+  EXPECT_EQ(run("eval track " + (dir / "fish").string() + " --backend cpu --protocol eao").code, 2);
+}
+
 // The split is matched by folder name: synthetic scenes written as "Crossing" (tuning) and "Girl"
 // (validation), beside one outside the split, need no data set.
 TEST_F(Cli, EvalTrackSplitKeepsOneSetAndSummarisesEachSetWithItsSpread) {

@@ -1,6 +1,7 @@
 // aquavis eval track SEQ_DIR...: OTB-style scores of the tracker (and, without motion prediction, the
 // ablation), optionally beside OpenCV's MIL, KCF and CSRT on the same frames in the same run; success and
-// precision plots. Frames are decoded before timing, so fps is the tracker's own speed. Sequences of the
+// precision plots. --protocol vot drives every tracker by VOT's reset-based protocol instead (aquavis/vot.hpp:
+// accuracy, failures, robustness, EAO). Frames are decoded before timing, so fps is the tracker's own speed. Sequences of the
 // fixed tuning / validation split (aquavis/tracking_split.hpp) are summarised per set, with the spread of
 // the per-sequence AUCs, so that a default chosen on one set is seen on the other.
 #include <fmt/format.h>
@@ -19,6 +20,7 @@
 #include "aquavis/otb.hpp"
 #include "aquavis/pipeline.hpp"
 #include "aquavis/tracking_split.hpp"
+#include "aquavis/vot.hpp"
 #include "cli_common.hpp"
 #include "track_options.hpp"
 
@@ -30,6 +32,16 @@ struct Run {
   otb::Scores scores;
   double fps = 0;
   std::vector<double> seed_aucs;  // aquavis's trackers: the AUC of each --seeds run, in seed order
+  std::vector<vot::Frame> vot;    // --protocol vot: the run's frames (scores: vot::score)
+};
+
+enum class Protocol { otb, vot };
+
+// A tracker as the protocols drive it: (re)started on frame i with a box, then a box per frame, or
+// nullopt when it reports the target lost.
+struct Driven {
+  std::function<void(std::size_t, const Box&)> init;
+  std::function<std::optional<Box>(std::size_t)> update;
 };
 
 std::vector<HostImage> read_frames(const otb::Sequence& seq) {
@@ -40,22 +52,33 @@ std::vector<HostImage> read_frames(const otb::Sequence& seq) {
   return frames;
 }
 
-// Times `step(i)` over frames 1..n-1 after `start()` on frame 0; step returns the box or nullopt (lost).
-Run run_tracker(const std::string& name, const otb::Sequence& seq, std::size_t n, const std::function<void()>& start,
-                const std::function<std::optional<Box>(std::size_t)>& step) {
+// OTB: one pass, started on frame 0, timed over frames 1..n-1. VOT: the reset-based protocol over frames
+// 0..n-1, timed whole (re-initialisations included).
+Run run_tracker(const std::string& name, const otb::Sequence& seq, std::size_t n, const Driven& tracker, Protocol protocol) {
+  Run run{name, {}, 0, {}, {}};
+  if (protocol == Protocol::vot) {
+    const std::vector<std::optional<Box>> truth(seq.truth.begin(), seq.truth.begin() + std::ptrdiff_t(n));
+    const auto t0 = std::chrono::steady_clock::now();
+    run.vot = vot::run(truth, tracker.init, tracker.update);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    run.fps = seconds > 0 ? double(n) / seconds : 0.0;
+    return run;
+  }
   std::vector<std::optional<Box>> boxes(n);
   boxes[0] = seq.truth[0];
-  start();
+  tracker.init(0, *seq.truth[0]);
   const auto t0 = std::chrono::steady_clock::now();
-  for (std::size_t i = 1; i < n; ++i) boxes[i] = step(i);
+  for (std::size_t i = 1; i < n; ++i) boxes[i] = tracker.update(i);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return {name, otb::score(boxes, seq.truth), seconds > 0 ? double(n - 1) / seconds : 0.0, {}};
+  run.scores = otb::score(boxes, seq.truth);
+  run.fps = seconds > 0 ? double(n - 1) / seconds : 0.0;
+  return run;
 }
 
 // The mean of several runs' scores, each weighing the same (success and precision curves point by point),
 // with the frames they scored between them; their median fps.
 Run mean_of(const std::vector<Run>& runs) {
-  Run m{runs.at(0).tracker, {}, 0, {}};
+  Run m{runs.at(0).tracker, {}, 0, {}, {}};
   m.scores.success.assign(21, 0.0);
   m.scores.precision.assign(51, 0.0);
   const double share = 1.0 / double(runs.size());
@@ -87,12 +110,13 @@ struct SetSummary {
   std::vector<Run> mean;               // per tracker, in the runs' order
   std::vector<otb::Spread> auc;        // per tracker: the spread of the per-sequence AUCs
   std::string ablation;                // "" without an ablation
+  std::vector<vot::Scores> vot;        // --protocol vot: per tracker, over the set's sequences
 };
 
 struct EvalTrackCommand {
   std::vector<std::string> roots;
   bool anchors = false;
-  std::string plots, split = "all", json, markdown;
+  std::string plots, split = "all", json, markdown, protocol_name = "otb";
   std::vector<std::string> models, sets;
   int frame_step = 1;
   int seeds = 1;
@@ -107,6 +131,7 @@ struct EvalTrackCommand {
     return p;
   }
   std::uint32_t first_seed() const { return params().track.seed; }
+  Protocol protocol() const { return protocol_name == "vot" ? Protocol::vot : Protocol::otb; }
 
   // The nano tracker has no motion model (--kalman does nothing there): one run, no ablation.
   bool has_motion_model() const { return params().tracker != TrackerKind::nano; }
@@ -189,10 +214,15 @@ struct EvalTrackCommand {
         p.track.kalman = model;
         p.track.seed = base.track.seed + std::uint32_t(k);
         auto tracker = make_tracker(dev, p);
-        per_seed.push_back(run_tracker(name, seq, n, [&] { tracker->init(frames[0].view(), *seq.truth[0]); }, [&](std::size_t i) {
-          const TrackResult r = tracker->update(frames[i].view());
-          return r.state == TrackState::lost ? std::nullopt : std::optional<Box>(r.box);
-        }));
+        const Driven driven{[&](std::size_t i, const Box& b) { tracker->init(frames[i].view(), b); }, [&](std::size_t i) {
+                              const TrackResult r = tracker->update(frames[i].view());
+                              return r.state == TrackState::lost ? std::nullopt : std::optional<Box>(r.box);
+                            }};
+        per_seed.push_back(run_tracker(name, seq, n, driven, protocol()));
+      }
+      if (protocol() == Protocol::vot) {  // one seed (run() checks)
+        runs.push_back(per_seed[0]);
+        return;
       }
       runs.push_back(mean_of(per_seed));
       for (const Run& r : per_seed) runs.back().seed_aucs.push_back(r.scores.auc);
@@ -204,14 +234,16 @@ struct EvalTrackCommand {
           {"opencv KCF", [] { return cv::TrackerKCF::create(); }},
           {"opencv CSRT", [] { return cv::TrackerCSRT::create(); }}};
       for (const auto& [name, make] : opencv) {
-        cv::Ptr<cv::Tracker> t = make();
+        cv::Ptr<cv::Tracker> t;
         bool warned = false;
-        const Box& b = *seq.truth[0];
+        // A fresh tracker at every (re-)initialisation: OpenCV's keep state from their last init.
+        const auto start = [&, make = make](std::size_t i, const Box& b) {
+          t = make();
+          t->init(as_mat(frames[i]),
+                  cv::Rect(int(std::lround(b.x)), int(std::lround(b.y)), int(std::lround(b.w)), int(std::lround(b.h))));
+        };
         runs.push_back(run_tracker(name, seq, n,
-                                   [&] {
-                                     t->init(as_mat(frames[0]), cv::Rect(int(std::lround(b.x)), int(std::lround(b.y)),
-                                                                         int(std::lround(b.w)), int(std::lround(b.h))));
-                                   },
+                                   {start,
                                    [&](std::size_t i) {
                                      cv::Rect r;
                                      // OpenCV's trackers may throw on a box that drifted off the frame
@@ -224,7 +256,8 @@ struct EvalTrackCommand {
                                        return std::optional<Box>();
                                      }
                                      return std::optional<Box>(Box{double(r.x), double(r.y), double(r.width), double(r.height)});
-                                   }));
+                                   }},
+                                   protocol()));
       }
     }
     return runs;
@@ -237,7 +270,7 @@ struct EvalTrackCommand {
 
   // The sequences of `set` ("all": every one), their mean per tracker, the spread of their AUCs and the ablation.
   SetSummary summarise(const std::string& set, const std::vector<otb::Sequence>& sequences, const std::vector<std::vector<Run>>& all) const {
-    SetSummary out{set, {}, {}, {}, {}};
+    SetSummary out{set, {}, {}, {}, {}, {}};
     std::vector<const std::vector<Run>*> of_set;
     for (std::size_t s = 0; s < sequences.size(); ++s)
       if (set == "all" || set_of(sequences[s]) == set) {
@@ -251,9 +284,22 @@ struct EvalTrackCommand {
         of_tracker.push_back((*runs)[t]);
         aucs.push_back((*runs)[t].scores.auc);
       }
+      if (protocol() == Protocol::vot) {
+        std::vector<std::vector<vot::Frame>> frames;
+        std::vector<double> fps;
+        for (const Run& r : of_tracker) {
+          frames.push_back(r.vot);
+          fps.push_back(r.fps);
+        }
+        std::sort(fps.begin(), fps.end());
+        out.mean.push_back({of_tracker[0].tracker, {}, fps[fps.size() / 2], {}, {}});
+        out.vot.push_back(vot::score(frames));
+        continue;
+      }
       out.mean.push_back(mean_of(of_tracker));
       out.auc.push_back(otb::spread(aucs));
     }
+    if (protocol() == Protocol::vot) return out;
     const auto ms = kalman_models();
     const auto off = std::find(ms.begin(), ms.end(), KalmanModel::off);
     if (ms.size() > 1 && ms[0] != KalmanModel::off && off != ms.end() && !all[0][0].seed_aucs.empty())
@@ -261,7 +307,14 @@ struct EvalTrackCommand {
     return out;
   }
 
+  static nlohmann::json vot_json(const vot::Scores& v) {
+    auto number = [](double x) { return std::isnan(x) ? nlohmann::json(nullptr) : nlohmann::json(x); };  // NaN: none
+    return {{"accuracy", number(v.accuracy)}, {"accuracy_frames", v.accuracy_frames}, {"failures", v.failures},
+            {"robustness", v.robustness}, {"frames", v.frames}, {"eao", number(v.eao)}};
+  }
+
   static nlohmann::json scores_json(const Run& r) {
+    if (!r.vot.empty()) return {{"tracker", r.tracker}, {"fps", r.fps}, {"vot", vot_json(vot::score(r.vot))}};
     return {{"tracker", r.tracker}, {"frames", r.scores.frames}, {"success_rate", r.scores.success_rate}, {"auc", r.scores.auc},
             {"precision20", r.scores.precision20}, {"mean_centre_error", r.scores.mean_centre_error}, {"fps", r.fps},
             {"seed_aucs", r.seed_aucs}};
@@ -270,7 +323,7 @@ struct EvalTrackCommand {
   nlohmann::json to_json(const std::vector<otb::Sequence>& sequences, const std::vector<std::vector<Run>>& all,
                          const std::vector<SetSummary>& summaries) const {
     nlohmann::json j{{"seeds", seeds}, {"first_seed", first_seed()}, {"frame_step", frame_step}, {"split", split},
-                     {"sequences", nlohmann::json::array()}, {"sets", nlohmann::json::array()}};
+                     {"protocol", protocol_name}, {"sequences", nlohmann::json::array()}, {"sets", nlohmann::json::array()}};
     for (std::size_t s = 0; s < sequences.size(); ++s) {
       nlohmann::json runs = nlohmann::json::array();
       for (const Run& r : all[s]) runs.push_back(scores_json(r));
@@ -279,6 +332,10 @@ struct EvalTrackCommand {
     for (const SetSummary& m : summaries) {
       nlohmann::json trackers = nlohmann::json::array();
       for (std::size_t t = 0; t < m.mean.size(); ++t) {
+        if (!m.vot.empty()) {
+          trackers.push_back({{"tracker", m.mean[t].tracker}, {"fps_median", m.mean[t].fps}, {"vot", vot_json(m.vot[t])}});
+          continue;
+        }
         nlohmann::json row = scores_json(m.mean[t]);
         row.erase("seed_aucs");
         row["fps_median"] = row["fps"];
@@ -298,6 +355,7 @@ struct EvalTrackCommand {
     std::string md = seeds > 1 ? fmt::format("aquavis rows: the mean of {} runs, seeds {}..{}.\n\n", seeds, first_seed(),
                                              first_seed() + std::uint32_t(seeds - 1))
                                : std::string();
+    if (protocol() == Protocol::vot) return vot_markdown(sequences, all, summaries);
     for (const SetSummary& m : summaries) {
       md += fmt::format("### {} ({} sequences: {})\n\n", m.set, m.sequences.size(), fmt::join(m.sequences, ", "));
       md += "| tracker | mean AUC | AUC min | AUC max | AUC sd | SR > 0.5 | P @ 20 px | CLE px | fps (median) |\n";
@@ -324,6 +382,35 @@ struct EvalTrackCommand {
     return md;
   }
 
+  static std::string vot_markdown(const std::vector<otb::Sequence>& sequences, const std::vector<std::vector<Run>>& all,
+                                  const std::vector<SetSummary>& summaries) {
+    std::string md = fmt::format("VOT reset-based protocol: re-initialised {} frames after a failure, {}-frame burn-in, EAO over "
+                                 "lengths {}..{}; R = failures per 100 frames.\n\n",
+                                 vot::kSkipFrames, vot::kBurnIn, vot::kEaoLow, vot::kEaoHigh);
+    for (const SetSummary& m : summaries) {
+      md += fmt::format("### {} ({} sequences: {})\n\n", m.set, m.sequences.size(), fmt::join(m.sequences, ", "));
+      md += "| tracker | accuracy | failures | R | EAO | fps (median) |\n|---|--:|--:|--:|--:|--:|\n";
+      for (std::size_t t = 0; t < m.mean.size(); ++t)
+        md += fmt::format("| {} | {:.3f} | {} | {:.2f} | {:.3f} | {:.1f} |\n", m.mean[t].tracker, m.vot[t].accuracy, m.vot[t].failures,
+                          m.vot[t].robustness, m.vot[t].eao, m.mean[t].fps);
+      md += "\n";
+    }
+    md += "### Accuracy (failures) per sequence\n\n| sequence | set |";
+    for (const Run& r : all[0]) md += " " + r.tracker + " |";
+    md += "\n|---|---|";
+    for (std::size_t t = 0; t < all[0].size(); ++t) md += "--:|";
+    md += "\n";
+    for (std::size_t s = 0; s < sequences.size(); ++s) {
+      md += "| " + sequences[s].name + " | " + set_of(sequences[s]) + " |";
+      for (const Run& r : all[s]) {
+        const vot::Scores v = vot::score(r.vot);
+        md += fmt::format(" {:.3f} ({}) |", v.accuracy, v.failures);
+      }
+      md += "\n";
+    }
+    return md;
+  }
+
   static void write(const std::string& path, const std::string& text) {
     std::ofstream out(path, std::ios::binary);
     out << text;
@@ -334,6 +421,10 @@ struct EvalTrackCommand {
     const PipelineParams p = params();
     if (seeds > 1 && p.tracker != TrackerKind::fct)
       throw Error(ErrorKind::invalid_argument, "--seeds: only the fct tracker draws random features; siam gives the same boxes every run");
+    if (protocol_name != "otb" && protocol_name != "vot")
+      throw Error(ErrorKind::invalid_argument, "--protocol: '" + protocol_name + "' is not otb or vot");
+    if (protocol() == Protocol::vot && (seeds > 1 || !plots.empty()))
+      throw Error(ErrorKind::invalid_argument, "--protocol vot: scores one run per tracker, with no OTB plots (--seeds and --plots are OTB's)");
     const auto chosen = otb::parse_split(split);
     if (!chosen) throw Error(ErrorKind::invalid_argument, "--split: '" + split + "' is not all, tuning or validation");
     (void)kalman_models();  // a bad --models name fails before any frame is read
@@ -357,12 +448,26 @@ struct EvalTrackCommand {
       std::printf("aquavis %s has no motion model: one run, no \"(no prediction)\" ablation row (--kalman and --models do not apply)\n",
                   config_value(p, "track.tracker").c_str());
     if (seeds > 1) std::printf("aquavis rows: the mean of %d runs, seeds %u..%u\n", seeds, first_seed(), first_seed() + std::uint32_t(seeds - 1));
-    std::printf("%-13s %-11s %-36s %7s %7s %7s %8s %9s\n", "sequence", "set", "tracker", "SR>0.5", "AUC", "P@20", "CLE px", "fps");
+    const bool by_vot = protocol() == Protocol::vot;
+    if (by_vot)
+      std::printf("VOT reset-based protocol: re-initialised %d frames after a failure, %d-frame burn-in, EAO over lengths %d..%d\n",
+                  vot::kSkipFrames, vot::kBurnIn, vot::kEaoLow, vot::kEaoHigh);
+    if (by_vot)
+      std::printf("%-13s %-11s %-36s %7s %8s %7s %9s\n", "sequence", "set", "tracker", "A", "failures", "R", "fps");
+    else
+      std::printf("%-13s %-11s %-36s %7s %7s %7s %8s %9s\n", "sequence", "set", "tracker", "SR>0.5", "AUC", "P@20", "CLE px", "fps");
     for (const auto& seq : sequences) {
       all.push_back(evaluate(seq, *dev));
-      for (const auto& r : all.back())
-        std::printf("%-13s %-11s %-36s %7.3f %7.3f %7.3f %8.1f %9.1f\n", seq.name.c_str(), set_of(seq).c_str(), r.tracker.c_str(),
-                    r.scores.success_rate, r.scores.auc, r.scores.precision20, r.scores.mean_centre_error, r.fps);
+      for (const auto& r : all.back()) {
+        if (by_vot) {
+          const vot::Scores v = vot::score(r.vot);
+          std::printf("%-13s %-11s %-36s %7.3f %8d %7.2f %9.1f\n", seq.name.c_str(), set_of(seq).c_str(), r.tracker.c_str(), v.accuracy,
+                      v.failures, v.robustness, r.fps);
+        } else {
+          std::printf("%-13s %-11s %-36s %7.3f %7.3f %7.3f %8.1f %9.1f\n", seq.name.c_str(), set_of(seq).c_str(), r.tracker.c_str(),
+                      r.scores.success_rate, r.scores.auc, r.scores.precision20, r.scores.mean_centre_error, r.fps);
+        }
+      }
       if (!plots.empty()) {
         std::vector<otb::Curve> curves;
         for (const auto& r : all.back()) curves.push_back({r.tracker, r.scores});
@@ -379,6 +484,13 @@ struct EvalTrackCommand {
     if (summaries.size() > 1) summaries.push_back(summarise("all", sequences, all));
     for (const SetSummary& m : summaries) {
       std::printf("%s: %zu sequences (%s)\n", m.set.c_str(), m.sequences.size(), fmt::format("{}", fmt::join(m.sequences, ", ")).c_str());
+      if (by_vot) {
+        std::printf("%-13s %-36s %7s %8s %7s %7s %9s\n", ("mean " + m.set).c_str(), "", "A", "failures", "R", "EAO", "fps med");
+        for (std::size_t t = 0; t < m.mean.size(); ++t)
+          std::printf("%-13s %-36s %7.3f %8d %7.2f %7.3f %9.1f\n", ("mean " + m.set).c_str(), m.mean[t].tracker.c_str(), m.vot[t].accuracy,
+                      m.vot[t].failures, m.vot[t].robustness, m.vot[t].eao, m.mean[t].fps);
+        continue;
+      }
       std::printf("%-13s %-36s %7s %7s %7s %8s %9s %7s %7s %7s\n", ("mean " + m.set).c_str(), "", "SR>0.5", "AUC", "P@20", "CLE px",
                   "fps med", "AUC min", "max", "sd");
       for (std::size_t t = 0; t < m.mean.size(); ++t) {
@@ -404,7 +516,7 @@ struct EvalTrackCommand {
 
 void add_eval_track_command(CLI::App& eval) {
   auto state = std::make_shared<EvalTrackCommand>();
-  auto* cmd = eval.add_subcommand("track", "OTB success/precision of the tracker on OTB or VOT sequences");
+  auto* cmd = eval.add_subcommand("track", "OTB success/precision (or VOT accuracy/robustness/EAO) of the tracker on OTB or VOT sequences");
   cmd->add_option("SEQ_DIR", state->roots, "sequence folders: img/ + groundtruth_rect.txt (OTB) or groundtruth.txt (VOT)")->required();
   cmd->add_flag("--anchors", state->anchors, "also run OpenCV's MIL, KCF and CSRT on the same frames");
   cmd->add_option("--split", state->split,
@@ -419,6 +531,10 @@ void add_eval_track_command(CLI::App& eval) {
   cmd->add_option("--json", state->json, "write every score, per sequence and per set, as JSON");
   cmd->add_option("--markdown", state->markdown, "write the per-set summaries and the AUC per sequence as markdown tables");
   cmd->add_option("--plots", state->plots, "folder for success and precision plots (PNG), per sequence and overall");
+  cmd->add_option("--protocol", state->protocol_name,
+                  "otb: one pass from the first frame, success and precision; vot: VOT's reset-based protocol (re-initialised 5 "
+                  "frames after a failure, 10-frame burn-in): accuracy, failures, robustness (failures per 100 frames), EAO")
+      ->capture_default_str();
   cmd->add_option("--frame-step", state->frame_step, "track every N-th frame only (a robot at 1/N of the frame rate)")
       ->check(CLI::Range(1, 30))->capture_default_str();
   cmd->add_option("--seeds", state->seeds, "FCT: score the mean of N runs, seeds --seed .. --seed + N - 1 (its features are random)")
