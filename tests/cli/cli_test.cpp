@@ -407,6 +407,56 @@ TEST_F(Cli, BadTrackInputsAreClearErrors) {
   EXPECT_EQ(r.code, 3) << r.output;
 }
 
+// A CDnet-layout sequence numbered from `first` (SBI numbers from 0), a bright square sliding over a
+// textured background; frames [first + warmup, first + frames) scored, no ROI.bmp (the whole frame).
+void write_detection_sequence(const fs::path& root, int first, int frames, int warmup) {
+  fs::create_directories(root / "input");
+  fs::create_directories(root / "groundtruth");
+  const auto bg = aquavis::test::natural_image(96, 72, 3, 7);
+  for (int i = 0; i < frames; ++i) {
+    cv::Mat img = cv::Mat(72, 96, CV_8UC3, const_cast<std::uint8_t*>(bg.bytes.data())).clone(), gt(72, 96, CV_8UC1, cv::Scalar(0));
+    const cv::Rect box(8 + 3 * i, 20, 16, 16);
+    img(box).setTo(cv::Scalar(250, 250, 250));
+    gt(box).setTo(255);
+    char name[32];
+    std::snprintf(name, sizeof name, "%06d", first + i);
+    cv::imwrite((root / "input" / (std::string("in") + name + ".png")).string(), img);
+    cv::imwrite((root / "groundtruth" / (std::string("gt") + name + ".png")).string(), gt);
+  }
+  std::ofstream(root / "temporalROI.txt") << first + warmup << " " << first + frames - 1 << "\n";
+}
+
+TEST_F(Cli, EvalDetectScoresManySequencesWithTheAnchorsAndWritesEveryReport) {
+  write_detection_sequence(dir / "ucsd_boats", 0, 24, 4);    // a name of the tuning split
+  write_detection_sequence(dir / "mine_square", 1, 20, 0);  // outside the split: category "mine"
+  const std::string json = (dir / "d.json").string(), md = (dir / "d.md").string(), png = (dir / "d.png").string();
+  auto r = run("eval detect " + (dir / "ucsd_boats").string() + " " + (dir / "mine_square").string() +
+               " --anchors --backend cpu -q --json " + json + " --markdown " + md + " --plot " + png);
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* want : {"mean over category water (1 sequences)", "mean over tuning split", "mean over outside the split", "GSOC", "KNN"})
+    EXPECT_NE(r.output.find(want), std::string::npos) << want << "\n" << r.output;
+  std::ifstream in(json);
+  const auto j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["sequences"].size(), 2u);
+  EXPECT_EQ(j["sequences"][0]["split"], "tuning");
+  EXPECT_EQ(j["sequences"][0]["scored"], 20);  // frames 4..23 of 0..23
+  EXPECT_EQ(j["sequences"][1]["category"], "mine");
+  EXPECT_TRUE(j["sequences"][1]["split"].is_null());
+  EXPECT_GT(j["sequences"][0]["methods"]["aquavis gmm"]["f"].get<double>(), 0.8) << j.dump(1);
+  EXPECT_EQ(j["methods"].size(), 6u);
+  EXPECT_TRUE(fs::exists(md) && fs::file_size(md) > 200);
+  EXPECT_FALSE(cv::imread(png).empty());
+  // --split keeps the tuning sequence only; a missing scored ground truth is an input error (3).
+  r = run("eval detect " + (dir / "ucsd_boats").string() + " " + (dir / "mine_square").string() + " --split tuning --backend cpu -q");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(r.output.find("mine_square ("), std::string::npos) << r.output;
+  fs::remove(dir / "ucsd_boats/groundtruth/gt000010.png");
+  r = run("eval detect " + (dir / "ucsd_boats").string() + " --backend cpu -q");
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("frame 10 is scored"), std::string::npos) << r.output;
+  EXPECT_EQ(run("eval detect " + (dir / "ucsd_boats").string() + " --split some").code, 2);
+}
+
 TEST_F(Cli, EvalTrackScoresOtbSequencesAndWritesPlots) {
   write_tracking_sequence(dir / "seq", 20);
   const auto r = run("eval track " + (dir / "seq").string() + " --tracker fct --backend cpu --kalman imm --plots " + (dir / "plots").string());

@@ -30,12 +30,12 @@ cdnet::Counts score(const cdnet::Sequence& seq, const DetectorParams& params, in
   auto device = open_device(Backend::cpu, 0);
   Detector detector(*device, params);
   cdnet::Counts counts;
-  for (std::size_t i = 0; i < std::size_t(seq.last_scored); ++i) {
-    HostImage img = channels == 1 ? read_grey(seq.inputs[i]) : std::move(io::open_source(seq.inputs[i])->next()->image);
+  for (const cdnet::Frame& f : seq.frames) {
+    HostImage img = channels == 1 ? read_grey(f.input) : std::move(io::open_source(f.input)->next()->image);
     const Detection d = detector.detect(img.view());
-    if (int(i) + 1 < seq.first_scored) continue;
-    EXPECT_FALSE(d.global_change) << "frame " << i + 1;
-    counts.add(full_frame_mask(d, img.desc).view(), read_grey(seq.groundtruth[i]).view(), seq.roi.view());
+    if (!f.scored) continue;
+    EXPECT_FALSE(d.global_change) << "frame " << f.number;
+    counts.add(full_frame_mask(d, img.desc).view(), read_grey(f.groundtruth).view(), seq.roi.view());
   }
   return counts;
 }
@@ -92,7 +92,7 @@ TEST_P(DetectionDataParity, EveryBackendEqualsTheReferenceOnRealFrames) {
   reference::BackgroundState want;
   auto stream = device->create_stream();
   for (std::size_t i = 0; i < 120; ++i) {
-    const HostImage img = std::move(io::open_source(seq.inputs[i])->next()->image);
+    const HostImage img = std::move(io::open_source(seq.frames[i].input)->next()->image);
     if (!model) {
       model = make_background_model(*device, params, img.desc);
       frame = device->create_image(img.desc);
