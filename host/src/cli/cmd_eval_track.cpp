@@ -27,6 +27,10 @@
 namespace aquavis::cli {
 namespace {
 
+// VOT accuracy, or "-" when no frame was left after the burn-ins (a tracker that fails within 10 frames
+// of every re-initialisation).
+std::string accuracy_text(double accuracy) { return std::isnan(accuracy) ? "-" : fmt::format("{:.3f}", accuracy); }
+
 struct Run {
   std::string tracker;
   otb::Scores scores;
@@ -391,7 +395,7 @@ struct EvalTrackCommand {
       md += fmt::format("### {} ({} sequences: {})\n\n", m.set, m.sequences.size(), fmt::join(m.sequences, ", "));
       md += "| tracker | accuracy | failures | R | EAO | fps (median) |\n|---|--:|--:|--:|--:|--:|\n";
       for (std::size_t t = 0; t < m.mean.size(); ++t)
-        md += fmt::format("| {} | {:.3f} | {} | {:.2f} | {:.3f} | {:.1f} |\n", m.mean[t].tracker, m.vot[t].accuracy, m.vot[t].failures,
+        md += fmt::format("| {} | {} | {} | {:.2f} | {:.3f} | {:.1f} |\n", m.mean[t].tracker, accuracy_text(m.vot[t].accuracy), m.vot[t].failures,
                           m.vot[t].robustness, m.vot[t].eao, m.mean[t].fps);
       md += "\n";
     }
@@ -404,7 +408,7 @@ struct EvalTrackCommand {
       md += "| " + sequences[s].name + " | " + set_of(sequences[s]) + " |";
       for (const Run& r : all[s]) {
         const vot::Scores v = vot::score(r.vot);
-        md += fmt::format(" {:.3f} ({}) |", v.accuracy, v.failures);
+        md += fmt::format(" {} ({}) |", accuracy_text(v.accuracy), v.failures);
       }
       md += "\n";
     }
@@ -461,7 +465,7 @@ struct EvalTrackCommand {
       for (const auto& r : all.back()) {
         if (by_vot) {
           const vot::Scores v = vot::score(r.vot);
-          std::printf("%-13s %-11s %-36s %7.3f %8d %7.2f %9.1f\n", seq.name.c_str(), set_of(seq).c_str(), r.tracker.c_str(), v.accuracy,
+          std::printf("%-13s %-11s %-36s %7s %8d %7.2f %9.1f\n", seq.name.c_str(), set_of(seq).c_str(), r.tracker.c_str(), accuracy_text(v.accuracy).c_str(),
                       v.failures, v.robustness, r.fps);
         } else {
           std::printf("%-13s %-11s %-36s %7.3f %7.3f %7.3f %8.1f %9.1f\n", seq.name.c_str(), set_of(seq).c_str(), r.tracker.c_str(),
