@@ -21,6 +21,9 @@ BackgroundConstants background_constants(const BackgroundParams& p, int channels
   k.var_min = float(channels * double(p.min_sigma) * double(p.min_sigma));
   k.weight0 = p.initial_weight;
   k.foreground_factor = p.foreground_rate_factor;
+  k.shadows = p.shadows;
+  k.shadow_tau = p.shadow_tau;
+  k.shadow_label = p.shadow_label;
   return k;
 }
 
@@ -92,10 +95,7 @@ void background_update(const BackgroundParams& p, BackgroundState& s, ConstImage
     for (int xx = 0; xx < s.width; ++xx) {
       const std::size_t i = std::size_t(y) * std::size_t(s.width) + std::size_t(xx);
       for (int c = 0; c < s.channels; ++c) x[c] = float(frame.row(y)[xx * s.channels + c]);
-      const bool fg = p.method == BackgroundMethod::gmm
-                          ? gmm_pixel(&s.weight[i], &s.variance[i], &s.mean[i], n, x, k)
-                          : gbm_pixel(&s.weight[i], &s.variance[i], &s.mean[i], n, x, k);
-      mask.row(y)[xx] = fg ? 255 : 0;
+      mask.row(y)[xx] = background_pixel(&s.weight[i], &s.variance[i], &s.mean[i], n, x, k);
     }
   if (k.alpha > 0.0f) ++s.frames;
 }

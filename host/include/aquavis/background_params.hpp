@@ -24,6 +24,12 @@ struct BackgroundParams {
   float min_sigma = 5.0f;
   float initial_weight = 0.05f;   // weight of a component that replaces the least probable one
   float foreground_rate_factor = 0.1f;  // GBM: foreground pixels learn at alpha * this (absorbs slow changes)
+  // Shadows (MOG2's test, Prati et al.): a foreground pixel that is a darker copy of one of the model's
+  // background components -- brightness ratio a = x.mu / mu.mu in [shadow_tau, 1] and colour distortion
+  // |a mu - x|^2 < d^2 var a^2 -- is written as shadow_label instead of 255. Off until tuned.
+  bool shadows = false;
+  float shadow_tau = 0.5f;  // tau: the darkest shadow, as a share of the background's brightness, (0, 1)
+  int shadow_label = 0;     // the mask value of a shadow pixel: 0 (background) or 127 (OpenCV's shadow value)
 
   bool operator==(const BackgroundParams&) const = default;
 };

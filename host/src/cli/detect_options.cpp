@@ -17,6 +17,9 @@ void DetectOptions::add_to(CLI::App& cmd, const PipelineParams& defaults, const 
   keys.add(cmd, learning_rate_flag, "detect.background.learning_rate", defaults);
   keys.add(cmd, "--history", "detect.background.history", defaults);
   keys.add(cmd, "--background-ratio", "detect.background.background_ratio", defaults);
+  keys.add_switch(cmd, "--shadows", "detect.background.shadows", "true");
+  keys.add(cmd, "--shadow-tau", "detect.background.shadow_tau", defaults);
+  keys.add(cmd, "--shadow-label", "detect.background.shadow_label", defaults);
   keys.add(cmd, "--morphology", "detect.regions.morphology", defaults);
   keys.add(cmd, "--min-area", "detect.regions.min_area", defaults);
   keys.add(cmd, "--target", "detect.target", defaults);

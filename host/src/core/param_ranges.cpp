@@ -119,6 +119,13 @@ const std::vector<ParamSpec>& param_specs() {
              "Weight of a component that replaces the least probable one."),
       number("detect.background.foreground_rate_factor", closed(0, 1),
              "gbm: foreground pixels learn at the learning rate times this (absorbs slow changes)."),
+      other("detect.background.shadows",
+            "Re-label foreground shadows (MOG2's test): a darker copy of a background component, brightness ratio in "
+            "[shadow_tau, 1] and colour distortion within match_sigmas, gets shadow_label."),
+      number("detect.background.shadow_tau", open_range(0, 1),
+             "Shadows: the darkest shadow, as a share of the background's brightness (MOG2's tau)."),
+      other("detect.background.shadow_label",
+            "Shadows: the mask value of a shadow pixel (0: background; 127: OpenCV's shadow value). Regions take 255 only."),
       section("detect.regions", "Post-processing of the foreground mask."),
       text("detect.regions.morphology", "e and d, at most " + std::to_string(AQV_MORPH_MAX_PASSES),
            "3x3 binary morphology passes in order: e erodes, d dilates (\"ed\" opening, \"de\" closing, \"\" none)."),

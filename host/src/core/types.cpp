@@ -95,6 +95,9 @@ void validate(const BackgroundParams& p) {
   if (p.min_sigma > p.initial_sigma) check.fail("min sigma must be <= initial sigma");
   check.range(p.initial_weight, "detect.background.initial_weight", "initial weight");
   check.range(p.foreground_rate_factor, "detect.background.foreground_rate_factor", "foreground rate factor");
+  check.range(p.shadow_tau, "detect.background.shadow_tau", "shadow tau");
+  if (p.shadow_label != 0 && p.shadow_label != 127)
+    check.fail("shadow label must be 0 or 127, got " + std::to_string(p.shadow_label));
 }
 
 void check_morphology(std::string_view passes) {

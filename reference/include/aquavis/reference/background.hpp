@@ -14,6 +14,13 @@
 //      divide); comparing against T * total is the same test and keeps every backend bit-exact.
 // var is the variance summed over the C channels (var0 = C sigma0^2, var_min = C sigma_min^2).
 // GBM (one Gaussian): matched pixels learn at alpha, the others at alpha * foreground_rate_factor.
+// Shadows (when on; MOG2's detectShadowGMM, Prati et al. 2003): a foreground pixel is a shadow when, for one
+// of the background components j of the model *after* this frame's update (in sorted order, j = 0, 1, ...
+// while the weights sorted before j are <= T * total, the components the background test counts; GBM:
+// its one component), the brightness ratio a = x.mu / mu.mu is in [tau, 1] and the colour distortion
+// |a mu - x|^2 < d^2 var a^2. Without division (num = x.mu, den = mu.mu): den > 0, num <= den,
+// num >= tau den and  sum_c (num mu_c - den x_c)^2 < d^2 var num^2  (both sides times den^2). Its mask
+// byte is shadow_label (0 or 127) instead of 255; the model's state does not depend on it.
 // alpha_n = 1 / min(n, history) for the n-th frame (1-based) unless a learning rate is given; 0 freezes.
 // Only correctly rounded add, subtract, multiply and comparisons: every backend matches exactly.
 #pragma once
@@ -35,6 +42,9 @@ struct BackgroundConstants {
   float match2 = 6.25f; // d^2
   float ratio = 0.7f;   // T
   float var0 = 0, var_min = 0, weight0 = 0.05f, foreground_factor = 0.1f;
+  bool shadows = false;     // re-label foreground shadows (BackgroundParams::shadows)
+  float shadow_tau = 0.5f;  // tau
+  int shadow_label = 0;     // 0 or 127
 };
 BackgroundConstants background_constants(const BackgroundParams& params, int channels, long long frame_number);
 
@@ -60,7 +70,8 @@ void check_background_state_fits(const BackgroundState& given, const ImageDesc& 
 
 namespace aquavis::reference {
 
-// Updates the model with a frame (8-bit, state.channels channels) and writes the mask (255 = foreground).
+// Updates the model with a frame (8-bit, state.channels channels) and writes the mask (255 = foreground,
+// 0 = background, shadow_label = a shadow when shadows are on).
 void background_update(const BackgroundParams& params, BackgroundState& state, ConstImageView frame, ImageView mask);
 
 }  // namespace aquavis::reference

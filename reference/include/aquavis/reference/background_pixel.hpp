@@ -2,6 +2,7 @@
 // `stride` is the distance between planes (the number of pixels); x holds the pixel's C samples.
 #pragma once
 #include <cstddef>
+#include <cstdint>
 #include <utility>
 
 #include "aquavis/reference/background.hpp"
@@ -100,6 +101,59 @@ inline bool gbm_pixel(float* weight, float* variance, float* mean, std::size_t s
     variance[0] = v > k.var_min ? v : k.var_min;
   }
   return foreground;
+}
+
+// Shadows (background.hpp): whether pixel x is a shadow of the component with means mu[c * stride] and
+// variance var: num = x.mu, den = mu.mu (summed in channel order), then den > 0, num <= den,
+// num >= tau den and  sum_c (num mu_c - den x_c)^2 < ((d^2 var) num) num.  No division.
+inline bool shadow_of(const float* mu, std::size_t stride, float var, const float* x, const BackgroundConstants& k) {
+  const int C = k.channels;
+  float num = 0.0f, den = 0.0f;
+  for (int c = 0; c < C; ++c) {
+    const float m = mu[std::size_t(c) * stride];
+    num = num + x[c] * m;
+    den = den + m * m;
+  }
+  if (!(den > 0.0f && num <= den && num >= k.shadow_tau * den)) return false;
+  float dist = 0.0f;
+  for (int c = 0; c < C; ++c) {
+    const float e = num * mu[std::size_t(c) * stride] - den * x[c];
+    dist = dist + e * e;
+  }
+  return dist < k.match2 * var * num * num;
+}
+
+// GMM shadows, on the state gmm_pixel left: the background components are j = 0, 1, ... while the
+// weights sorted before j are <= T * total (gmm_pixel's `before > ratio * total` is foreground).
+inline bool gmm_shadow(const float* weight, const float* variance, const float* mean, std::size_t stride, const float* x,
+                       const BackgroundConstants& k) {
+  const int K = k.components, C = k.channels;
+  float total = 0.0f;
+  for (int j = 0; j < K; ++j) total = total + weight[std::size_t(j) * stride];
+  float before = 0.0f;
+  for (int j = 0; j < K; ++j) {
+    if (before > k.ratio * total) return false;  // j and the components after it are not background
+    if (shadow_of(mean + std::size_t(j * C) * stride, stride, variance[std::size_t(j) * stride], x, k)) return true;
+    before = before + weight[std::size_t(j) * stride];
+  }
+  return false;
+}
+
+// GBM shadows: its one component is the background.
+inline bool gbm_shadow(const float* variance, const float* mean, std::size_t stride, const float* x,
+                       const BackgroundConstants& k) {
+  return shadow_of(mean, stride, variance[0], x, k);
+}
+
+// One pixel's update and mask byte: 0 background, 255 foreground, k.shadow_label a foreground shadow.
+inline std::uint8_t background_pixel(float* weight, float* variance, float* mean, std::size_t stride, const float* x,
+                                     const BackgroundConstants& k) {
+  const bool gmm = k.method == AQV_BG_METHOD_GMM;
+  const bool foreground = gmm ? gmm_pixel(weight, variance, mean, stride, x, k) : gbm_pixel(weight, variance, mean, stride, x, k);
+  if (!foreground) return 0;
+  if (k.shadows && (gmm ? gmm_shadow(weight, variance, mean, stride, x, k) : gbm_shadow(variance, mean, stride, x, k)))
+    return std::uint8_t(k.shadow_label);
+  return 255;
 }
 
 }  // namespace aquavis::reference
