@@ -12,6 +12,8 @@
 // (SSE2 / any GCC target) with 4. Pixels that do not fill a block (the image's tail, or each row's tail
 // when a view is padded) run the reference's own scalar code. Threads: TBB tasks (cpu_threads.hpp) take
 // contiguous ranges of the flat index, a multiple of every block size each (rows when a view is padded).
+// Shadows (BackgroundParams::shadows) are a further specialisation of the blocks, picked once a frame:
+// the shadow lanes run after a block's update, on its model in registers; off, the blocks are unchanged.
 //
 // Measurements that chose this (this 2-core AMD EPYC with AVX-512, one thread, K = 4, ms per frame):
 //                        640x480 grey   640x480 colour
@@ -212,12 +214,107 @@ AQV_INLINE void gmm_update(const GmmLanes<L>& g, GmmBlock<K, C, L>& m, const std
   for (int l = 0; l < L; ++l) dst[l] = std::uint8_t(foreground[l]);
 }
 
+// Shadows (reference::shadow_of / gmm_shadow / gbm_shadow), on a block's model after its update, in
+// registers; only built into the blocks when shadows are on. The update wrote the block's mask bytes;
+// the foreground lanes (255) that are shadows become the shadow label. Branch-free over the lanes, each
+// value by the reference's expression in its order; a block without foreground returns at once.
+struct ShadowConstants {
+  float tau, match2, ratio;
+  std::int32_t label;
+};
+
+// The lanes whose pixel is a shadow of the component (mu, var): num = x.mu, den = mu.mu, then
+// den > 0, num <= den, num >= tau den and sum_c (num mu_c - den x_c)^2 < d^2 var num num. (Vectors go
+// in and out by reference: by value they change the ABI between the builds' targets.)
+template <int C, int L>
+AQV_INLINE void shadow_component(const ShadowConstants& s, const typename Lanes<L>::vf (&mu)[C], const typename Lanes<L>::vf& var,
+                                 const typename Lanes<L>::vf (&x)[C], typename Lanes<L>::vi& shadow) {
+  using vf = typename Lanes<L>::vf;
+  using vi = typename Lanes<L>::vi;
+  vf num = {}, den = {};
+  AQV_UNROLL
+  for (int c = 0; c < C; ++c) {
+    num = num + x[c] * mu[c];
+    den = den + mu[c] * mu[c];
+  }
+  const vi bright = (den > 0.0f) & (num <= den) & (num >= s.tau * den);
+  vf dist = {};
+  AQV_UNROLL
+  for (int c = 0; c < C; ++c) {
+    const vf e = num * mu[c] - den * x[c];
+    dist = dist + e * e;
+  }
+  shadow = bright & (dist < s.match2 * var * num * num);
+}
+
+// The block's foreground lanes (mask bytes 255) as a -1/0 mask; false when there are none.
+template <int L>
+AQV_INLINE bool foreground_lanes(const std::uint8_t* dst, typename Lanes<L>::vi& foreground) {
+  static_assert(L <= 8);
+  std::uint64_t any = 0;
+  std::memcpy(&any, dst, L);
+  if (any == 0) return false;
+  typename Lanes<L>::vi bytes;
+  for (int l = 0; l < L; ++l) bytes[l] = dst[l];
+  foreground = bytes == 255;
+  return true;
+}
+
+template <int L>
+AQV_INLINE void write_shadows(const ShadowConstants& s, const typename Lanes<L>::vi& shadow,
+                              const typename Lanes<L>::vi& foreground, std::uint8_t* dst) {
+  using vi = typename Lanes<L>::vi;
+  const vi label = vi{} + s.label, bytes = shadow ? label : (foreground & 255);
+  for (int l = 0; l < L; ++l) dst[l] = std::uint8_t(bytes[l]);
+}
+
+// GMM: the background components are j = 0, 1, ... while the weights sorted before j are <= T * total.
+template <int K, int C, int L>
+AQV_INLINE void gmm_shadow_lanes(const ShadowConstants& s, const GmmBlock<K, C, L>& m, const std::uint8_t* src,
+                                 std::uint8_t* dst) {
+  using vf = typename Lanes<L>::vf;
+  using vi = typename Lanes<L>::vi;
+  vi foreground;
+  if (!foreground_lanes<L>(dst, foreground)) return;
+  vf x[C];
+  load_samples<C, L>(src, x);
+  vf total = {};
+  AQV_UNROLL
+  for (int j = 0; j < K; ++j) total = total + m.w[j];
+  vf before = {};
+  vi open = foreground, shadow = {};
+  AQV_UNROLL
+  for (int j = 0; j < K; ++j) {
+    open = open & ~(before > s.ratio * total);  // once past the background components, stays past
+    vi of_j;
+    shadow_component<C, L>(s, m.mu[j], m.var[j], x, of_j);
+    shadow = shadow | (open & of_j);
+    before = before + m.w[j];
+  }
+  write_shadows<L>(s, shadow, foreground, dst);
+}
+
+// GBM: its one component is the background.
+template <int C, int L>
+AQV_INLINE void gbm_shadow_lanes(const ShadowConstants& s, const typename Lanes<L>::vf (&mu)[C], const typename Lanes<L>::vf& var,
+                                 const typename Lanes<L>::vf (&x)[C], std::uint8_t* dst) {
+  typename Lanes<L>::vi foreground, shadow;
+  if (!foreground_lanes<L>(dst, foreground)) return;
+  shadow_component<C, L>(s, mu, var, x, shadow);
+  shadow = shadow & foreground;
+  write_shadows<L>(s, shadow, foreground, dst);
+}
+
+ShadowConstants shadow_constants(const BackgroundConstants& k) {
+  return {k.shadow_tau, k.match2, k.ratio, std::int32_t(k.shadow_label)};
+}
+
 // GMM over a span's full blocks, G adjacent blocks at a time: their loads and stores are grouped plane
 // by plane, so that each cache line of a plane is fetched and written once even when all the planes'
 // lines fall into one cache set (planes of a multiple of 4 KiB: 640x480, 320x240, ...) and there are
 // more planes than ways. Colour (20 planes at K = 4) takes G = 2 (640x480, one thread: 4.5 -> 3.6 ms);
 // grey (12 planes) G = 1 (G = 2: 0.78 -> 0.91 ms).
-template <int K, int C, int L, bool Learn, int G>
+template <int K, int C, int L, bool Learn, int G, bool Shadows = false>
 AQV_INLINE void gmm_blocks(const Span& s, const Planes& p, const BackgroundConstants& k) {
   using vf = typename Lanes<L>::vf;
   GmmLanes<L> g;
@@ -237,6 +334,7 @@ AQV_INLINE void gmm_blocks(const Span& s, const Planes& p, const BackgroundConst
   float* const mean = p.mean;
   const std::uint8_t* const in = s.in;
   std::uint8_t* const out = s.out;
+  [[maybe_unused]] const ShadowConstants shadows = shadow_constants(k);
   // H blocks from pixel `done` of the span on.
   auto run = [&](auto blocks, std::size_t done) __attribute__((always_inline)) {
     constexpr int H = decltype(blocks)::value;
@@ -261,6 +359,7 @@ AQV_INLINE void gmm_blocks(const Span& s, const Planes& p, const BackgroundConst
     for (int h = 0; h < H; ++h) {
       const std::size_t q = done + std::size_t(h * L);
       gmm_update<K, C, L, Learn>(g, m[h], in + q * std::size_t(C), out + q);
+      if constexpr (Shadows) gmm_shadow_lanes<K, C, L>(shadows, m[h], in + q * std::size_t(C), out + q);
     }
     if constexpr (Learn) {
       AQV_UNROLL
@@ -284,7 +383,7 @@ AQV_INLINE void gmm_blocks(const Span& s, const Planes& p, const BackgroundConst
 }
 
 // GBM, L pixels at a time (background.cl, AQV_BG_METHOD_GBM).
-template <int C, int L, bool Learn>
+template <int C, int L, bool Learn, bool Shadows = false>
 AQV_INLINE void gbm_blocks(const Span& s, const Planes& p, const BackgroundConstants& k) {
   using vf = typename Lanes<L>::vf;
   using vi = typename Lanes<L>::vi;
@@ -295,6 +394,7 @@ AQV_INLINE void gbm_blocks(const Span& s, const Planes& p, const BackgroundConst
   const std::uint8_t* const in = s.in;
   std::uint8_t* const out = s.out;
   const float alpha = k.alpha, match2 = k.match2, var_min = k.var_min, slow = k.alpha * k.foreground_factor;
+  [[maybe_unused]] const ShadowConstants shadows = shadow_constants(k);
   vf zero = {}, one = {}, alpha_v = {}, slow_v = {}, var_min_v = {}, var0_v = {};
   for (int l = 0; l < L; ++l) {
     one[l] = 1.0f;
@@ -339,19 +439,25 @@ AQV_INLINE void gbm_blocks(const Span& s, const Planes& p, const BackgroundConst
     }
     std::uint8_t* const dst = out + b * std::size_t(L);
     for (int l = 0; l < L; ++l) dst[l] = std::uint8_t(foreground[l]);
+    if constexpr (Shadows) gbm_shadow_lanes<C, L>(shadows, mu, var, x, dst);
   }
 }
 
 // The span's full blocks, specialised on the model; returns false when no specialisation fits.
 template <int L>
 AQV_INLINE bool run_blocks(const Span& s, const Planes& p, const BackgroundConstants& k) {
-  const bool learn = k.alpha > 0.0f;
-#define AQV_BG_CASE(KK, CC)                                     \
-  if (k.components == KK && k.channels == CC) {                 \
-    constexpr int group = CC == 1 ? 1 : 2;                      \
-    if (learn) gmm_blocks<KK, CC, L, true, group>(s, p, k);     \
-    else gmm_blocks<KK, CC, L, false, group>(s, p, k);          \
-    return true;                                                \
+  const bool learn = k.alpha > 0.0f, shadows = k.shadows;
+#define AQV_BG_CASE(KK, CC)                                           \
+  if (k.components == KK && k.channels == CC) {                       \
+    constexpr int group = CC == 1 ? 1 : 2;                            \
+    if (shadows) {                                                    \
+      if (learn) gmm_blocks<KK, CC, L, true, group, true>(s, p, k);   \
+      else gmm_blocks<KK, CC, L, false, group, true>(s, p, k);        \
+    } else {                                                          \
+      if (learn) gmm_blocks<KK, CC, L, true, group>(s, p, k);         \
+      else gmm_blocks<KK, CC, L, false, group>(s, p, k);              \
+    }                                                                 \
+    return true;                                                      \
   }
   if (k.method == AQV_BG_METHOD_GMM) {
     AQV_BG_CASE(3, 1) AQV_BG_CASE(4, 1) AQV_BG_CASE(5, 1)
@@ -360,12 +466,14 @@ AQV_INLINE bool run_blocks(const Span& s, const Planes& p, const BackgroundConst
   }
 #undef AQV_BG_CASE
   if (k.channels == 1) {
-    if (learn) gbm_blocks<1, L, true>(s, p, k);
+    if (shadows) learn ? gbm_blocks<1, L, true, true>(s, p, k) : gbm_blocks<1, L, false, true>(s, p, k);
+    else if (learn) gbm_blocks<1, L, true>(s, p, k);
     else gbm_blocks<1, L, false>(s, p, k);
     return true;
   }
   if (k.channels == 3) {
-    if (learn) gbm_blocks<3, L, true>(s, p, k);
+    if (shadows) learn ? gbm_blocks<3, L, true, true>(s, p, k) : gbm_blocks<3, L, false, true>(s, p, k);
+    else if (learn) gbm_blocks<3, L, true>(s, p, k);
     else gbm_blocks<3, L, false>(s, p, k);
     return true;
   }
@@ -412,14 +520,11 @@ const BlocksImpl& blocks_impl() {
 // The reference's own code for pixels [from, count) of a span.
 void run_scalar(const Span& s, std::size_t from, const Planes& p, const BackgroundConstants& k) {
   const int C = k.channels;
-  const bool gmm = k.method == AQV_BG_METHOD_GMM;
   float x[3];
   for (std::size_t q = from; q < s.count; ++q) {
     const std::size_t i = s.i0 + q;
     for (int c = 0; c < C; ++c) x[c] = float(s.in[q * std::size_t(C) + std::size_t(c)]);
-    const bool fg = gmm ? reference::gmm_pixel(p.weight + i, p.variance + i, p.mean + i, p.n, x, k)
-                        : reference::gbm_pixel(p.weight + i, p.variance + i, p.mean + i, p.n, x, k);
-    s.out[q] = fg ? 255 : 0;
+    s.out[q] = reference::background_pixel(p.weight + i, p.variance + i, p.mean + i, p.n, x, k);
   }
 }
 
