@@ -14,7 +14,8 @@
 #define AQV_BG_SPEC_CHANNELS 1   /* C, 1 or 3 */
 #define AQV_BG_SPEC_COMPONENTS 2 /* K: 3..5 for GMM, 1 for GBM */
 #define AQV_BG_SPEC_METHOD 3     /* AQV_BG_METHOD_* (background_constants.h) */
-#define AQV_BG_SPEC_COUNT 4
+#define AQV_BG_SPEC_SHADOWS 4    /* 1: foreground shadows get shadow_label (BackgroundParams::shadows) */
+#define AQV_BG_SPEC_COUNT 5
 
 /* The frame's constants: reference::background_constants. */
 #define AQV_BG_PUSH(F)  \
@@ -28,6 +29,8 @@
   F(float, var0)        \
   F(float, var_min)     \
   F(float, weight0)     \
-  F(float, foreground_factor)
+  F(float, foreground_factor) \
+  F(float, shadow_tau)  \
+  F(uint, shadow_label)
 
 #endif

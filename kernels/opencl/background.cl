@@ -12,6 +12,8 @@
  *                      per-lane tail code).
  *   AQV_BG_SORT_EXIT   optional, default 1 in grey, 0 in colour: end a sort step's inner loop once no
  *                      lane moves (any()); the values are the same either way.
+ *   AQV_BG_SHADOWS     optional, default 0; 1: foreground shadows (reference::gmm_shadow / gbm_shadow, on
+ *                      the updated model) get the mask byte shadow_label instead of 255.
  * The state is in the reference's planes: weight [k][i], variance [k][i], mean [k][c][i], n pixels each,
  * `stride` floats apart (the host pads the planes: see cl_background.cpp).
  * The frame's learning-rate constants come from reference::background_constants, computed on the host.
@@ -56,6 +58,9 @@
 #endif
 #ifndef AQV_VEC
 #define AQV_VEC 1
+#endif
+#ifndef AQV_BG_SHADOWS
+#define AQV_BG_SHADOWS 0
 #endif
 
 /* The insertion sort's early exit: a step after which no lane moves ends that j. On by default in grey;
@@ -143,8 +148,7 @@ AQV_INLINE void store_lanes(floatv v, __global float* plane, uint i0, uint n, in
 #endif
 }
 
-AQV_INLINE void store_mask(intv foreground, __global uchar* mask, uint i0, uint n, int full) {
-  const ucharv bytes = AQV_MASK_BYTES(foreground);
+AQV_INLINE void store_mask_bytes(ucharv bytes, __global uchar* mask, uint i0, uint n, int full) {
 #if AQV_VEC == 1
   (void)n;
   (void)full;
@@ -161,6 +165,44 @@ AQV_INLINE void store_mask(intv foreground, __global uchar* mask, uint i0, uint 
     if (i0 + (uint)l < n) mask[i0 + (uint)l] = t[l];
 #endif
 }
+
+/* The mask bytes: 255 where foreground, 0 elsewhere; with shadows, shadow_label where shadow (a subset
+ * of foreground). */
+AQV_INLINE void store_mask(intv foreground, __global uchar* mask, uint i0, uint n, int full) {
+  store_mask_bytes(AQV_MASK_BYTES(foreground), mask, i0, n, full);
+}
+
+#if AQV_BG_SHADOWS
+AQV_INLINE void store_mask_shadows(intv foreground, intv shadow, uint shadow_label, __global uchar* mask, uint i0, uint n,
+                                   int full) {
+  /* select() takes the scalar masks (1/0) and the vector masks (-1/0) alike. */
+  const intv bytes = select(select((intv)0, (intv)255, foreground), (intv)(int)shadow_label, shadow);
+#if AQV_VEC == 1
+  store_mask_bytes((uchar)bytes, mask, i0, n, full);
+#else
+  store_mask_bytes(AQV_CAT(convert_uchar, AQV_VEC)(bytes), mask, i0, n, full);
+#endif
+}
+
+/* reference::shadow_of, per lane: num = x.mu, den = mu.mu; den > 0, num <= den, num >= tau den and
+ * sum_c (num mu_c - den x_c)^2 < ((d^2 var) num) num. No division. */
+AQV_INLINE intv shadow_of(const floatv* x, const floatv* mu, floatv var, float tau, float match2) {
+  floatv num = (floatv)0.0f, den = (floatv)0.0f;
+  #pragma unroll
+  for (int c = 0; c < C; ++c) {
+    num = num + x[c] * mu[c];
+    den = den + mu[c] * mu[c];
+  }
+  const intv bright = (den > 0.0f) & (num <= den) & (num >= tau * den);
+  floatv dist = (floatv)0.0f;
+  #pragma unroll
+  for (int c = 0; c < C; ++c) {
+    const floatv e = num * mu[c] - den * x[c];
+    dist = dist + e * e;
+  }
+  return bright & (dist < match2 * var * num * num);
+}
+#endif
 
 /* The pixels' samples as floats: x[c] lane l = frame[(i0 + l) * C + c]. */
 AQV_INLINE void load_samples(__global const uchar* frame, uint i0, uint n, int full, floatv* x) {
@@ -214,8 +256,8 @@ AQV_INLINE void load_samples(__global const uchar* frame, uint i0, uint n, int f
 
 AQV_INLINE void update_pixels(__global const uchar* frame, __global uchar* mask, __global float* weight,
                               __global float* variance, __global float* mean, uint n, uint stride, float alpha,
-                              float match2, float ratio, float var0, float var_min, float weight0, float foreground_factor, uint i0,
-                              int full) {
+                              float match2, float ratio, float var0, float var_min, float weight0, float foreground_factor,
+                              float shadow_tau, uint shadow_label, uint i0, int full) {
   floatv x[C];
   load_samples(frame, i0, n, full, x);
 
@@ -310,14 +352,36 @@ AQV_INLINE void update_pixels(__global const uchar* frame, __global uchar* mask,
   }
   /* 3. Background iff the weights sorted before the pixel's component are <= T * (all weights). */
   floatv total = (floatv)0.0f, before = (floatv)0.0f;
-  intv any = (intv)0;
+  intv matched = (intv)0; /* (not `any`: that is OpenCL's any()) */
   #pragma unroll
   for (int j = 0; j < K; ++j) {
     before = select(before, total, hit[j]);
     total = total + w[j];
-    any = any | hit[j];
+    matched = matched | hit[j];
   }
-  store_mask(!any | (before > ratio * total), mask, i0, n, full);
+  const intv foreground = !matched | (before > ratio * total);
+#if AQV_BG_SHADOWS
+  /* 4. Shadows (reference::gmm_shadow) of the foreground lanes, on the updated model: the background
+   * components are j while the weights sorted before j are <= ratio * total (`open`: the reference's
+   * early return, once clear stays clear). */
+  if (AQV_ANY(foreground)) {
+    floatv sum = (floatv)0.0f;
+    intv open = foreground, shadow = (intv)0;
+    #pragma unroll
+    for (int j = 0; j < K; ++j) {
+      open = open & !(sum > ratio * total);
+      shadow = shadow | (open & shadow_of(x, mu[j], var[j], shadow_tau, match2));
+      sum = sum + w[j];
+    }
+    store_mask_shadows(foreground, shadow, shadow_label, mask, i0, n, full);
+  } else {
+    store_mask(foreground, mask, i0, n, full);
+  }
+#else
+  (void)shadow_tau;
+  (void)shadow_label;
+  store_mask(foreground, mask, i0, n, full);
+#endif
 
 #else /* GBM */
   (void)weight0;
@@ -350,7 +414,13 @@ AQV_INLINE void update_pixels(__global const uchar* frame, __global uchar* mask,
     store_lanes(w, weight, i0, n, full);
     store_lanes(var, variance, i0, n, full);
   }
+#if AQV_BG_SHADOWS
+  store_mask_shadows(foreground, foreground & shadow_of(x, mu, var, shadow_tau, match2), shadow_label, mask, i0, n, full);
+#else
+  (void)shadow_tau;
+  (void)shadow_label;
   store_mask(foreground, mask, i0, n, full);
+#endif
 #endif
 }
 
@@ -359,12 +429,14 @@ AQV_INLINE void update_pixels(__global const uchar* frame, __global uchar* mask,
 __kernel void background_update(__global const uchar* frame, __global uchar* mask, __global float* weight,
                                 __global float* variance, __global float* mean, uint n, uint stride, float alpha,
                                 float match2, float ratio, float var0, float var_min, float weight0,
-                                float foreground_factor) {
+                                float foreground_factor, float shadow_tau, uint shadow_label) {
   const uint g = (uint)get_global_id(0);
   if (g >= (n + (uint)(AQV_VEC - 1)) / (uint)AQV_VEC) return;
   const uint i0 = g * (uint)AQV_VEC;
   if (n - i0 >= (uint)AQV_VEC)
-    update_pixels(frame, mask, weight, variance, mean, n, stride, alpha, match2, ratio, var0, var_min, weight0, foreground_factor, i0, 1);
+    update_pixels(frame, mask, weight, variance, mean, n, stride, alpha, match2, ratio, var0, var_min, weight0, foreground_factor,
+                  shadow_tau, shadow_label, i0, 1);
   else
-    update_pixels(frame, mask, weight, variance, mean, n, stride, alpha, match2, ratio, var0, var_min, weight0, foreground_factor, i0, 0);
+    update_pixels(frame, mask, weight, variance, mean, n, stride, alpha, match2, ratio, var0, var_min, weight0, foreground_factor,
+                  shadow_tau, shadow_label, i0, 0);
 }

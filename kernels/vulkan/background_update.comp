@@ -15,6 +15,7 @@ layout(local_size_x_id = AQV_BG_SPEC_LOCAL_SIZE) in;                 // a multip
 layout(constant_id = AQV_BG_SPEC_CHANNELS) const uint C = 1;         // channels, 1 or 3
 layout(constant_id = AQV_BG_SPEC_COMPONENTS) const uint K = 4;       // components: 3..5 for GMM, 1 for GBM
 layout(constant_id = AQV_BG_SPEC_METHOD) const uint METHOD = AQV_BG_METHOD_GMM;
+layout(constant_id = AQV_BG_SPEC_SHADOWS) const uint SHADOWS = 0;  // 1: foreground shadows get pc.shadow_label
 
 layout(push_constant) uniform Push { AQV_BG_PUSH(AQV_GLSL_PUSH_MEMBER) } pc;
 
@@ -32,10 +33,31 @@ uint item_index() {
 
 uint frame_byte(uint b) { return (frame_words[b >> 2] >> ((b & 3u) * 8u)) & 0xffu; }
 
+// reference::shadow_of: whether the pixel is a shadow of the component with means mu[o + c] and variance
+// var (num = x.mu, den = mu.mu; den > 0, num <= den, num >= tau den, sum_c (num mu_c - den x_c)^2 <
+// ((d^2 var) num) num). No division.
+bool shadow_of(const float x[3], const float mu[AQV_GMM_MAX_COMPONENTS * 3], const uint o, const float var) {
+  precise float num = 0.0, den = 0.0;
+  for (uint c = 0u; c < C; ++c) {
+    num = num + x[c] * mu[o + c];
+    den = den + mu[o + c] * mu[o + c];
+  }
+  precise float darkest = pc.shadow_tau * den;
+  if (!(den > 0.0 && num <= den && num >= darkest)) return false;
+  precise float dist = 0.0;
+  for (uint c = 0u; c < C; ++c) {
+    precise float e = num * mu[o + c] - den * x[c];
+    dist = dist + e * e;
+  }
+  precise float bound = ((pc.match2 * var) * num) * num;
+  return dist < bound;
+}
+
 // reference::gmm_pixel. The loops have constant trip counts (K, C are specialisation constants) and
 // no early exits, so that drivers unroll them and every array index is a constant: the reference's
 // `break`s become flags that stop the same steps.
-bool gmm_pixel(uint i, const uint n) {
+// Returns the mask byte (reference::background_pixel): 0, 255, or pc.shadow_label for a shadow.
+uint gmm_pixel(uint i, const uint n) {
   precise float x[3];
   for (uint c = 0u; c < C; ++c) x[c] = float(frame_byte(i * C + c));
   precise float w[AQV_GMM_MAX_COMPONENTS], v[AQV_GMM_MAX_COMPONENTS];
@@ -114,17 +136,30 @@ bool gmm_pixel(uint i, const uint n) {
     }
   }
   // 3. Background iff the weights sorted before the pixel's component sum to <= ratio * total.
-  if (hit < 0) return true;
   precise float total = 0.0, before = 0.0;
   for (uint j = 0u; j < K; ++j) {
     if (int(j) == hit) before = total;
     total = total + w[j];
   }
-  return before > pc.ratio * total;
+  precise float limit = pc.ratio * total;
+  if (hit >= 0 && !(before > limit)) return 0u;
+  // 4. Shadows (reference::gmm_shadow), on the updated model: the background components are j while
+  // the weights sorted before j are <= ratio * total; `open` is the reference's early return.
+  if (SHADOWS != 0u) {
+    precise float sum = 0.0;
+    bool open = true, shadow = false;
+    for (uint j = 0u; j < K; ++j) {
+      open = open && !(sum > limit);
+      if (open && !shadow && shadow_of(x, mu, j * C, v[j])) shadow = true;
+      sum = sum + w[j];
+    }
+    if (shadow) return pc.shadow_label;
+  }
+  return 255u;
 }
 
-// reference::gbm_pixel (component 0 only).
-bool gbm_pixel(uint i, const uint n) {
+// reference::gbm_pixel (component 0 only), then reference::gbm_shadow; returns the mask byte.
+uint gbm_pixel(uint i, const uint n) {
   precise float x[3];
   for (uint c = 0u; c < C; ++c) x[c] = float(frame_byte(i * C + c));
   if (!(weight[i] > 0.0)) {  // the first frame this pixel sees is its background
@@ -133,9 +168,9 @@ bool gbm_pixel(uint i, const uint n) {
       variance[i] = pc.var0;
       for (uint c = 0u; c < C; ++c) mean[c * n + i] = x[c];
     }
-    return false;
+    return 0u;
   }
-  precise float mu[3];
+  precise float mu[AQV_GMM_MAX_COMPONENTS * 3];
   for (uint c = 0u; c < C; ++c) mu[c] = mean[c * n + i];
   precise float v = variance[i];
   precise float d2 = 0.0;
@@ -148,12 +183,16 @@ bool gbm_pixel(uint i, const uint n) {
     precise float rate = foreground ? pc.alpha * pc.foreground_factor : pc.alpha;
     for (uint c = 0u; c < C; ++c) {
       precise float m = mu[c] + rate * (x[c] - mu[c]);
-      mean[c * n + i] = m < AQV_BG_MIN_MEAN ? 0.0 : m;
+      mu[c] = m < AQV_BG_MIN_MEAN ? 0.0 : m;
+      mean[c * n + i] = mu[c];
     }
     precise float nv = v + rate * (d2 - v);
-    variance[i] = nv > pc.var_min ? nv : pc.var_min;
+    v = nv > pc.var_min ? nv : pc.var_min;
+    variance[i] = v;
   }
-  return foreground;
+  if (!foreground) return 0u;
+  if (SHADOWS != 0u && shadow_of(x, mu, 0u, v)) return pc.shadow_label;
+  return 255u;
 }
 
 void main() {
@@ -161,8 +200,7 @@ void main() {
   const uint lane = gl_LocalInvocationID.x;
   uint byte_value = 0u;
   if (i < pc.items) {
-    const bool foreground = METHOD == uint(AQV_BG_METHOD_GMM) ? gmm_pixel(i, pc.pixels) : gbm_pixel(i, pc.pixels);
-    byte_value = foreground ? 255u : 0u;
+    byte_value = METHOD == uint(AQV_BG_METHOD_GMM) ? gmm_pixel(i, pc.pixels) : gbm_pixel(i, pc.pixels);
   }
   // Every invocation reaches the barrier (no early return); pixels past the end give 0 bytes, which
   // pad the last word.

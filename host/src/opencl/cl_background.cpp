@@ -69,7 +69,8 @@ ClBackgroundModel::ClBackgroundModel(ClDevice& device, const Spec& spec) : Backg
   vec_ = device.tuning().vec;
   const std::string options = "-DAQV_BG_METHOD=" + std::to_string(gmm ? AQV_BG_METHOD_GMM : AQV_BG_METHOD_GBM) +
                               " -DAQV_BG_COMPONENTS=" + std::to_string(components()) +
-                              " -DAQV_BG_CHANNELS=" + std::to_string(frame.channels) + " -DAQV_VEC=" + std::to_string(vec_);
+                              " -DAQV_BG_CHANNELS=" + std::to_string(frame.channels) + " -DAQV_VEC=" + std::to_string(vec_) +
+                              " -DAQV_BG_SHADOWS=" + std::to_string(params().shadows ? 1 : 0);
   kernel_ = device.create_kernel(device.program("background", options), "background_update");
   const Tuning& t = device.tuning();
   local_ = std::max<std::size_t>(1, std::min(t.pixel_local[0] * t.pixel_local[1], device.max_work_group(kernel_.get())));
@@ -106,7 +107,7 @@ void ClBackgroundModel::record(Stream& stream, const DeviceImage& frame, DeviceI
   const cl_uint n = static_cast<cl_uint>(pixels_);
   const cl_uint stride = static_cast<cl_uint>(stride_);
   set_args(kernel_.get(), "background_update", in, out, weight_.get(), variance_.get(), mean_.get(), n, stride, k.alpha,
-           k.match2, k.ratio, k.var0, k.var_min, k.weight0, k.foreground_factor);
+           k.match2, k.ratio, k.var0, k.var_min, k.weight0, k.foreground_factor, k.shadow_tau, cl_uint(k.shadow_label));
   const std::size_t items = (pixels_ + std::size_t(vec_) - 1) / std::size_t(vec_);
   const std::size_t global = round_up(items, local_);
   s.dispatch("background_update", kernel_.get(), 1, &global, &local_);

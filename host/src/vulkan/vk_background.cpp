@@ -101,6 +101,7 @@ VulkanBackgroundModel::VulkanBackgroundModel(VulkanDevice& device, const Spec& s
   k[AQV_BG_SPEC_CHANNELS] = std::uint32_t(frame.channels);
   k[AQV_BG_SPEC_COMPONENTS] = std::uint32_t(components());
   k[AQV_BG_SPEC_METHOD] = params.method == BackgroundMethod::gmm ? AQV_BG_METHOD_GMM : AQV_BG_METHOD_GBM;
+  k[AQV_BG_SPEC_SHADOWS] = params.shadows ? 1u : 0u;  // off: the shadow test is not in the pipeline
   pipeline_ = device.pipeline("background_update", k);
   grid_ = device.grid(pixels_, local);
 }
@@ -124,6 +125,8 @@ void VulkanBackgroundModel::record(Stream& stream, const DeviceImage& frame, Dev
   push.var_min = c.var_min;
   push.weight0 = c.weight0;
   push.foreground_factor = c.foreground_factor;
+  push.shadow_tau = c.shadow_tau;
+  push.shadow_label = std::uint32_t(c.shadow_label);
 
   const VkDescriptorSet set = s.descriptor_set();
   const std::array<std::pair<std::uint32_t, VkBuffer>, 5> buffers{{{AQV_BG_BINDING_FRAME, in.buffer.handle()},
