@@ -255,6 +255,39 @@ TEST_F(Cli, DetectInIdleModeWritesFullSizeMasksAndHonoursTheRegionOfInterest) {
   while (std::getline(boxes, line)) EXPECT_NE(line.find("\"global_change\":false"), std::string::npos) << line;
 }
 
+// Shadows: a square of the flat background darkened to 0.7, moving right from frame 10 (lossless PNGs).
+TEST_F(Cli, DetectWithShadowsWritesTheShadowLabelAndFindsNoRegionInAShadow) {
+  fs::create_directories(dir / "seq/input");
+  for (int t = 1; t <= 25; ++t) {
+    cv::Mat m(60, 80, CV_8UC3, cv::Scalar(70, 90, 110));
+    if (t >= 10) m(cv::Rect(5 + 2 * t, 20, 12, 12)).setTo(cv::Scalar(49, 63, 77));
+    char name[32];
+    std::snprintf(name, sizeof name, "in%06d.png", t);
+    cv::imwrite((dir / "seq/input" / name).string(), m);
+  }
+  const std::string base = "detect " + (dir / "seq").string() + " --backend cpu -q";
+  auto r = run(base + " --shadows --shadow-label 127 --shadow-tau 0.6 --masks " + (dir / "masks").string() + " --boxes " +
+               (dir / "boxes.jsonl").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const cv::Mat mask = cv::imread((dir / "masks/in000020.png").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(mask.type(), CV_8UC1);
+  EXPECT_EQ(mask.at<std::uint8_t>(26, 5 + 40 + 6), 127);  // inside the shadow at frame 20
+  EXPECT_EQ(mask.at<std::uint8_t>(5, 5), 0);
+  std::ifstream boxes(dir / "boxes.jsonl");
+  std::string line;
+  while (std::getline(boxes, line))
+    EXPECT_NE(line.find("\"regions\":[]"), std::string::npos) << "a shadow is no region: " << line;
+  r = run(base + " --masks " + (dir / "plain").string());  // shadows off: the square is foreground
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(cv::imread((dir / "plain/in000020.png").string(), cv::IMREAD_UNCHANGED).at<std::uint8_t>(26, 5 + 40 + 6), 255);
+  r = run(base + " --shadows --shadow-label 5");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("shadow_label"), std::string::npos) << r.output;
+  r = run(base + " --shadows --shadow-tau 1");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("shadow_tau"), std::string::npos) << r.output;
+}
+
 TEST_F(Cli, BadDetectOptionsAreUsageErrorsNamingTheOption) {
   write_sequence(dir / "seq", 3);
   const std::string base = "detect " + (dir / "seq").string() + " --backend cpu -q";

@@ -3,6 +3,7 @@
 // multiply and compare only, in a pinned order).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <random>
 
@@ -33,11 +34,51 @@ HostImage scene_frame(int w, int h, int c, int t) {
   return img;
 }
 
+// Shadows: the noisy gradient, and from frame 12 on three squares moving right in three bands: a
+// shadow (the background darkened to `shadow_factor`), a deep darkening (0.3: too dark to be a shadow)
+// and a colour change (grey: brighter; colour: the channels rotated, a hue change).
+constexpr int kShadowFrom = 12;
+constexpr float kShadowFactor = 0.7f, kDeepFactor = 0.3f;
+enum class Patch { none, shadow, deep, change };
+
+Patch shadow_patch(int w, int h, int t, int x, int y) {
+  if (t < kShadowFrom) return Patch::none;
+  const int side = std::max(2, std::min(w, h) / 5), sx = (t - kShadowFrom) * 2 % std::max(1, w - side);
+  if (x < sx || x >= sx + side) return Patch::none;
+  const int band = h / 3;
+  for (int b = 0; b < 3; ++b)
+    if (y >= b * band + (band - side) / 2 && y < b * band + (band - side) / 2 + side && side <= band)
+      return b == 0 ? Patch::shadow : b == 1 ? Patch::deep : Patch::change;
+  if (side > band && y < (h + 1) / 2) return Patch::shadow;  // too small for three bands: the shadow alone
+  return Patch::none;
+}
+
+HostImage shadow_frame(int w, int h, int c, int t) {
+  HostImage img(ImageDesc{w, h, c, PixelFormat::u8});
+  std::mt19937 rng(std::uint32_t(t * 104729 + w));
+  std::normal_distribution<float> noise(0.0f, 3.0f);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      float bg[3];
+      for (int k = 0; k < c; ++k) bg[k] = 70.0f + 45.0f * float(k) + 0.25f * float(x + y);
+      const Patch patch = shadow_patch(w, h, t, x, y);
+      for (int k = 0; k < c; ++k) {
+        float v = bg[k];
+        if (patch == Patch::shadow) v = kShadowFactor * bg[k];
+        if (patch == Patch::deep) v = kDeepFactor * bg[k];
+        if (patch == Patch::change) v = c == 1 ? 1.5f * bg[k] : bg[(k + 1) % c];
+        img.bytes[(std::size_t(y) * w + x) * c + k] = std::uint8_t(std::clamp(v + noise(rng), 0.0f, 255.0f));
+      }
+    }
+  return img;
+}
+
 struct Config {
   const char* name;
   int width, height, channels, frames;
   BackgroundParams params;
   int freeze_at = -1;  // learning rate 0 from this frame on
+  HostImage (*scene)(int w, int h, int c, int t) = &scene_frame;
 };
 
 BackgroundParams gmm(int k, float rate = -1.0f) {
@@ -51,6 +92,12 @@ BackgroundParams gbm() {
   p.method = BackgroundMethod::gbm;
   return p;
 }
+BackgroundParams shadows(BackgroundParams p, int label, float tau) {
+  p.shadows = true;
+  p.shadow_label = label;
+  p.shadow_tau = tau;
+  return p;
+}
 
 const std::vector<Config>& configs() {
   static const std::vector<Config> list = {
@@ -62,6 +109,20 @@ const std::vector<Config>& configs() {
       {"160x120_gbm_grey", 160, 120, 1, 60, gbm()},
       {"97x61_gbm_colour", 97, 61, 3, 60, gbm()},
       {"641x481_gmm4_colour", 641, 481, 3, 45, gmm(4)},
+      // Shadows on (shadow_frame): labels 0 and 127, several tau, tails of every block size.
+      {"1x1_gmm4_grey_shadows127", 1, 1, 1, 40, shadows(gmm(4), 127, 0.5f), -1, &shadow_frame},
+      {"13x7_gmm3_colour_shadows127", 13, 7, 3, 40, shadows(gmm(3), 127, 0.5f), -1, &shadow_frame},
+      {"160x120_gmm3_grey_shadows0_tau065", 160, 120, 1, 45, shadows(gmm(3), 0, 0.65f), -1, &shadow_frame},
+      {"160x120_gmm4_grey_shadows127", 160, 120, 1, 45, shadows(gmm(4), 127, 0.5f), -1, &shadow_frame},
+      {"161x119_gmm4_colour_shadows0", 161, 119, 3, 45, shadows(gmm(4), 0, 0.5f), -1, &shadow_frame},
+      {"160x120_gmm4_colour_shadows127_tau075", 160, 120, 3, 45, shadows(gmm(4), 127, 0.75f), -1, &shadow_frame},
+      {"163x117_gmm5_colour_fixed_rate_shadows127_tau04", 163, 117, 3, 45, shadows(gmm(5, 0.02f), 127, 0.4f), -1, &shadow_frame},
+      {"160x120_gmm5_grey_frozen_shadows127", 160, 120, 1, 40, shadows(gmm(5), 127, 0.6f), 20, &shadow_frame},
+      {"160x120_gbm_grey_shadows127", 160, 120, 1, 45, shadows(gbm(), 127, 0.5f), -1, &shadow_frame},
+      {"97x61_gbm_colour_shadows127_tau06", 97, 61, 3, 45, shadows(gbm(), 127, 0.6f), -1, &shadow_frame},
+      {"97x61_gbm_colour_shadows0", 97, 61, 3, 45, shadows(gbm(), 0, 0.5f), -1, &shadow_frame},
+      {"160x120_gbm_grey_frozen_shadows127", 160, 120, 1, 40, shadows(gbm(), 127, 0.5f), 20, &shadow_frame},
+      {"321x241_gmm4_colour_shadows127", 321, 241, 3, 30, shadows(gmm(4), 127, 0.5f), -1, &shadow_frame},
   };
   return list;
 }
@@ -98,7 +159,7 @@ TEST_P(BackgroundParity, MasksAndStateEqualTheReferenceEveryFrame) {
       params.learning_rate = 0.0f;
       model->set_learning_rate(0.0f);
     }
-    const auto img = scene_frame(c.width, c.height, c.channels, t);
+    const auto img = c.scene(c.width, c.height, c.channels, t);
     reference::background_update(params, want_state, img.view(), want_mask.view());
     device->upload(*stream, img.view(), *frame);
     model->enqueue(*stream, *frame, *mask);
@@ -114,6 +175,70 @@ TEST_P(BackgroundParity, MasksAndStateEqualTheReferenceEveryFrame) {
   EXPECT_EQ(first_difference(got_state.weight, want_state.weight, "weight"), "");
   EXPECT_EQ(first_difference(got_state.variance, want_state.variance, "variance"), "");
   EXPECT_EQ(first_difference(got_state.mean, want_state.mean, "mean"), "");
+}
+
+// The shadow scene exercises the rule: the reference labels most of the shadow patch 127 (and never
+// the deep darkening or the colour change), tau decides, and the model's state and the foreground do
+// not depend on shadows (the mask with shadows off is the mask with shadows on, 127 -> 255).
+TEST(BackgroundParityConfigs, TheShadowSceneHasShadowsOnlyWhereTheRuleSays) {
+  struct Case {
+    const char* name;
+    BackgroundParams params;
+    int channels;
+    // Of the shadow patch's pixels labelled 127, frames kShadowFrom + 2 on (measured: GMM 0.917 -- the
+    // trailing columns, darkened for 11 frames, have become background --, GBM 0.98-1; at tau 0.75:
+    // 0 and 0.086, the noise lifting a ~ 0.7 above tau).
+    double min_share, max_share;
+  };
+  const Case cases[] = {
+      {"gmm3 grey", shadows(gmm(3), 127, 0.5f), 1, 0.8, 1.0},   {"gmm4 grey", shadows(gmm(4), 127, 0.5f), 1, 0.8, 1.0},
+      {"gmm5 colour", shadows(gmm(5), 127, 0.5f), 3, 0.8, 1.0}, {"gmm4 colour", shadows(gmm(4), 127, 0.6f), 3, 0.8, 1.0},
+      {"gbm grey", shadows(gbm(), 127, 0.5f), 1, 0.8, 1.0},     {"gbm colour", shadows(gbm(), 127, 0.5f), 3, 0.8, 1.0},
+      {"gmm4 colour tau 0.75", shadows(gmm(4), 127, 0.75f), 3, 0.0, 0.2},
+      {"gbm grey tau 0.75", shadows(gbm(), 127, 0.75f), 1, 0.0, 0.2},
+  };
+  const int w = 160, h = 120;
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const ImageDesc desc{w, h, c.channels, PixelFormat::u8};
+    const ImageDesc mask_desc{w, h, 1, PixelFormat::u8};
+    BackgroundParams off = c.params;
+    off.shadows = false;
+    auto state = reference::make_background_state(c.params, desc);
+    auto state_off = reference::make_background_state(off, desc);
+    HostImage mask(mask_desc), mask_off(mask_desc);
+    long long patch = 0, shadow = 0, deep_or_change = 0, wrong = 0, all_shadows = 0;
+    for (int t = 0; t < 45; ++t) {
+      const auto img = shadow_frame(w, h, c.channels, t);
+      reference::background_update(c.params, state, img.view(), mask.view());
+      reference::background_update(off, state_off, img.view(), mask_off.view());
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+          const std::uint8_t on = mask.bytes[std::size_t(y) * w + x], plain = mask_off.bytes[std::size_t(y) * w + x];
+          if (plain != (on == 127 ? 255 : on)) ++wrong;
+          all_shadows += on == 127;
+          const Patch p = shadow_patch(w, h, t, x, y);
+          if (t < kShadowFrom + 2) continue;
+          if (p == Patch::shadow) {
+            ++patch;
+            shadow += on == 127;
+          }
+          if (p == Patch::deep || p == Patch::change) deep_or_change += on == 127;
+        }
+    }
+    EXPECT_EQ(wrong, 0) << "the mask with shadows off differs from the mask with shadows on beyond 127 -> 255";
+    EXPECT_EQ(state.weight, state_off.weight);
+    EXPECT_EQ(state.variance, state_off.variance);
+    EXPECT_EQ(state.mean, state_off.mean);
+    ASSERT_GT(patch, 10000);
+    const double share = double(shadow) / double(patch);
+    EXPECT_GE(share, c.min_share) << shadow << " of " << patch;
+    EXPECT_LE(share, c.max_share) << shadow << " of " << patch;
+    EXPECT_EQ(deep_or_change, 0) << "the 0.3 darkening and the colour change are not shadows";
+    if (c.min_share > 0) {
+      EXPECT_GT(all_shadows, 10000);
+    }
+  }
 }
 
 class BackgroundStateTransfer : public testing::TestWithParam<test::DeviceCase> {

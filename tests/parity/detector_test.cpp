@@ -3,6 +3,7 @@
 // interest, global-change guard, reduced-frame mode mapped back to full resolution, target rules.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "aquavis/detector.hpp"
@@ -105,6 +106,41 @@ TEST_P(DetectorOnDevice, AGlobalChangeIsReportedAndRelearntInsteadOfOneGiantRegi
   const Detection d = detector.detect(frame_with(w, h, 36, {{40, 20, 10, 10}}, 60).view());
   ASSERT_TRUE(d.target);
   EXPECT_EQ(d.target->box, (Box{40, 20, 10, 10}));
+}
+
+// With shadows (label 127) a shadow over most of the frame is neither foreground nor a global change:
+// the guard, the foreground share and the regions count 255 only; the mask is the reference's.
+TEST_P(DetectorOnDevice, AShadowOverMostOfTheFrameIsNoGlobalChangeAndNoRegion) {
+  AQV_OPEN_DEVICE_OR_SKIP(device, GetParam());
+  const int w = 96, h = 64;
+  DetectorParams params;
+  params.background.shadows = true;
+  params.background.shadow_label = 127;
+  DetectorParams plain_params;
+  Detector detector(*device, params), plain(*device, plain_params);
+  auto state = reference::make_background_state(params.background, ImageDesc{w, h, 1, PixelFormat::u8});
+  HostImage mask(ImageDesc{w, h, 1, PixelFormat::u8});
+  for (int t = 0; t <= 30; ++t) {
+    HostImage img = frame_with(w, h, t, t == 30 ? std::vector<Box>{{40, 20, 10, 10}} : std::vector<Box>{});
+    if (t == 30)  // a cloud's shadow over all but the left eighth; the square stays bright
+      for (int y = 0; y < h; ++y)
+        for (int x = w / 8; x < w; ++x) {
+          std::uint8_t& v = img.view().row(y)[x];
+          if (v != 230) v = std::uint8_t(0.7f * float(v));
+        }
+    reference::background_update(params.background, state, img.view(), mask.view());
+    reference::apply_morphology(mask.view(), params.regions.morphology);
+    const Detection d = detector.detect(img.view());
+    const Detection p = plain.detect(img.view());
+    ASSERT_EQ(d.mask.bytes, mask.bytes) << "frame " << t;
+    if (t < 30) continue;
+    EXPECT_GT(std::count(d.mask.bytes.begin(), d.mask.bytes.end(), std::uint8_t(127)), w * h / 2);
+    EXPECT_FALSE(d.global_change);
+    EXPECT_EQ(d.foreground_fraction, 100.0 / double(w * h)) << "the square alone is foreground";
+    ASSERT_EQ(d.regions.size(), 1u);
+    EXPECT_EQ(d.regions[0].box, (Box{40, 20, 10, 10}));
+    EXPECT_TRUE(p.global_change) << "without shadows the cloud is a global change";
+  }
 }
 
 TEST_P(DetectorOnDevice, TheGuardCanBeSwitchedOff) {

@@ -196,6 +196,77 @@ TEST_P(RegionsErrors, BadParametersAndImagesAreClearErrors) {
   EXPECT_THROW(make_downscale(*device, ImageDesc{7, 16, 1, PixelFormat::u8}, 8), Error);
 }
 
+// Masks with shadows (background models with shadow_label 127): 0, 127 and 255. Morphology is the min /
+// max of bytes on every backend, so the 255 pixels after it are those of the binary mask (127 -> 0)
+// after it, and regions and the foreground count take 255 only: a shadow is never foreground, not even
+// next to an object (erosion there gives 127, dilation 255 only from a 255 neighbour).
+class RegionsShadowLabels : public testing::TestWithParam<test::DeviceCase> {
+ protected:
+  void TearDown() override { test::expect_no_validation_messages(); }
+};
+
+HostImage shadow_labelled_mask(int w, int h, std::uint32_t seed) {
+  HostImage m = make_mask(w, h, Pattern::blobs, 0, seed);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      std::uint8_t& v = m.view().row(y)[x];
+      // A shadow band beside the blobs, touching them, and scattered 127s and 255s.
+      if (v == 0 && x > 1 && m.view().row(y)[x - 2] == 255) v = 127;
+      const double r = u(rng);
+      if (v == 0 && r < 0.15) v = 127;
+      else if (v == 0 && r < 0.25) v = 255;
+      else if (v == 255 && r < 0.05) v = 127;
+    }
+  return m;
+}
+
+TEST_P(RegionsShadowLabels, OnlyThe255PixelsAreForegroundThroughMorphologyAndRegions) {
+  AQV_OPEN_DEVICE_OR_SKIP(device, GetParam());
+  struct Case {
+    int width, height;
+    const char* morphology;
+    bool roi;
+  };
+  const Case cases[] = {{13, 7, "ed", false}, {160, 120, "ed", false}, {161, 119, "de", true},
+                        {162, 118, "eedd", false}, {641, 481, "ed", true}, {64, 48, "", true}};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(std::to_string(c.width) + "x" + std::to_string(c.height) + " '" + c.morphology + "'" + (c.roi ? " roi" : ""));
+    const ImageDesc desc{c.width, c.height, 1, PixelFormat::u8};
+    RegionParams params;
+    params.morphology = c.morphology;
+    params.min_area = 3;
+    const Config config{"shadows", c.width, c.height, Pattern::blobs, 0, c.morphology, params.min_area, c.roi};
+    auto regions = make_mask_regions(*device, params, desc);
+    auto stream = device->create_stream();
+    auto mask = device->create_image(desc);
+    const HostImage roi = make_roi(c.width, c.height);
+    std::unique_ptr<DeviceImage> roi_image;
+    if (c.roi) {
+      roi_image = device->create_image(desc);
+      device->upload(*stream, roi.view(), *roi_image);
+    }
+    HostImage labelled = shadow_labelled_mask(c.width, c.height, std::uint32_t(c.width * 31 + c.height));
+    ASSERT_GT(std::count(labelled.bytes.begin(), labelled.bytes.end(), std::uint8_t(127)), 0);
+    HostImage binary = labelled;
+    for (auto& b : binary.bytes) b = b == 255 ? 255 : 0;
+    device->upload(*stream, labelled.view(), *mask);
+    regions->enqueue(*stream, *mask, roi_image.get());
+    HostImage got_mask(desc);
+    device->download(*stream, *mask, got_mask.view());
+    stream->finish();
+    const RegionList got = regions->collect(*stream);
+    const RegionList want = expected(labelled, c.roi ? &roi : nullptr, config);  // labelled is processed in place
+    const RegionList want_binary = expected(binary, c.roi ? &roi : nullptr, config);
+    ASSERT_EQ(got_mask.bytes, labelled.bytes) << "processed mask";
+    EXPECT_EQ(first_difference(got, want), "");
+    EXPECT_EQ(first_difference(got, want_binary), "") << "the regions of the binary mask";
+    for (std::size_t i = 0; i < got_mask.bytes.size(); ++i)
+      ASSERT_EQ(got_mask.bytes[i] == 255, binary.bytes[i] == 255) << "pixel " << i << ": 255-set differs from the binary mask's";
+  }
+}
+
 class DownscaleParity : public testing::TestWithParam<std::tuple<test::DeviceCase, int>> {
  protected:
   void TearDown() override { test::expect_no_validation_messages(); }
@@ -249,6 +320,7 @@ INSTANTIATE_TEST_SUITE_P(AllDevices, RegionsParity,
                          testing::Combine(testing::ValuesIn(test::device_cases()), testing::Range(0, int(configs().size()))),
                          regions_name);
 INSTANTIATE_TEST_SUITE_P(AllDevices, RegionsErrors, testing::ValuesIn(test::device_cases()), test::case_name);
+INSTANTIATE_TEST_SUITE_P(AllDevices, RegionsShadowLabels, testing::ValuesIn(test::device_cases()), test::case_name);
 INSTANTIATE_TEST_SUITE_P(AllDevices, DownscaleParity,
                          testing::Combine(testing::ValuesIn(test::device_cases()),
                                           testing::Range(0, int(downscale_configs().size()))),
