@@ -94,6 +94,23 @@ std::vector<Region> connected_regions(ConstImageView mask, std::int64_t min_area
   return regions;
 }
 
+std::int64_t drop_small_regions(ImageView mask, std::int64_t min_area) {
+  std::vector<int> labels;
+  connected_regions(mask, min_area, &labels);  // label 0: background, or a region below min_area
+  const int w = mask.desc.width, h = mask.desc.height;
+  std::int64_t cleared = 0;
+  for (int y = 0; y < h; ++y) {
+    std::uint8_t* row = mask.row(y);
+    const int* label = labels.data() + std::size_t(y) * std::size_t(w);
+    for (int x = 0; x < w; ++x)
+      if (row[x] == 255 && label[x] == 0) {
+        row[x] = 0;
+        ++cleared;
+      }
+  }
+  return cleared;
+}
+
 const Region* largest_region(const std::vector<Region>& regions) {
   const Region* best = nullptr;
   for (const auto& r : regions)

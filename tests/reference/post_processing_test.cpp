@@ -11,10 +11,12 @@ using namespace aquavis::reference;
 
 namespace {
 
+// '#' is 255, '+' 127 (a shadow label), anything else 0.
 HostImage mask_from(const std::vector<std::string>& rows) {
   HostImage m(ImageDesc{int(rows[0].size()), int(rows.size()), 1, PixelFormat::u8});
   for (std::size_t y = 0; y < rows.size(); ++y)
-    for (std::size_t x = 0; x < rows[y].size(); ++x) m.bytes[y * rows[0].size() + x] = rows[y][x] == '#' ? 255 : 0;
+    for (std::size_t x = 0; x < rows[y].size(); ++x)
+      m.bytes[y * rows[0].size() + x] = rows[y][x] == '#' ? 255 : rows[y][x] == '+' ? 127 : 0;
   return m;
 }
 
@@ -47,6 +49,41 @@ TEST(Regions, AUShapeMergesIntoOneRegionAndSmallOnesAreDropped) {
   ASSERT_EQ(regions.size(), 1u);
   EXPECT_EQ(regions[0].area, 7);
   EXPECT_EQ(regions[0].label, 1);
+}
+
+TEST(Regions, DropSmallRegionsClearsOnlyThe255PixelsOfSmallRegions) {
+  // A blob of 3 pixels and one of 30, with 127 pixels beside and between them (never a region).
+  auto m = mask_from({"##+.........",
+                      "#.+..######.",
+                      "....+######.",
+                      ".+..+######.",
+                      "....+######.",
+                      "..+.+######.",
+                      "+..........+"});
+  const auto want = mask_from({"..+.........",
+                               "..+..######.",
+                               "....+######.",
+                               ".+..+######.",
+                               "....+######.",
+                               "..+.+######.",
+                               "+..........+"});
+  const auto before = connected_regions(m.view(), 10);
+  EXPECT_EQ(drop_small_regions(m.view(), 10), 3);
+  EXPECT_EQ(m.bytes, want.bytes);
+  const auto after = connected_regions(m.view(), 10);  // the kept regions do not change
+  ASSERT_EQ(before.size(), 1u);
+  ASSERT_EQ(after.size(), 1u);
+  EXPECT_EQ(after[0].area, 30);
+  EXPECT_EQ(after[0].box, before[0].box);
+  EXPECT_EQ(after[0].cx, before[0].cx);
+  EXPECT_EQ(after[0].cy, before[0].cy);
+  // min_area 1 keeps everything; a min_area above every region clears every 255 pixel and no other.
+  auto all = mask_from({"##+", "#.+"});
+  const auto copy = all;
+  EXPECT_EQ(drop_small_regions(all.view(), 1), 0);
+  EXPECT_EQ(all.bytes, copy.bytes);
+  EXPECT_EQ(drop_small_regions(all.view(), 4), 3);
+  EXPECT_EQ(all.bytes, mask_from({"..+", "..+"}).bytes);
 }
 
 TEST(Morphology, OpeningRemovesSpecklesAndKeepsBlocks) {

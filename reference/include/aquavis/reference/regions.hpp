@@ -21,6 +21,11 @@ struct Region {
 // given it receives the canonical label of every pixel (0 = background or dropped), row-major.
 std::vector<Region> connected_regions(ConstImageView mask, std::int64_t min_area = 1, std::vector<int>* labels = nullptr);
 
+// RegionParams::mask_min_area: every 255 pixel of a region (8-connected, as connected_regions finds
+// them) with fewer than `min_area` pixels becomes 0, in place; the other pixels (0, and values such as
+// a shadow label 127, which are no region's) are left as they are. Returns the pixels it cleared.
+std::int64_t drop_small_regions(ImageView mask, std::int64_t min_area);
+
 // The target: the largest region (ties: the lowest label); null when there is none.
 const Region* largest_region(const std::vector<Region>& regions);
 
