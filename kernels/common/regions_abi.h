@@ -5,7 +5,7 @@
 #include "abi.h"
 
 #define AQV_REGIONS_BINDING_SOURCE 0  /* u8 pass source; the mask for the labelling */
-#define AQV_REGIONS_BINDING_TARGET 1  /* u8 pass target */
+#define AQV_REGIONS_BINDING_TARGET 1  /* u8 pass target; the mask for regions_label's filter step */
 #define AQV_REGIONS_BINDING_ROI 2     /* u8 region of interest, 255 inside */
 #define AQV_REGIONS_BINDING_LABELS 3  /* parent of each pixel, [y*w + x] */
 #define AQV_REGIONS_BINDING_STATS 4   /* statistics of each root */
@@ -26,6 +26,7 @@
 #define AQV_REGIONS_STEP_MERGE 1
 #define AQV_REGIONS_STEP_STATS 2
 #define AQV_REGIONS_STEP_COMPACT 3
+#define AQV_REGIONS_STEP_FILTER 4 /* RegionParams::mask_min_area */
 
 #define AQV_REGIONS_PUSH(F) \
   F(uint, width)            \

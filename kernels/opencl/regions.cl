@@ -16,7 +16,8 @@
  * first pixel and gives that pixel the piece's own statistics, regions_merge links each piece to the row
  * above with one union per run of the row above that it touches (8-connectivity), regions_stats adds
  * every piece whose first pixel is no longer a root into its root's statistics, regions_compact writes
- * a record per root with area >= min_area. The statistics of pixel i use the record layout of
+ * a record per root with area >= min_area, and (RegionParams::mask_min_area only) regions_filter clears
+ * the 255 pixels of the roots with area < min_area from the mask. The statistics of pixel i use the record layout of
  * region_constants.h at stats + i * words; only roots' entries are ever read. Background pixels get the
  * label AQV_NO_LABEL, so regions_compact depends on the labels and statistics alone and can run again
  * after the mask has changed. */
@@ -330,5 +331,32 @@ kernel void regions_compact(global const uint* label, global const uint* stats, 
     global uint* r = records + (size_t)slot * AQV_REGION_RECORD_WORDS;
     r[AQV_REGION_ROOT] = i;
     for (int k = AQV_REGION_AREA; k < AQV_REGION_RECORD_WORDS; ++k) r[k] = s[k];
+  }
+}
+
+/* RegionParams::mask_min_area, after regions_stats: every labelled (255) pixel whose root has area <
+ * min_area becomes 0. A pixel's label is its piece's first pixel, which regions_stats pointed at the
+ * root; pixels next to each other mostly share a piece, so the last label's verdict is reused. Pixels
+ * that are not 255 have AQV_NO_LABEL and stay as they are; labels and statistics are only read, so
+ * regions_compact gives the same records before or after. */
+kernel void regions_filter(global uchar* mask, global const uint* label, global const uint* stats, uint min_area,
+                           uint w, uint h) {
+  const uint x0 = (uint)get_global_id(0) * AQV_SEG, y = (uint)get_global_id(1);
+  if (x0 >= w || y >= h) return;
+  const uint end = min(x0 + AQV_SEG, w);
+  const size_t row = (size_t)y * w;
+  uint last_label = AQV_NO_LABEL;
+  int last_small = 0;
+  for (uint x = x0; x < end; ++x) {
+    const size_t i = row + x;
+    const uint l = label[i];
+    if (l == AQV_NO_LABEL) continue;
+    if (l != last_label) {
+      last_label = l;
+      uint root = l;
+      for (uint parent = label[root]; parent != root; parent = label[root]) root = parent;
+      last_small = stats[(size_t)root * AQV_REGION_RECORD_WORDS + AQV_REGION_AREA] < min_area;
+    }
+    if (last_small) mask[i] = 0;
   }
 }

@@ -1,4 +1,4 @@
-// Mask post-processing steps 2-5: 8-connected regions of the 255 pixels of the (processed) mask, as
+// Mask post-processing steps 2-6: 8-connected regions of the 255 pixels of the (processed) mask, as
 // reference::connected_regions reports them, by union-find over a label plane (labels[i] = parent of
 // pixel i = y*w + x; a root is its own parent). Every link goes from a larger root to a smaller index
 // (atomicMin), so each tree's root is its region's smallest raster index, its first pixel, whichever
@@ -11,7 +11,11 @@
 //  2 stats:   each run adds its area, bounds and coordinate sums to its root's statistics (runs of one
 //             segment with the same root are added once), and every workgroup adds its foreground count;
 //  3 compact: one invocation per pixel; every root with area >= min_area takes a record slot (counter
-//             AQV_REGION_COUNTER_REGIONS, which counts on past the capacity) and writes its record.
+//             AQV_REGION_COUNTER_REGIONS, which counts on past the capacity) and writes its record;
+//  4 filter:  (RegionParams::mask_min_area only) one invocation per uint32 word (4 pixels) of the mask,
+//             bound as the target: every labelled (255) pixel whose root has area < min_area becomes 0.
+//             Runs after stats, reads the labels and statistics only (never writes them), so compact's
+//             result, before or after, is the same; pixels that are not 255 have no label and stay.
 // Working on runs instead of pixels does one union per touching pair of runs instead of four per pixel,
 // and one set of statistics atomics per run instead of one per pixel (large regions share a root, so
 // per-pixel atomics would all hit a few addresses).
@@ -28,6 +32,8 @@ layout(push_constant) uniform Push { AQV_REGIONS_PUSH(AQV_GLSL_PUSH_MEMBER) } pc
 
 // The mask (the source binding of the morphology passes).
 layout(std430, binding = AQV_REGIONS_BINDING_SOURCE) readonly buffer Mask { uint mask_words[]; };  // u8, tight rows
+// The mask again, written by the filter step alone (the other steps leave it alone).
+layout(std430, binding = AQV_REGIONS_BINDING_TARGET) buffer Target { uint target_words[]; };        // u8, tight rows
 // Read non-atomically while other invocations link trees (merge): coherent.
 layout(std430, binding = AQV_REGIONS_BINDING_LABELS) coherent buffer Labels { uint labels[]; };    // [y*w + x]
 layout(std430, binding = AQV_REGIONS_BINDING_STATS) buffer Stats { uint stats[]; };               // [root][STAT_WORDS]
@@ -190,12 +196,37 @@ void compact(uint i) {
     results[record + uint(word)] = stats[stat_index(i, word)];
 }
 
+// One word of the mask: pixels i = 4w .. 4w + 3 (those below pc.pixels). A pixel's label leads to its
+// run's first pixel, that one to the root; pixels of a word mostly share a run, so the last label's
+// verdict is reused.
+void filter_word(uint w) {
+  const uint j0 = 4u * w;
+  uint clear = 0u, last_label = NO_LABEL;
+  bool last_small = false;
+  for (uint k = 0u; k < 4u; ++k) {
+    const uint i = j0 + k;
+    if (i >= pc.pixels) break;
+    const uint l = labels[i];
+    if (l == NO_LABEL) continue;  // not 255
+    if (l != last_label) {
+      last_label = l;
+      last_small = stats[stat_index(find_root(l), AQV_REGION_AREA)] < pc.min_area;
+    }
+    if (last_small) clear |= 0xffu << (8u * k);
+  }
+  if (clear != 0u) target_words[w] &= ~clear;
+}
+
 shared uint group_foreground;
 
 void main() {
   const uint t = item_index();
   if (STEP == uint(AQV_REGIONS_STEP_COMPACT)) {
     if (t < pc.items) compact(t);
+    return;
+  }
+  if (STEP == uint(AQV_REGIONS_STEP_FILTER)) {
+    if (t < pc.items) filter_word(t);
     return;
   }
   // Steps 0-2: invocation t takes segment t % segments_per_row of row t / segments_per_row.

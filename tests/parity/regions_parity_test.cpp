@@ -1,6 +1,7 @@
 // Every backend's mask post-processing (region of interest, 3x3 morphology, 8-connected regions) and
 // area downscaling against the reference: the processed mask, the regions (labels, areas, boxes,
-// centroids) and the foreground count must be identical (docs/numerics.md: integer arithmetic only).
+// centroids) and the foreground count must be identical (docs/numerics.md: integer arithmetic only),
+// with RegionParams::mask_min_area off (the default) and on.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,6 +12,7 @@
 #include "aquavis/error.hpp"
 #include "aquavis/reference/downscale.hpp"
 #include "aquavis/reference/morphology.hpp"
+#include "aquavis/reference/regions.hpp"
 #include "support/backends.hpp"
 #include "aquavis/ops/downscale.hpp"
 #include "aquavis/ops/mask_regions.hpp"
@@ -168,6 +170,99 @@ TEST(RegionsParityConfigs, CoverManyRegionsAndOneWindingRegion) {
   EXPECT_EQ(reference::connected_regions(make_mask(65, 47, Pattern::checker, 0, 0).view()).size(), 1u);
 }
 
+// RegionParams::mask_min_area: random blobs of many sizes (discs and rectangles of 1 to ~400 pixels, some
+// touching) in 255, and blobs and specks of 127 (a shadow label: morphology takes it as a byte like any
+// other, the regions and the filter ignore it).
+HostImage make_blob_mask(int w, int h, std::uint32_t seed) {
+  HostImage m(ImageDesc{w, h, 1, PixelFormat::u8});
+  std::mt19937 rng(seed);
+  auto coord = [&](int n) { return std::uniform_int_distribution<int>(0, n - 1)(rng); };
+  const int blobs = std::max(4, w * h / 150);
+  for (int b = 0; b < blobs; ++b) {
+    const std::uint8_t value = b % 4 == 2 ? 127 : 255;
+    const int cx = coord(w), cy = coord(h);
+    const int r = std::uniform_int_distribution<int>(0, b % 3 == 0 ? 11 : 3)(rng);
+    const bool disc = b % 2 == 0;
+    for (int y = std::max(0, cy - r); y <= std::min(h - 1, cy + r); ++y)
+      for (int x = std::max(0, cx - r); x <= std::min(w - 1, cx + (disc ? r : 2 * r)); ++x)
+        if (!disc || (x - cx) * (x - cx) + (y - cy) * (y - cy) <= r * r) m.view().row(y)[x] = value;
+  }
+  for (int k = 0; k < std::max(4, w * h / 40); ++k) m.view().row(coord(h))[coord(w)] = k % 2 ? 255 : 127;  // specks
+  return m;
+}
+
+struct MinAreaConfig {
+  const char* name;
+  int width, height;
+};
+
+const std::vector<MinAreaConfig>& min_area_configs() {
+  // Widths that are not multiples of 4 end rows (and the mask) inside a 32-bit word of the GPU kernels.
+  static const std::vector<MinAreaConfig> list = {
+      {"37x23", 37, 23}, {"1x37", 1, 37}, {"37x1", 37, 1}, {"64x48", 64, 48}, {"161x119", 161, 119}, {"203x97", 203, 97},
+  };
+  return list;
+}
+
+class RegionsMaskMinArea : public testing::TestWithParam<std::tuple<test::DeviceCase, int>> {
+ protected:
+  void TearDown() override { test::expect_no_validation_messages(); }
+};
+
+TEST_P(RegionsMaskMinArea, TheFilteredMaskEqualsTheReferenceAndTheRegionsDoNotChange) {
+  const auto& [device_case, index] = GetParam();
+  const MinAreaConfig& c = min_area_configs()[std::size_t(index)];
+  AQV_OPEN_DEVICE_OR_SKIP(device, device_case);
+  const ImageDesc desc{c.width, c.height, 1, PixelFormat::u8};
+  auto stream = device->create_stream();
+  auto mask_off = device->create_image(desc), mask_on = device->create_image(desc), roi_image = device->create_image(desc);
+  const HostImage roi = make_roi(c.width, c.height);
+  device->upload(*stream, roi.view(), *roi_image);
+  const std::int64_t larger_than_any = std::int64_t(desc.pixels()) + 1;
+  std::int64_t cleared = 0, kept_127 = 0;
+  for (const char* morphology : {"", "ed", "de"})
+    for (const bool with_roi : {false, true})
+      for (const std::int64_t min_area : {std::int64_t(1), std::int64_t(5), std::int64_t(50), larger_than_any, std::int64_t(1) << 40}) {
+        SCOPED_TRACE(std::string("morphology '") + morphology + "', roi " + (with_roi ? "yes" : "no") + ", min_area " +
+                     std::to_string(min_area));
+        RegionParams params;
+        params.morphology = morphology;
+        params.min_area = min_area;
+        auto off = make_mask_regions(*device, params, desc);
+        params.mask_min_area = true;
+        auto on = make_mask_regions(*device, params, desc);
+        // Two frames through the same objects: nothing of a frame may leak into the next.
+        for (std::uint32_t frame = 0; frame < 2; ++frame) {
+          const HostImage input = make_blob_mask(c.width, c.height, 1000u * std::uint32_t(index) + 7u * frame + std::uint32_t(min_area % 97));
+          device->upload(*stream, input.view(), *mask_off);
+          device->upload(*stream, input.view(), *mask_on);
+          off->enqueue(*stream, *mask_off, with_roi ? roi_image.get() : nullptr);
+          on->enqueue(*stream, *mask_on, with_roi ? roi_image.get() : nullptr);
+          HostImage got_off(desc), got_on(desc);
+          device->download(*stream, *mask_off, got_off.view());
+          device->download(*stream, *mask_on, got_on.view());
+          stream->finish();
+          const RegionList regions_off = off->collect(*stream), regions_on = on->collect(*stream);
+
+          Config ref{c.name, c.width, c.height, Pattern::blobs, 0, morphology, min_area, with_roi};
+          HostImage want = input;
+          const RegionList want_regions = expected(want, with_roi ? &roi : nullptr, ref);
+          ASSERT_EQ(got_off.bytes, want.bytes) << "unfiltered mask of frame " << frame;
+          ASSERT_EQ(first_difference(regions_off, want_regions), "") << "frame " << frame << ", option off";
+          ASSERT_EQ(first_difference(regions_on, want_regions), "") << "frame " << frame << ", option on";
+          const std::int64_t n = reference::drop_small_regions(want.view(), min_area);
+          ASSERT_EQ(got_on.bytes, want.bytes) << "filtered mask of frame " << frame;
+          cleared += n;
+          kept_127 += std::count(want.bytes.begin(), want.bytes.end(), std::uint8_t(127));
+          if (min_area > std::int64_t(desc.pixels())) {
+            ASSERT_EQ(std::count(got_on.bytes.begin(), got_on.bytes.end(), std::uint8_t(255)), 0) << "frame " << frame;
+          }
+        }
+      }
+  EXPECT_GT(cleared, 0) << "the masks should have regions below min_area";
+  EXPECT_GT(kept_127, 0) << "the masks should keep 127 pixels through the filter";
+}
+
 class RegionsErrors : public testing::TestWithParam<test::DeviceCase> {
  protected:
   void TearDown() override { test::expect_no_validation_messages(); }
@@ -239,6 +334,9 @@ TEST_P(DownscaleParity, EqualsTheReference) {
 std::string regions_name(const testing::TestParamInfo<std::tuple<test::DeviceCase, int>>& info) {
   return std::get<0>(info.param).label + "_" + configs()[std::size_t(std::get<1>(info.param))].name;
 }
+std::string min_area_name(const testing::TestParamInfo<std::tuple<test::DeviceCase, int>>& info) {
+  return std::get<0>(info.param).label + "_" + min_area_configs()[std::size_t(std::get<1>(info.param))].name;
+}
 std::string downscale_name(const testing::TestParamInfo<std::tuple<test::DeviceCase, int>>& info) {
   const auto& c = downscale_configs()[std::size_t(std::get<1>(info.param))];
   return std::get<0>(info.param).label + "_" + std::to_string(c.width) + "x" + std::to_string(c.height) + "x" +
@@ -248,6 +346,10 @@ std::string downscale_name(const testing::TestParamInfo<std::tuple<test::DeviceC
 INSTANTIATE_TEST_SUITE_P(AllDevices, RegionsParity,
                          testing::Combine(testing::ValuesIn(test::device_cases()), testing::Range(0, int(configs().size()))),
                          regions_name);
+INSTANTIATE_TEST_SUITE_P(AllDevices, RegionsMaskMinArea,
+                         testing::Combine(testing::ValuesIn(test::device_cases()),
+                                          testing::Range(0, int(min_area_configs().size()))),
+                         min_area_name);
 INSTANTIATE_TEST_SUITE_P(AllDevices, RegionsErrors, testing::ValuesIn(test::device_cases()), test::case_name);
 INSTANTIATE_TEST_SUITE_P(AllDevices, DownscaleParity,
                          testing::Combine(testing::ValuesIn(test::device_cases()),

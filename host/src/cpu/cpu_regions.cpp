@@ -2,7 +2,8 @@
 // 1x3 min of the 3x1 mins, and repeating the edge pixel equals the reference's "ignore what is outside"
 // because min(a, a) = a -- in rows the compiler vectorises, on the calling thread; the result is the
 // reference's bit for bit (tests/parity/regions_parity_test.cpp). The labelling is the reference's own
-// connected_regions (a sequential two-pass union-find).
+// connected_regions (a sequential two-pass union-find); with mask_min_area its labels, which are 0 for
+// the dropped regions, say which 255 pixels to clear (one more pass over the mask, no second labelling).
 #include "cpu_regions.hpp"
 
 #include <algorithm>
@@ -74,8 +75,20 @@ void MaskRegionsRunner::run(ImageView mask, const ConstImageView* roi) {
     std::swap(a, b);
   }
   for (int y = 0; y < h; ++y) std::copy_n(a.data() + std::size_t(y) * W, W, mask.row(y));
-  last_.regions = reference::connected_regions(mask, params_.min_area);
-  last_.foreground_pixels = std::count(a.begin(), a.end(), std::uint8_t(255));
+  last_.foreground_pixels = std::count(a.begin(), a.end(), std::uint8_t(255));  // before the filter below
+  if (!params_.mask_min_area) {
+    last_.regions = reference::connected_regions(mask, params_.min_area);
+    return;
+  }
+  // mask_min_area: the labels of the kept regions are nonzero, those of the dropped ones 0 (as of the
+  // background), so a 255 pixel with label 0 belongs to a dropped region.
+  last_.regions = reference::connected_regions(mask, params_.min_area, &labels_);
+  for (int y = 0; y < h; ++y) {
+    std::uint8_t* m = mask.row(y);
+    const int* l = labels_.data() + std::size_t(y) * W;
+    for (std::size_t x = 0; x < W; ++x)
+      if (m[x] == 255 && l[x] == 0) m[x] = 0;
+  }
 }
 
 namespace {

@@ -11,7 +11,8 @@ namespace aquavis::cpu {
 class MaskRegionsRunner {
  public:
   MaskRegionsRunner(const RegionParams& params, const ImageDesc& mask);
-  // mask &= roi (when given), the morphology passes in place, then the regions.
+  // mask &= roi (when given), the morphology passes in place, then the regions (and with mask_min_area,
+  // the dropped regions cleared from the mask).
   void run(ImageView mask, const ConstImageView* roi);
   const RegionList& last() const { return last_; }
   const ImageDesc& mask_desc() const { return desc_; }
@@ -21,6 +22,7 @@ class MaskRegionsRunner {
   ImageDesc desc_;
   RegionList last_;
   std::vector<std::uint8_t> work_[3];  // the mask, the next pass's result, the row pass's scratch
+  std::vector<int> labels_;            // mask_min_area: the canonical labels (0 = background or dropped)
 };
 
 }  // namespace aquavis::cpu

@@ -6,6 +6,8 @@
 //                  statistics of a pixel are written before they are read
 //   regions_init, regions_merge, regions_stats, regions_compact  union-find labelling with atomic_min,
 //                  per-root statistics, one record per region with area >= min_area
+//   regions_filter (RegionParams::mask_min_area only) the 255 pixels of the regions below min_area set to 0
+//                  in the mask, by the areas in the statistics; without it neither enqueued nor created
 //   regions_read   the counters and the records, into host memory of this object (non-blocking)
 // The roots are the regions' first pixels in raster order, so the result does not depend on the order
 // the atomics ran in. A work-item owns a row segment of AQV_SEG pixels: one on GPUs, vec x unroll of the
@@ -44,12 +46,15 @@ class ClMaskRegions final : public MaskRegions {
   void dispatch_segments(ClStream& stream, cl_kernel kernel, const char* step);  // one work-item per row segment
   void enqueue_clear(ClStream& stream);
   void enqueue_compact_and_read(ClStream& stream);
+  // Areas are below 2^32 - 1, so a larger min_area keeps nothing, as UINT_MAX does.
+  cl_uint min_area() const { return static_cast<cl_uint>(std::min<std::int64_t>(params().min_area, UINT_MAX)); }
 
   ClDevice& device_;
   std::size_t pixels_ = 0;
   std::size_t segment_ = 1;  // AQV_SEG
   std::size_t local_[2] = {1, 1};
   KernelHandle k_roi_, k_erode_, k_dilate_, k_erode_roi_, k_dilate_roi_, k_init_, k_merge_, k_stats_, k_compact_;
+  KernelHandle k_filter_;  // mask_min_area only
   MemHandle scratch_, labels_, stats_;
   // Counters (AQV_REGION_COUNTER_WORDS) then `capacity_` records: one buffer, one download per frame.
   MemHandle results_;
@@ -85,6 +90,10 @@ ClMaskRegions::ClMaskRegions(ClDevice& device, const Spec& spec) : MaskRegions(s
                               {&k_compact_, "regions_compact"}}) {
     *kernel = device.create_kernel(program, name);
     limit = std::min(limit, device.max_work_group(kernel->get()));
+  }
+  if (params().mask_min_area) {
+    k_filter_ = device.create_kernel(program, "regions_filter");
+    limit = std::min(limit, device.max_work_group(k_filter_.get()));
   }
   // One work-group shape for every kernel, under each kernel's own limit.
   local_[0] = t.pixel_local[0];
@@ -138,10 +147,8 @@ void ClMaskRegions::enqueue_clear(ClStream& stream) {
 void ClMaskRegions::enqueue_compact_and_read(ClStream& stream) {
   const cl_uint w = static_cast<cl_uint>(mask_desc().width), h = static_cast<cl_uint>(mask_desc().height);
   const cl_uint capacity = static_cast<cl_uint>(capacity_);
-  // Areas are below 2^32 - 1, so a larger min_area keeps nothing, as UINT_MAX does.
-  const cl_uint min_area = static_cast<cl_uint>(std::min<std::int64_t>(params().min_area, UINT_MAX));
   const cl_mem labels = labels_.get(), stats = stats_.get(), results = results_.get();
-  set_args(k_compact_.get(), "regions_compact", labels, stats, results, capacity, min_area, w, h);
+  set_args(k_compact_.get(), "regions_compact", labels, stats, results, capacity, min_area(), w, h);
   dispatch_segments(stream, k_compact_.get(), "regions_compact");
   cl_event event = nullptr;
   AQV_CL_CHECK(clEnqueueReadBuffer(stream.queue(), results, CL_FALSE, 0, host_results_->size() * sizeof(cl_uint),
@@ -191,6 +198,10 @@ void ClMaskRegions::record(Stream& stream, DeviceImage& mask, const DeviceImage*
   dispatch_segments(s, k_merge_.get(), "regions_merge");
   set_args(k_stats_.get(), "regions_stats", mask_mem, labels, stats, w, h);
   dispatch_segments(s, k_stats_.get(), "regions_stats");
+  if (k_filter_) {
+    set_args(k_filter_.get(), "regions_filter", mask_mem, labels, stats, min_area(), w, h);
+    dispatch_segments(s, k_filter_.get(), "regions_filter");
+  }
   enqueue_compact_and_read(s);
   enqueued_ = true;
 }

@@ -6,6 +6,9 @@
 //    is no morphology); after an odd number of passes a copy brings the result back into the mask;
 //  - the union-find labelling of kernels/vulkan/regions_label.comp (init, merge, stats, compact; see
 //    that file) over a label plane and a per-root statistics plane that stay on the device;
+//  - with RegionParams::mask_min_area, its filter step: one dispatch, one invocation per mask word, that
+//    clears the 255 pixels of the regions below min_area from the mask (bound as the target) by the
+//    areas the statistics plane already holds; without the option nothing of it is recorded;
 //  - the download of the two counters and of the first `capacity` region records into the staging
 //    arena, copied to host memory when the submission completes.
 // The labels and statistics of a pixel are written by init before anything reads them, so no plane is
@@ -45,7 +48,8 @@ enum class LabelStep : std::uint32_t {
   init = AQV_REGIONS_STEP_INIT,
   merge = AQV_REGIONS_STEP_MERGE,
   stats = AQV_REGIONS_STEP_STATS,
-  compact = AQV_REGIONS_STEP_COMPACT
+  compact = AQV_REGIONS_STEP_COMPACT,
+  filter = AQV_REGIONS_STEP_FILTER
 };
 
 // Row segment of one labelling invocation: long enough that most runs fit in one, short enough that a
@@ -99,6 +103,7 @@ class VulkanMaskRegions final : public MaskRegions {
   std::vector<Pass> passes_;
   VkPipeline first_pass_with_roi_ = VK_NULL_HANDLE, roi_only_ = VK_NULL_HANDLE;
   VkPipeline init_ = VK_NULL_HANDLE, merge_ = VK_NULL_HANDLE, stats_pipeline_ = VK_NULL_HANDLE, compact_ = VK_NULL_HANDLE;
+  VkPipeline filter_ = VK_NULL_HANDLE;  // mask_min_area only
   Grid word_grid_, segment_grid_, pixel_grid_;
   std::shared_ptr<Download> download_ = std::make_shared<Download>();
   std::uint64_t enqueues_ = 0;
@@ -159,6 +164,7 @@ VulkanMaskRegions::VulkanMaskRegions(VulkanDevice& device, const Spec& spec) : M
   merge_ = label(LabelStep::merge);
   stats_pipeline_ = label(LabelStep::stats);
   compact_ = label(LabelStep::compact);
+  if (params.mask_min_area) filter_ = label(LabelStep::filter);
   word_grid_ = device.grid(words_, local);
   segment_grid_ = device.grid(std::uint64_t(push_.segments_per_row) * push_.height, local);
   pixel_grid_ = device.grid(pixels, local);
@@ -201,6 +207,11 @@ void VulkanMaskRegions::record(Stream& stream, DeviceImage& mask, const DeviceIm
   s.dispatch("regions_init", init_, from_mask, push, segment_grid_);
   s.dispatch("regions_merge", merge_, from_mask, push, segment_grid_);
   s.dispatch("regions_stats", stats_pipeline_, from_mask, push, segment_grid_);
+  if (filter_) {
+    // The mask is the target binding of into_mask (the source there is the scratch buffer, or the mask).
+    push.items = words_;
+    s.dispatch("regions_filter", filter_, into_mask, push, word_grid_);
+  }
   ++enqueues_;
   record_compact_and_download(s, from_mask);
 }

@@ -1,7 +1,9 @@
 // The mask-regions family: post-processing of a foreground mask on the device -- mask &= roi (when
 // given), the 3x3 morphology passes of RegionParams (the result replaces the mask), 8-connected
-// labelling and per-region area, bounding box and centroid. Only the region records come back, not the
-// labels. Checks live in host/src/ops/mask_regions.cpp.
+// labelling and per-region area, bounding box and centroid; with RegionParams::mask_min_area, one more
+// pass on the device clears the 255 pixels of the regions smaller than min_area from the mask (the region
+// list is the same either way). Only the region records come back, not the labels. Checks live in
+// host/src/ops/mask_regions.cpp.
 #pragma once
 #include <cstdint>
 #include <memory>
@@ -16,7 +18,9 @@ namespace aquavis {
 // The regions one MaskRegions::enqueue found, as reference::connected_regions gives them.
 struct RegionList {
   std::vector<reference::Region> regions;  // area >= min_area, canonical labels, sorted by label
-  std::int64_t foreground_pixels = 0;      // 255 pixels after morphology (dropped regions included)
+  // 255 pixels after morphology, dropped regions included: counted before the mask_min_area filter (the
+  // detector's global-change guard reads it), so it does not depend on mask_min_area.
+  std::int64_t foreground_pixels = 0;
 };
 
 class MaskRegions {
