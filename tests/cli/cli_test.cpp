@@ -255,6 +255,22 @@ TEST_F(Cli, DetectInIdleModeWritesFullSizeMasksAndHonoursTheRegionOfInterest) {
   while (std::getline(boxes, line)) EXPECT_NE(line.find("\"global_change\":false"), std::string::npos) << line;
 }
 
+TEST_F(Cli, DetectMaskMinAreaClearsTheDroppedRegionsFromTheMasks) {
+  write_sequence(dir / "seq", 20);
+  // The square (144 pixels) is below --min-area 200: no region either way, in the mask only without the option.
+  const std::string base = "detect " + (dir / "seq").string() + " --backend cpu -q --min-area 200";
+  auto r = run(base + " --masks " + (dir / "kept").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = run(base + " --mask-min-area --masks " + (dir / "cleared").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const cv::Mat kept = cv::imread((dir / "kept/in000020.png").string(), cv::IMREAD_UNCHANGED);
+  const cv::Mat cleared = cv::imread((dir / "cleared/in000020.png").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_FALSE(kept.empty());
+  ASSERT_FALSE(cleared.empty());
+  EXPECT_EQ(kept.at<std::uint8_t>(26, 5 + 40 + 6), 255);
+  EXPECT_EQ(cv::countNonZero(cleared), 0);
+}
+
 TEST_F(Cli, BadDetectOptionsAreUsageErrorsNamingTheOption) {
   write_sequence(dir / "seq", 3);
   const std::string base = "detect " + (dir / "seq").string() + " --backend cpu -q";

@@ -10,6 +10,7 @@
 #include "aquavis/reference/background.hpp"
 #include "aquavis/reference/downscale.hpp"
 #include "aquavis/reference/morphology.hpp"
+#include "aquavis/reference/regions.hpp"
 #include "aquavis/synthetic_scene.hpp"
 #include "support/backends.hpp"
 
@@ -159,6 +160,55 @@ TEST_P(DetectorOnDevice, TargetRulesPickTheRegionTheyName) {
       ASSERT_TRUE(next.target);
       EXPECT_EQ(next.target->box, (Box{8, 6, 20, 20}));
     }
+  }
+}
+
+TEST_P(DetectorOnDevice, MaskMinAreaLeavesNoSmallRegionInTheMask) {
+  AQV_OPEN_DEVICE_OR_SKIP(device, GetParam());
+  const int w = 120, h = 80;
+  struct Case {
+    int downscale;
+    const char* morphology;
+    std::vector<Box> squares;  // some below min_area (20 full-frame pixels), some above
+  };
+  const std::vector<Case> cases{
+      {1, "ed", {{10, 10, 3, 3}, {30, 10, 4, 4}, {50, 10, 5, 4}, {70, 30, 16, 12}, {20, 50, 3, 5}}},
+      {2, "", {{10, 10, 2, 4}, {30, 10, 4, 4}, {50, 10, 6, 4}, {70, 30, 16, 12}, {20, 50, 2, 2}}},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE("downscale " + std::to_string(c.downscale) + ", morphology '" + c.morphology + "'");
+    DetectorParams params;
+    params.downscale = c.downscale;
+    params.regions.morphology = c.morphology;
+    params.regions.min_area = 20;
+    Detector off(*device, params);
+    params.regions.mask_min_area = true;
+    Detector on(*device, params);
+    const std::int64_t block = std::int64_t(c.downscale) * c.downscale;
+    const std::int64_t mask_min_area = (params.regions.min_area + block - 1) / block;  // in mask pixels
+    bool had_small = false;
+    for (int t = 0; t < 14; ++t) {
+      std::vector<Box> squares;
+      if (t >= 10)
+        for (Box b : c.squares) squares.push_back({b.x + 2 * (t - 10), b.y, b.w, b.h});
+      const HostImage frame = frame_with(w, h, t, squares);
+      const Detection d_off = off.detect(frame.view()), d_on = on.detect(frame.view());
+      ASSERT_EQ(d_on.foreground_fraction, d_off.foreground_fraction) << "frame " << t << ": counted before the filter";
+      ASSERT_EQ(d_on.regions.size(), d_off.regions.size()) << "frame " << t;
+      for (std::size_t i = 0; i < d_on.regions.size(); ++i) {
+        EXPECT_EQ(d_on.regions[i].box, d_off.regions[i].box);
+        EXPECT_EQ(d_on.regions[i].area, d_off.regions[i].area);
+        EXPECT_EQ(d_on.regions[i].cx, d_off.regions[i].cx);
+      }
+      for (const auto& r : reference::connected_regions(d_off.mask.view())) had_small = had_small || r.area < mask_min_area;
+      for (const auto& r : reference::connected_regions(d_on.mask.view()))
+        ASSERT_GE(r.area * block, params.regions.min_area) << "frame " << t << ": a small region is left in the mask at "
+                                                           << r.box.x << "," << r.box.y;
+      HostImage want = d_off.mask;
+      reference::drop_small_regions(want.view(), mask_min_area);
+      ASSERT_EQ(d_on.mask.bytes, want.bytes) << "frame " << t;
+    }
+    EXPECT_TRUE(had_small) << "without the option the mask should hold regions below min_area";
   }
 }
 

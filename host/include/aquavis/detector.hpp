@@ -39,11 +39,13 @@ struct DetectorParams {
 void validate(const DetectorParams& params);
 
 struct Detection {
-  HostImage mask;  // after morphology, 255 = foreground, at the detection resolution (frame / scale)
+  // After morphology (and, with regions.mask_min_area, without the regions below min_area), 255 =
+  // foreground, at the detection resolution (frame / scale).
+  HostImage mask;
   int scale = 1;   // the downscale factor: mask pixel (x, y) covers frame pixels [x*s, x*s+s) x [y*s, y*s+s)
   std::vector<reference::Region> regions;   // full-frame coordinates, canonical labels, sorted by label
   std::optional<reference::Region> target;  // chosen by DetectorParams::target
-  double foreground_fraction = 0;           // share of foreground pixels after morphology
+  double foreground_fraction = 0;           // share of foreground pixels after morphology (before mask_min_area)
   bool global_change = false;               // the guard fired: no regions, the model re-learns
 };
 

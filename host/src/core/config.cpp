@@ -245,6 +245,7 @@ const std::vector<Key>& table() {
       section("detect.regions"),
       text("detect.regions.morphology", AQV_FIELD(detect.regions.morphology), &check_morphology),
       number("detect.regions.min_area", AQV_FIELD(detect.regions.min_area)),
+      flag("detect.regions.mask_min_area", AQV_FIELD(detect.regions.mask_min_area)),
 
       section("wake"),
       number("wake.frames", AQV_FIELD(wake_frames)),

@@ -123,6 +123,9 @@ const std::vector<ParamSpec>& param_specs() {
       text("detect.regions.morphology", "e and d, at most " + std::to_string(AQV_MORPH_MAX_PASSES),
            "3x3 binary morphology passes in order: e erodes, d dilates (\"ed\" opening, \"de\" closing, \"\" none)."),
       number("detect.regions.min_area", at_least(1), "Regions (8-connected) smaller than this are dropped (full-frame pixels)."),
+      other("detect.regions.mask_min_area",
+            "Also clear the dropped regions from the mask (what --masks writes and CDnet scoring reads); false keeps "
+            "them in the mask."),
 
       section("wake", "The wake rule: when to leave detect mode and start the tracker."),
       number("wake.frames", at_least(1), "The target must be found on this many detection frames in a row..."),
