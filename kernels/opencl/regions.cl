@@ -335,9 +335,10 @@ kernel void regions_compact(global const uint* label, global const uint* stats, 
 }
 
 /* RegionParams::mask_min_area, after regions_stats: every labelled (255) pixel whose root has area <
- * min_area becomes 0. A pixel's label is its piece's first pixel, which regions_stats pointed at the
- * root; pixels next to each other mostly share a piece, so the last label's verdict is reused. Pixels
- * that are not 255 have AQV_NO_LABEL and stay as they are; labels and statistics are only read, so
+ * min_area becomes 0. Only 255 pixels have labels (the mask has not changed since regions_init), so
+ * the labels of the other pixels (0, 127, ...), which stay as they are, are not read. A pixel's label is
+ * its piece's first pixel, which regions_stats pointed at the root; pixels next to each other mostly
+ * share a piece, so the last label's verdict is reused. Labels and statistics are only read, so
  * regions_compact gives the same records before or after. */
 kernel void regions_filter(global uchar* mask, global const uint* label, global const uint* stats, uint min_area,
                            uint w, uint h) {
@@ -349,8 +350,8 @@ kernel void regions_filter(global uchar* mask, global const uint* label, global 
   int last_small = 0;
   for (uint x = x0; x < end; ++x) {
     const size_t i = row + x;
+    if (!AQV_IS_FG(i)) continue;
     const uint l = label[i];
-    if (l == AQV_NO_LABEL) continue;
     if (l != last_label) {
       last_label = l;
       uint root = l;

@@ -196,25 +196,27 @@ void compact(uint i) {
     results[record + uint(word)] = stats[stat_index(i, word)];
 }
 
-// One word of the mask: pixels i = 4w .. 4w + 3 (those below pc.pixels). A pixel's label leads to its
-// run's first pixel, that one to the root; pixels of a word mostly share a run, so the last label's
-// verdict is reused.
+// One word of the mask: pixels i = 4w .. 4w + 3 (those below pc.pixels). Only 255 pixels have labels
+// (the mask has not changed since init), so the labels of a word without one are not read. A pixel's
+// label leads to its run's first pixel, that one to the root; pixels of a word mostly share a run, so
+// the last label's verdict is reused.
 void filter_word(uint w) {
+  const uint word = target_words[w];
   const uint j0 = 4u * w;
   uint clear = 0u, last_label = NO_LABEL;
   bool last_small = false;
   for (uint k = 0u; k < 4u; ++k) {
     const uint i = j0 + k;
     if (i >= pc.pixels) break;
+    if (((word >> (8u * k)) & 0xffu) != 255u) continue;  // 0, 127, ...: no region's
     const uint l = labels[i];
-    if (l == NO_LABEL) continue;  // not 255
     if (l != last_label) {
       last_label = l;
       last_small = stats[stat_index(find_root(l), AQV_REGION_AREA)] < pc.min_area;
     }
     if (last_small) clear |= 0xffu << (8u * k);
   }
-  if (clear != 0u) target_words[w] &= ~clear;
+  if (clear != 0u) target_words[w] = word & ~clear;
 }
 
 shared uint group_foreground;
