@@ -443,21 +443,19 @@ AQV_INLINE void gbm_blocks(const Span& s, const Planes& p, const BackgroundConst
   }
 }
 
-// The span's full blocks, specialised on the model; returns false when no specialisation fits.
-template <int L>
+// The span's full blocks, specialised on the model; returns false when no specialisation fits. The
+// shadow specialisations are separate functions (run_shadow_blocks_*): inlined into the same function
+// as the others they cost the shadows-off blocks 0.57 % more instructions (callgrind, AVX2 build,
+// bench --stages gmm 640x480, 31 frames grey + colour: 1.2619e9 vs 1.2547e9); apart, the same count.
+template <int L, bool Shadows = false>
 AQV_INLINE bool run_blocks(const Span& s, const Planes& p, const BackgroundConstants& k) {
-  const bool learn = k.alpha > 0.0f, shadows = k.shadows;
-#define AQV_BG_CASE(KK, CC)                                           \
-  if (k.components == KK && k.channels == CC) {                       \
-    constexpr int group = CC == 1 ? 1 : 2;                            \
-    if (shadows) {                                                    \
-      if (learn) gmm_blocks<KK, CC, L, true, group, true>(s, p, k);   \
-      else gmm_blocks<KK, CC, L, false, group, true>(s, p, k);        \
-    } else {                                                          \
-      if (learn) gmm_blocks<KK, CC, L, true, group>(s, p, k);         \
-      else gmm_blocks<KK, CC, L, false, group>(s, p, k);              \
-    }                                                                 \
-    return true;                                                      \
+  const bool learn = k.alpha > 0.0f;
+#define AQV_BG_CASE(KK, CC)                                            \
+  if (k.components == KK && k.channels == CC) {                        \
+    constexpr int group = CC == 1 ? 1 : 2;                             \
+    if (learn) gmm_blocks<KK, CC, L, true, group, Shadows>(s, p, k);   \
+    else gmm_blocks<KK, CC, L, false, group, Shadows>(s, p, k);        \
+    return true;                                                       \
   }
   if (k.method == AQV_BG_METHOD_GMM) {
     AQV_BG_CASE(3, 1) AQV_BG_CASE(4, 1) AQV_BG_CASE(5, 1)
@@ -466,15 +464,13 @@ AQV_INLINE bool run_blocks(const Span& s, const Planes& p, const BackgroundConst
   }
 #undef AQV_BG_CASE
   if (k.channels == 1) {
-    if (shadows) learn ? gbm_blocks<1, L, true, true>(s, p, k) : gbm_blocks<1, L, false, true>(s, p, k);
-    else if (learn) gbm_blocks<1, L, true>(s, p, k);
-    else gbm_blocks<1, L, false>(s, p, k);
+    if (learn) gbm_blocks<1, L, true, Shadows>(s, p, k);
+    else gbm_blocks<1, L, false, Shadows>(s, p, k);
     return true;
   }
   if (k.channels == 3) {
-    if (shadows) learn ? gbm_blocks<3, L, true, true>(s, p, k) : gbm_blocks<3, L, false, true>(s, p, k);
-    else if (learn) gbm_blocks<3, L, true>(s, p, k);
-    else gbm_blocks<3, L, false>(s, p, k);
+    if (learn) gbm_blocks<3, L, true, Shadows>(s, p, k);
+    else gbm_blocks<3, L, false, Shadows>(s, p, k);
     return true;
   }
   return false;
@@ -493,23 +489,35 @@ __attribute__((target("avx512f,avx512vl"))) bool run_blocks_avx512(const Span& s
 __attribute__((target("avx2"))) bool run_blocks_avx2(const Span& s, const Planes& p, const BackgroundConstants& k) {
   return run_blocks<8>(s, p, k);
 }
+__attribute__((target("avx512f,avx512vl"))) bool run_shadow_blocks_avx512(const Span& s, const Planes& p,
+                                                                           const BackgroundConstants& k) {
+  return run_blocks<8, true>(s, p, k);
+}
+__attribute__((target("avx2"))) bool run_shadow_blocks_avx2(const Span& s, const Planes& p, const BackgroundConstants& k) {
+  return run_blocks<8, true>(s, p, k);
+}
 #endif
 bool run_blocks_baseline(const Span& s, const Planes& p, const BackgroundConstants& k) {
   return run_blocks<4>(s, p, k);
+}
+bool run_shadow_blocks_baseline(const Span& s, const Planes& p, const BackgroundConstants& k) {
+  return run_blocks<4, true>(s, p, k);
 }
 
 struct BlocksImpl {
   BlocksFn fn;
   int lanes;
+  BlocksFn shadow_fn;  // the same with shadows on
 };
 
 BlocksImpl pick_blocks() {
 #if defined(AQV_BG_X86)
   __builtin_cpu_init();
-  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl")) return {run_blocks_avx512, 8};
-  if (__builtin_cpu_supports("avx2")) return {run_blocks_avx2, 8};
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl"))
+    return {run_blocks_avx512, 8, run_shadow_blocks_avx512};
+  if (__builtin_cpu_supports("avx2")) return {run_blocks_avx2, 8, run_shadow_blocks_avx2};
 #endif
-  return {run_blocks_baseline, 4};
+  return {run_blocks_baseline, 4, run_shadow_blocks_baseline};
 }
 
 const BlocksImpl& blocks_impl() {
@@ -531,7 +539,7 @@ void run_scalar(const Span& s, std::size_t from, const Planes& p, const Backgrou
 void run_span(const Span& s, const Planes& p, const BackgroundConstants& k) {
   const BlocksImpl& impl = blocks_impl();
   std::size_t done = 0;
-  if (impl.fn(s, p, k)) done = s.count / std::size_t(impl.lanes) * std::size_t(impl.lanes);
+  if ((k.shadows ? impl.shadow_fn : impl.fn)(s, p, k)) done = s.count / std::size_t(impl.lanes) * std::size_t(impl.lanes);
   run_scalar(s, done, p, k);
 }
 
