@@ -12,8 +12,9 @@
 // (SSE2 / any GCC target) with 4. Pixels that do not fill a block (the image's tail, or each row's tail
 // when a view is padded) run the reference's own scalar code. Threads: TBB tasks (cpu_threads.hpp) take
 // contiguous ranges of the flat index, a multiple of every block size each (rows when a view is padded).
-// Shadows (BackgroundParams::shadows) are a further specialisation of the blocks, picked once a frame:
-// the shadow lanes run after a block's update, on its model in registers; off, the blocks are unchanged.
+// Shadows (BackgroundParams::shadows) are a further specialisation of the blocks, in functions of their
+// own picked from the frame's constants: the shadow lanes run after a block's update, on its model in
+// registers; off, the blocks are the code they were before shadows.
 //
 // Measurements that chose this (this 2-core AMD EPYC with AVX-512, one thread, K = 4, ms per frame):
 //                        640x480 grey   640x480 colour
