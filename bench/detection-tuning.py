@@ -5,7 +5,7 @@ validation split (issue 16; docs/benchmarks.md, "Detection: tuning and validatio
     bench/detection-tuning.py build/aquavis ../shared/data/detection [--backend cpu] [--rounds 2]
                               [--fixed KEY=VALUE ...] [--markdown FILE]
 
-Coordinate descent from the current defaults over the candidate values below: each round tries every
+Optionally a full grid over a few keys first (--grid), then coordinate descent over the candidate values below: each round tries every
 value of every key with the others held at the best so far, and keeps a change only when it raises the
 objective. The objective is CDnet's overall score on the tuning split: the mean over categories of the
 mean F over each category's sequences (so one category with many clips does not outvote the others).
@@ -13,6 +13,7 @@ The validation split is run twice at the end, with the old defaults and the chos
 enters a choice.
 """
 import argparse
+import itertools
 import json
 import os
 import subprocess
@@ -22,7 +23,7 @@ import tempfile
 # Candidate values per key (the current default among them). Ordered so that a tie keeps the earlier,
 # simpler value.
 CANDIDATES = {
-    "detect.background.background_ratio": ["0.6", "0.4", "0.5", "0.7", "0.8", "0.9"],
+    "detect.background.background_ratio": ["0.6", "0.3", "0.4", "0.5", "0.7", "0.8", "0.9"],
     "detect.background.min_sigma": ["5", "3", "4", "6", "8", "10", "12"],
     "detect.background.match_sigmas": ["2.5", "2", "3", "3.5"],
     "detect.background.history": ["200", "30", "50", "100", "500"],
@@ -82,6 +83,12 @@ def main():
     ap.add_argument("--rounds", type=int, default=2)
     ap.add_argument("--fixed", action="append", default=[], help="KEY=VALUE held fixed (not searched)")
     ap.add_argument("--start", action="append", default=[], help="KEY=VALUE to start the search from (else the defaults)")
+    ap.add_argument("--grid", action="append", default=[],
+                    help="KEY=V1,V2,...: score every combination of the grid keys first (the others at the start values); "
+                         "the best combination starts the descent. Coordinate descent alone misses moves that need two "
+                         "keys at once (a lower variance floor pays only with a closing)")
+    ap.add_argument("--require", action="append", default=[],
+                    help="SEQUENCE=F: a candidate whose F on that tuning sequence is below F is not feasible")
     ap.add_argument("--markdown")
     args = ap.parse_args()
 
@@ -106,10 +113,22 @@ def main():
         if key not in cache:
             report = run(args.exe, dirs, "tuning", settings, args.backend)
             cache[key] = category_mean_f(report, method) if report else -1.0
+            for need in args.require:
+                name, floor = need.split("=")
+                seq = next((q for q in report["sequences"] if q["name"] == name), None) if report else None
+                if seq is not None and seq["methods"][method]["f"] < float(floor):
+                    cache[key] = -1.0 + seq["methods"][method]["f"]  # infeasible, ranked below every feasible one
             print(f"  {cache[key]:.4f}  {' '.join(f'{k.split(chr(46))[-1]}={v}' for k, v in settings.items())}", flush=True)
         return cache[key]
 
     best_score = score(best)
+    grid = [(k, v.split(",")) for k, v in (g.split("=", 1) for g in args.grid)]
+    for combo in itertools.product(*(values for _, values in grid)):
+        trial = dict(best, **{k: v for (k, _), v in zip(grid, combo)})
+        if (s := score(trial)) > best_score + 1e-4:
+            best, best_score = trial, s
+    if grid:
+        print(f"grid: {best_score:.4f} with {best}", flush=True)
     for rnd in range(args.rounds):
         changed = False
         for key, values in candidates.items():

@@ -89,6 +89,10 @@ set_tests_properties(package_consumer PROPERTIES LABELS package TIMEOUT 600)
 
 aquavis_test(data_detection_test data data/detection_data_test.cpp)
 aquavis_test(data_tracking_test data data/tracking_data_test.cpp)
+aquavis_test(data_eval_detect_test data data/eval_detect_data_test.cpp)
+target_compile_definitions(data_eval_detect_test PRIVATE AQUAVIS_EXE="$<TARGET_FILE:aquavis_cli>")
+target_link_libraries(data_eval_detect_test PRIVATE nlohmann_json::nlohmann_json)
+add_dependencies(data_eval_detect_test aquavis_cli)
 
 # The OpenCL kernels' GPU code path (one column per work-item, tiled transpose, global atomics), forced on
 # PoCL so that CI checks it bit for bit too (the default on CPU devices is the vectorised path).
