@@ -290,11 +290,11 @@ TEST_F(Cli, DetectWithShadowsWritesTheShadowLabelAndFindsNoRegionInAShadow) {
 
 TEST_F(Cli, DetectMaskMinAreaClearsTheDroppedRegionsFromTheMasks) {
   write_sequence(dir / "seq", 20);
-  // The square (144 pixels) is below --min-area 200: no region either way, in the mask only without the option.
+  // The square (144 pixels) is below --min-area 200: no region either way, in the mask only with the filter off.
   const std::string base = "detect " + (dir / "seq").string() + " --backend cpu -q --min-area 200";
-  auto r = run(base + " --masks " + (dir / "kept").string());
+  auto r = run(base + " --mask-min-area false --masks " + (dir / "kept").string());
   ASSERT_EQ(r.code, 0) << r.output;
-  r = run(base + " --mask-min-area --masks " + (dir / "cleared").string());
+  r = run(base + " --masks " + (dir / "cleared").string());  // on by default (issue 16)
   ASSERT_EQ(r.code, 0) << r.output;
   const cv::Mat kept = cv::imread((dir / "kept/in000020.png").string(), cv::IMREAD_UNCHANGED);
   const cv::Mat cleared = cv::imread((dir / "cleared/in000020.png").string(), cv::IMREAD_UNCHANGED);

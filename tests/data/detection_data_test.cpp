@@ -11,6 +11,7 @@
 #include "aquavis/io.hpp"
 #include "aquavis/reference/background.hpp"
 #include "aquavis/reference/morphology.hpp"
+#include "aquavis/reference/regions.hpp"
 #include "support/backends.hpp"
 #include "aquavis/ops/background_model.hpp"
 
@@ -40,9 +41,10 @@ cdnet::Counts score(const cdnet::Sequence& seq, const DetectorParams& params, in
   return counts;
 }
 
-// The issue's bar: F >= 0.88 with the documented defaults (OpenCV on the same frames: MOG 0.59, MOG2 0.70
-// in colour, KNN 0.87), and GMM better than GBM on PWC.
-TEST(DetectionData, GmmWithDefaultsReachesF088AndBeatsTheSingleGaussianOnHighway) {
+// Issue 3's bar, F >= 0.88, raised by issue 16 (whose search held highway at F >= 0.93 while choosing the
+// defaults on its tuning split; measured 0.932, OpenCV on the same frames: MOG 0.59, MOG2 0.65, KNN 0.80,
+// GSOC 0.95), and GMM better than GBM on PWC.
+TEST(DetectionData, GmmWithDefaultsReachesF0925AndBeatsTheSingleGaussianOnHighway) {
   const char* root = std::getenv("AQUAVIS_DATA");
   if (!root) GTEST_SKIP() << "AQUAVIS_DATA is not set";
   const auto seq = cdnet::open_sequence(std::filesystem::path(root) / "detection/highway_dev");
@@ -53,7 +55,7 @@ TEST(DetectionData, GmmWithDefaultsReachesF088AndBeatsTheSingleGaussianOnHighway
     std::cout << name << " colour, detector defaults: recall " << c.recall() << " precision " << c.precision() << " F " << c.f_measure()
               << " PWC " << c.pwc() << "\n";
   RecordProperty("gmm_f_measure", std::to_string(g.f_measure()));
-  EXPECT_GE(g.f_measure(), 0.88);
+  EXPECT_GE(g.f_measure(), 0.925);  // measured 0.932
   EXPECT_LT(g.pwc(), s.pwc());
 }
 
@@ -69,7 +71,7 @@ TEST(DetectionData, HalfResolutionIdleModeStillDetectsOnHighway) {
   std::cout << "gmm colour at 1/2 resolution: recall " << c.recall() << " precision " << c.precision() << " F "
             << c.f_measure() << " PWC " << c.pwc() << "\n";
   RecordProperty("gmm_half_f_measure", std::to_string(c.f_measure()));
-  EXPECT_GE(c.f_measure(), 0.85);  // measured 0.869 (full resolution: 0.883)
+  EXPECT_GE(c.f_measure(), 0.90);  // measured 0.937 (full resolution: 0.932; with issue 3's defaults 0.869 and 0.883)
 }
 
 // Real frames through every device: 120 highway frames, colour; the model's masks and final state, and the
@@ -85,7 +87,7 @@ TEST_P(DetectionDataParity, EveryBackendEqualsTheReferenceOnRealFrames) {
   AQV_OPEN_DEVICE_OR_SKIP(device, GetParam());
   const auto seq = cdnet::open_sequence(std::filesystem::path(root) / "detection/highway_dev");
   const BackgroundParams params;
-  const DetectorParams detector_params;  // the defaults: "ed" morphology, min area 20
+  const DetectorParams detector_params;  // the defaults: "deed" morphology, min area 40, small regions cleared
   Detector detector(*device, detector_params);
   std::unique_ptr<BackgroundModel> model;
   std::unique_ptr<DeviceImage> frame, mask;
@@ -109,8 +111,9 @@ TEST_P(DetectionDataParity, EveryBackendEqualsTheReferenceOnRealFrames) {
     // The whole detector: the reference's morphology and regions of the same mask.
     const Detection d = detector.detect(img.view());
     reference::apply_morphology(expected.view(), detector_params.regions.morphology);
-    ASSERT_EQ(d.mask.bytes, expected.bytes) << "detector mask of frame " << i + 1;
     const auto regions = reference::connected_regions(expected.view(), detector_params.regions.min_area);
+    if (detector_params.regions.mask_min_area) reference::drop_small_regions(expected.view(), detector_params.regions.min_area);
+    ASSERT_EQ(d.mask.bytes, expected.bytes) << "detector mask of frame " << i + 1;
     ASSERT_EQ(d.regions.size(), regions.size()) << "frame " << i + 1;
     for (std::size_t r = 0; r < regions.size(); ++r) {
       EXPECT_EQ(d.regions[r].area, regions[r].area);

@@ -81,14 +81,24 @@ struct Config {
   HostImage (*scene)(int w, int h, int c, int t) = &scene_frame;
 };
 
-BackgroundParams gmm(int k, float rate = -1.0f) {
+// The model these scenes were designed around: issue 3's defaults (history 200, T 0.6, sigma_0 15,
+// sigma_min 5), pinned so that a change of the defaults does not move the scenes' expectations.
+BackgroundParams designed() {
   BackgroundParams p;
+  p.history = 200;
+  p.background_ratio = 0.6f;
+  p.initial_sigma = 15.0f;
+  p.min_sigma = 5.0f;
+  return p;
+}
+BackgroundParams gmm(int k, float rate = -1.0f) {
+  BackgroundParams p = designed();
   p.components = k;
   p.learning_rate = rate;
   return p;
 }
 BackgroundParams gbm() {
-  BackgroundParams p;
+  BackgroundParams p = designed();
   p.method = BackgroundMethod::gbm;
   return p;
 }

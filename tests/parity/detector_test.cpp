@@ -34,6 +34,18 @@ HostImage frame_with(int w, int h, int t, const std::vector<Box>& squares, int l
   return img;
 }
 
+// The detector this scene was designed around: issue 3's defaults (history 200, T 0.6, sigma_0 15,
+// sigma_min 5, the mask as morphology leaves it), pinned so that a change of the defaults does not move it.
+DetectorParams designed() {
+  DetectorParams p;
+  p.background.history = 200;
+  p.background.background_ratio = 0.6f;
+  p.background.initial_sigma = 15.0f;
+  p.background.min_sigma = 5.0f;
+  p.regions.mask_min_area = false;
+  return p;
+}
+
 class DetectorOnDevice : public testing::TestWithParam<test::DeviceCase> {
  protected:
   void TearDown() override { test::expect_no_validation_messages(); }
@@ -45,7 +57,8 @@ TEST_P(DetectorOnDevice, EqualsTheReferenceCompositionOnTheSyntheticScene) {
   sp.width = 160;
   sp.height = 120;
   const SyntheticScene scene(sp);
-  DetectorParams params;
+  DetectorParams params = designed();
+  params.regions.mask_min_area = true;  // the reference composition includes the filter
   Detector detector(*device, params);
   auto state = reference::make_background_state(params.background, ImageDesc{160, 120, 3, PixelFormat::u8});
   HostImage mask(ImageDesc{160, 120, 1, PixelFormat::u8});
@@ -55,6 +68,7 @@ TEST_P(DetectorOnDevice, EqualsTheReferenceCompositionOnTheSyntheticScene) {
     reference::background_update(params.background, state, img.view(), mask.view());
     reference::apply_morphology(mask.view(), params.regions.morphology);
     const auto want = reference::connected_regions(mask.view(), params.regions.min_area);
+    if (params.regions.mask_min_area) reference::drop_small_regions(mask.view(), params.regions.min_area);
     const Detection d = detector.detect(img.view());
     ASSERT_EQ(d.mask.bytes, mask.bytes) << "frame " << t;
     ASSERT_EQ(d.regions.size(), want.size()) << "frame " << t;
@@ -114,10 +128,10 @@ TEST_P(DetectorOnDevice, AGlobalChangeIsReportedAndRelearntInsteadOfOneGiantRegi
 TEST_P(DetectorOnDevice, AShadowOverMostOfTheFrameIsNoGlobalChangeAndNoRegion) {
   AQV_OPEN_DEVICE_OR_SKIP(device, GetParam());
   const int w = 96, h = 64;
-  DetectorParams params;
+  DetectorParams params = designed();
   params.background.shadows = true;
   params.background.shadow_label = 127;
-  DetectorParams plain_params;
+  DetectorParams plain_params = designed();
   Detector detector(*device, params), plain(*device, plain_params);
   auto state = reference::make_background_state(params.background, ImageDesc{w, h, 1, PixelFormat::u8});
   HostImage mask(ImageDesc{w, h, 1, PixelFormat::u8});
@@ -217,6 +231,7 @@ TEST_P(DetectorOnDevice, MaskMinAreaLeavesNoSmallRegionInTheMask) {
     params.downscale = c.downscale;
     params.regions.morphology = c.morphology;
     params.regions.min_area = 20;
+    params.regions.mask_min_area = false;
     Detector off(*device, params);
     params.regions.mask_min_area = true;
     Detector on(*device, params);

@@ -1,7 +1,7 @@
 // Every backend's mask post-processing (region of interest, 3x3 morphology, 8-connected regions) and
 // area downscaling against the reference: the processed mask, the regions (labels, areas, boxes,
 // centroids) and the foreground count must be identical (docs/numerics.md: integer arithmetic only),
-// with RegionParams::mask_min_area off (the default) and on.
+// with RegionParams::mask_min_area off and on (the default).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -136,6 +136,7 @@ TEST_P(RegionsParity, MaskAndRegionsEqualTheReference) {
   RegionParams params;
   params.morphology = c.morphology;
   params.min_area = c.min_area;
+  params.mask_min_area = false;  // the mask as morphology leaves it (RegionsMaskMinArea below tests the filter)
   auto regions = make_mask_regions(*device, params, desc);
   EXPECT_EQ(regions->mask_desc(), desc);
   auto stream = device->create_stream();
@@ -228,6 +229,7 @@ TEST_P(RegionsMaskMinArea, TheFilteredMaskEqualsTheReferenceAndTheRegionsDoNotCh
         RegionParams params;
         params.morphology = morphology;
         params.min_area = min_area;
+        params.mask_min_area = false;
         auto off = make_mask_regions(*device, params, desc);
         params.mask_min_area = true;
         auto on = make_mask_regions(*device, params, desc);
@@ -332,6 +334,7 @@ TEST_P(RegionsShadowLabels, OnlyThe255PixelsAreForegroundThroughMorphologyAndReg
     RegionParams params;
     params.morphology = c.morphology;
     params.min_area = 3;
+    params.mask_min_area = false;
     const Config config{"shadows", c.width, c.height, Pattern::blobs, 0, c.morphology, params.min_area, c.roi};
     auto regions = make_mask_regions(*device, params, desc);
     auto stream = device->create_stream();

@@ -101,6 +101,7 @@ TEST(BackgroundReference, WarmStartLearningRate) {
   EXPECT_FLOAT_EQ(background_constants(p, 1, 1000).alpha, 0.01f);
   p.learning_rate = 0.02f;
   EXPECT_FLOAT_EQ(background_constants(p, 1, 1).alpha, 0.02f);
+  p.initial_sigma = 15.0f;
   EXPECT_FLOAT_EQ(background_constants(p, 3, 1).var0, 3 * 15.0f * 15.0f);
 }
 

@@ -9,12 +9,18 @@ namespace aquavis {
 struct RegionParams {
   // The 3x3 binary morphology passes, in order: 'e' erodes, 'd' dilates ("ed" is an opening, "de" a
   // closing, "" none); at most AQV_MORPH_MAX_PASSES (16).
-  std::string morphology = "ed";
-  std::int64_t min_area = 20;  // regions (8-connected) smaller than this many pixels are dropped
+  // Default "deed" (closing then opening), chosen on the tuning split of shared/data/detection (issue 16):
+  // category-mean F 0.569 against "de" 0.560, "dede" 0.560, "ddee" 0.555; "ed", "edde" and "" took CDnet
+  // highway below the F >= 0.93 floor.
+  std::string morphology = "deed";
+  // Regions (8-connected) smaller than this many pixels are dropped (tuning: 0.567 at 20, 0.568 at 80; 5
+  // and 10 took highway below the floor).
+  std::int64_t min_area = 40;
   // Also clear the dropped regions from the mask: after labelling, every 255 pixel of a region with
   // area < min_area becomes 0, so the mask that comes back holds only the regions of the list (other
   // values, such as a shadow label 127, stay). false: the mask keeps every region, dropped ones included.
-  bool mask_min_area = false;
+  // On by default: without it CDnet highway fell below the tuning search's F >= 0.93 floor.
+  bool mask_min_area = true;
 
   bool operator==(const RegionParams&) const = default;
 };

@@ -22,7 +22,7 @@ void DetectOptions::add_to(CLI::App& cmd, const PipelineParams& defaults, const 
   keys.add(cmd, "--shadow-label", "detect.background.shadow_label", defaults);
   keys.add(cmd, "--morphology", "detect.regions.morphology", defaults);
   keys.add(cmd, "--min-area", "detect.regions.min_area", defaults);
-  keys.add_switch(cmd, "--mask-min-area", "detect.regions.mask_min_area", "true");
+  keys.add(cmd, "--mask-min-area", "detect.regions.mask_min_area", defaults);
   keys.add(cmd, "--target", "detect.target", defaults);
   keys.add(cmd, "--downscale", "detect.downscale", defaults);
   keys.add(cmd, "--global-change", "detect.global_change_fraction", defaults);
