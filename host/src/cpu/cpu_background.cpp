@@ -34,16 +34,23 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
-#include <type_traits>
+#include <new>
 
 #include "aquavis/error.hpp"
 #include "cpu_device.hpp"
 #include "cpu_threads.hpp"
 
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define AQV_BG_X86 1
+#include <immintrin.h>
+#elif defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #if defined(__GNUC__)
 #define AQV_INLINE __attribute__((always_inline)) inline
 // Loops over components, channels and sort steps unrolled before GCC's scalar replacement, so that the
-// per-block arrays are registers, not stack slots (the sort's early break kept them in memory).
+// per-block arrays are registers, not stack slots.
 #define AQV_UNROLL _Pragma("GCC unroll 16")
 #else
 #define AQV_INLINE inline
@@ -55,340 +62,35 @@ namespace {
 
 using reference::BackgroundConstants;
 
-// One contiguous run of pixels [i0, i0 + count) of the flat index: its samples and mask bytes.
-struct Span {
-  const std::uint8_t* in;  // count * C bytes
-  std::uint8_t* out;       // count bytes
-  std::size_t i0, count;
-};
-
-struct Planes {
-  float* weight;
-  float* variance;
-  float* mean;
-  std::size_t n;  // plane stride
-};
-
-template <int L>
-struct Lanes {
-  typedef float vf __attribute__((vector_size(L * sizeof(float))));
-  typedef std::int32_t vi __attribute__((vector_size(L * sizeof(std::int32_t))));
-};
-
-// Whether any lane of a -1/0 mask is set.
-template <class V>
-AQV_INLINE bool any_lane(const V& m) {
-  std::uint64_t part[sizeof(V) / 8];
-  std::memcpy(part, &m, sizeof m);
-  std::uint64_t r = 0;
-  for (std::size_t q = 0; q < sizeof(V) / 8; ++q) r |= part[q];
-  return r != 0;
-}
-
-// GMM constants of a frame, as lanes.
-template <int L>
-struct GmmLanes {
-  using vf = typename Lanes<L>::vf;
-  float alpha, match2, ratio, var_min;
-  vf zero, var_min_v, var0_v, weight0_v;
-};
-
-// A block's L*C interleaved 8-bit samples as C vectors of L floats (channel c of lane l = src[l*C + c]).
-template <int C, int L>
-AQV_INLINE void load_samples(const std::uint8_t* src, typename Lanes<L>::vf (&x)[C]) {
-  using vf = typename Lanes<L>::vf;
-  using vi = typename Lanes<L>::vi;
-  std::int32_t f[C][L];
-  AQV_UNROLL
-  for (int c = 0; c < C; ++c)
-    for (int l = 0; l < L; ++l) f[c][l] = src[l * C + c];
-  AQV_UNROLL
-  for (int c = 0; c < C; ++c) {
-    vi v;
-    std::memcpy(&v, f[c], sizeof(vi));
-    x[c] = __builtin_convertvector(v, vf);
-  }
-}
-
-// One block's model: L pixels' components.
-template <int K, int C, int L>
-struct GmmBlock {
-  using vf = typename Lanes<L>::vf;
-  vf w[K], var[K], mu[K][C];
-};
-
-// GMM, one block of L pixels, in registers: the per-lane form of reference::gmm_pixel (background.cl,
-// AQV_BG_METHOD_GMM). src: the block's L*C samples, dst: its L mask bytes.
-template <int K, int C, int L, bool Learn>
-AQV_INLINE void gmm_update(const GmmLanes<L>& g, GmmBlock<K, C, L>& m, const std::uint8_t* src, std::uint8_t* dst) {
-  using vf = typename Lanes<L>::vf;
-  using vi = typename Lanes<L>::vi;
-  const float alpha = g.alpha, match2 = g.match2, ratio = g.ratio, var_min = g.var_min;
-  const vf zero = g.zero;
-  vf(&w)[K] = m.w;
-  vf(&var)[K] = m.var;
-  vf(&mu)[K][C] = m.mu;
-  vf x[C];
-  load_samples<C, L>(src, x);
-  vf d2[K];
-  vi hit[K];
-  // 1. The first used component, in sorted order, within d^2 var.
-  vi found = {};
-  AQV_UNROLL
-  for (int j = 0; j < K; ++j) {
-    d2[j] = zero;
-    AQV_UNROLL
-    for (int c = 0; c < C; ++c) {
-      const vf diff = x[c] - mu[j][c];
-      d2[j] = d2[j] + diff * diff;
-    }
-    hit[j] = (w[j] > 0.0f) & (d2[j] < match2 * var[j]) & ~found;
-    found = found | hit[j];
-  }
-  if constexpr (Learn) {
-    // 2. Weights of the used components; the hit learns (d2[j] is its sum of squared differences: the
-    // means have not changed since step 1); no hit: the last component is replaced.
-    AQV_UNROLL
-    for (int j = 0; j < K; ++j) {
-      vf nw = hit[j] ? w[j] + alpha * (1.0f - w[j]) : w[j] - alpha * w[j];
-      nw = nw < AQV_GMM_MIN_WEIGHT ? zero : nw;
-      w[j] = w[j] > 0.0f ? nw : w[j];
-      vf v = var[j] + alpha * (d2[j] - var[j]);
-      v = v > var_min ? v : g.var_min_v;
-      var[j] = hit[j] ? v : var[j];
-      AQV_UNROLL
-      for (int c = 0; c < C; ++c) {
-        vf u = mu[j][c] + alpha * (x[c] - mu[j][c]);
-        u = u < AQV_BG_MIN_MEAN ? zero : u;
-        mu[j][c] = hit[j] ? u : mu[j][c];
-      }
-    }
-    const vi miss = ~found;
-    w[K - 1] = miss ? g.weight0_v : w[K - 1];
-    var[K - 1] = miss ? g.var0_v : var[K - 1];
-    AQV_UNROLL
-    for (int c = 0; c < C; ++c) mu[K - 1][c] = miss ? x[c] : mu[K - 1][c];
-    hit[K - 1] = hit[K - 1] | miss;
-    // Stable insertion sort by fitness, descending; a lane whose comparison fails stops moving for the
-    // rest of this j (the reference's break).
-    AQV_UNROLL
-    for (int j = 1; j < K; ++j) {
-      vi moving = ~vi{};
-      AQV_UNROLL
-      for (int q = j; q > 0; --q) {
-        const vf a = w[q] * w[q] * var[q - 1], b = w[q - 1] * w[q - 1] * var[q];
-        moving = moving & (a > b);
-        // No lane moves further: the rest of this j is a no-op. Grey only (one thread, 640x480: grey
-        // 1.2 -> 0.78 ms; colour 3.6 -> 4.0 ms, its 20 planes' loads suffer from the mispredictions).
-        if constexpr (C == 1)
-          if (!any_lane(moving)) break;
-        const vf tw = w[q], tv = var[q];
-        w[q] = moving ? w[q - 1] : w[q];
-        w[q - 1] = moving ? tw : w[q - 1];
-        var[q] = moving ? var[q - 1] : var[q];
-        var[q - 1] = moving ? tv : var[q - 1];
-        AQV_UNROLL
-        for (int c = 0; c < C; ++c) {
-          const vf tm = mu[q][c];
-          mu[q][c] = moving ? mu[q - 1][c] : mu[q][c];
-          mu[q - 1][c] = moving ? tm : mu[q - 1][c];
-        }
-        const vi th = hit[q];
-        hit[q] = moving ? hit[q - 1] : hit[q];
-        hit[q - 1] = moving ? th : hit[q - 1];
-      }
-    }
-  }
-  // 3. Background iff the weights sorted before the pixel's component are <= T * (all weights).
-  vf total = zero, before = zero;
-  vi any = {};
-  AQV_UNROLL
-  for (int j = 0; j < K; ++j) {
-    before = hit[j] ? total : before;
-    total = total + w[j];
-    any = any | hit[j];
-  }
-  const vi foreground = ~any | (before > ratio * total);
-  for (int l = 0; l < L; ++l) dst[l] = std::uint8_t(foreground[l]);
-}
-
-// GMM over a span's full blocks, G adjacent blocks at a time: their loads and stores are grouped plane
-// by plane, so that each cache line of a plane is fetched and written once even when all the planes'
-// lines fall into one cache set (planes of a multiple of 4 KiB: 640x480, 320x240, ...) and there are
-// more planes than ways. Colour (20 planes at K = 4) takes G = 2 (640x480, one thread: 4.5 -> 3.6 ms);
-// grey (12 planes) G = 1 (G = 2: 0.78 -> 0.91 ms).
-template <int K, int C, int L, bool Learn, int G>
-AQV_INLINE void gmm_blocks(const Span& s, const Planes& p, const BackgroundConstants& k) {
-  using vf = typename Lanes<L>::vf;
-  GmmLanes<L> g;
-  g.alpha = k.alpha;
-  g.match2 = k.match2;
-  g.ratio = k.ratio;
-  g.var_min = k.var_min;
-  g.zero = vf{};
-  for (int l = 0; l < L; ++l) {
-    g.var_min_v[l] = k.var_min;
-    g.var0_v[l] = k.var0;
-    g.weight0_v[l] = k.weight0;
-  }
-  const std::size_t n = p.n;
-  float* const weight = p.weight;
-  float* const variance = p.variance;
-  float* const mean = p.mean;
-  const std::uint8_t* const in = s.in;
-  std::uint8_t* const out = s.out;
-  // H blocks from pixel `done` of the span on.
-  auto run = [&](auto blocks, std::size_t done) __attribute__((always_inline)) {
-    constexpr int H = decltype(blocks)::value;
-    const std::size_t i = s.i0 + done;
-    auto at = [&](float* plane, int q, int h) __attribute__((always_inline)) {
-      return plane + std::size_t(q) * n + i + std::size_t(h * L);
-    };
-    GmmBlock<K, C, L> m[H];
-    AQV_UNROLL
-    for (int j = 0; j < K; ++j) {
-      AQV_UNROLL
-      for (int h = 0; h < H; ++h) std::memcpy(&m[h].w[j], at(weight, j, h), sizeof(vf));
-      AQV_UNROLL
-      for (int h = 0; h < H; ++h) std::memcpy(&m[h].var[j], at(variance, j, h), sizeof(vf));
-      AQV_UNROLL
-      for (int c = 0; c < C; ++c) {
-        AQV_UNROLL
-        for (int h = 0; h < H; ++h) std::memcpy(&m[h].mu[j][c], at(mean, j * C + c, h), sizeof(vf));
-      }
-    }
-    AQV_UNROLL
-    for (int h = 0; h < H; ++h) {
-      const std::size_t q = done + std::size_t(h * L);
-      gmm_update<K, C, L, Learn>(g, m[h], in + q * std::size_t(C), out + q);
-    }
-    if constexpr (Learn) {
-      AQV_UNROLL
-      for (int j = 0; j < K; ++j) {
-        AQV_UNROLL
-        for (int h = 0; h < H; ++h) std::memcpy(at(weight, j, h), &m[h].w[j], sizeof(vf));
-        AQV_UNROLL
-        for (int h = 0; h < H; ++h) std::memcpy(at(variance, j, h), &m[h].var[j], sizeof(vf));
-        AQV_UNROLL
-        for (int c = 0; c < C; ++c) {
-          AQV_UNROLL
-          for (int h = 0; h < H; ++h) std::memcpy(at(mean, j * C + c, h), &m[h].mu[j][c], sizeof(vf));
-        }
-      }
-    }
-  };
-  std::size_t done = 0;  // pixels
-  for (; done + std::size_t(G * L) <= s.count; done += std::size_t(G * L)) run(std::integral_constant<int, G>{}, done);
-  if constexpr (G > 1)
-    for (; done + std::size_t(L) <= s.count; done += std::size_t(L)) run(std::integral_constant<int, 1>{}, done);
-}
-
-// GBM, L pixels at a time (background.cl, AQV_BG_METHOD_GBM).
-template <int C, int L, bool Learn>
-AQV_INLINE void gbm_blocks(const Span& s, const Planes& p, const BackgroundConstants& k) {
-  using vf = typename Lanes<L>::vf;
-  using vi = typename Lanes<L>::vi;
-  const std::size_t n = p.n;
-  float* const weight = p.weight;
-  float* const variance = p.variance;
-  float* const mean = p.mean;
-  const std::uint8_t* const in = s.in;
-  std::uint8_t* const out = s.out;
-  const float alpha = k.alpha, match2 = k.match2, var_min = k.var_min, slow = k.alpha * k.foreground_factor;
-  vf zero = {}, one = {}, alpha_v = {}, slow_v = {}, var_min_v = {}, var0_v = {};
-  for (int l = 0; l < L; ++l) {
-    one[l] = 1.0f;
-    alpha_v[l] = alpha;
-    slow_v[l] = slow;
-    var_min_v[l] = var_min;
-    var0_v[l] = k.var0;
-  }
-  const std::size_t blocks = s.count / std::size_t(L);
-  for (std::size_t b = 0; b < blocks; ++b) {
-    const std::size_t i = s.i0 + b * std::size_t(L);
-    vf x[C];
-    load_samples<C, L>(in + b * std::size_t(L * C), x);
-    vf w, var, mu[C];
-    std::memcpy(&w, weight + i, sizeof(vf));
-    std::memcpy(&var, variance + i, sizeof(vf));
-    AQV_UNROLL
-    for (int c = 0; c < C; ++c) std::memcpy(&mu[c], mean + std::size_t(c) * n + i, sizeof(vf));
-    const vi first = ~(w > 0.0f);  // the first frame this pixel sees is its background
-    vf d2 = zero;
-    AQV_UNROLL
-    for (int c = 0; c < C; ++c) {
-      const vf diff = x[c] - mu[c];
-      d2 = d2 + diff * diff;
-    }
-    const vi foreground = ~(d2 < match2 * var) & ~first;
-    if constexpr (Learn) {
-      const vf rate = foreground ? slow_v : alpha_v;
-      AQV_UNROLL
-      for (int c = 0; c < C; ++c) {
-        vf m = mu[c] + rate * (x[c] - mu[c]);
-        m = m < AQV_BG_MIN_MEAN ? zero : m;
-        mu[c] = first ? x[c] : m;
-        std::memcpy(mean + std::size_t(c) * n + i, &mu[c], sizeof(vf));
-      }
-      vf v = var + rate * (d2 - var);
-      v = v > var_min ? v : var_min_v;
-      var = first ? var0_v : v;
-      w = first ? one : w;
-      std::memcpy(weight + i, &w, sizeof(vf));
-      std::memcpy(variance + i, &var, sizeof(vf));
-    }
-    std::uint8_t* const dst = out + b * std::size_t(L);
-    for (int l = 0; l < L; ++l) dst[l] = std::uint8_t(foreground[l]);
-  }
-}
-
-// The span's full blocks, specialised on the model; returns false when no specialisation fits.
-template <int L>
-AQV_INLINE bool run_blocks(const Span& s, const Planes& p, const BackgroundConstants& k) {
-  const bool learn = k.alpha > 0.0f;
-#define AQV_BG_CASE(KK, CC)                                     \
-  if (k.components == KK && k.channels == CC) {                 \
-    constexpr int group = CC == 1 ? 1 : 2;                      \
-    if (learn) gmm_blocks<KK, CC, L, true, group>(s, p, k);     \
-    else gmm_blocks<KK, CC, L, false, group>(s, p, k);          \
-    return true;                                                \
-  }
-  if (k.method == AQV_BG_METHOD_GMM) {
-    AQV_BG_CASE(3, 1) AQV_BG_CASE(4, 1) AQV_BG_CASE(5, 1)
-    AQV_BG_CASE(3, 3) AQV_BG_CASE(4, 3) AQV_BG_CASE(5, 3)
-    return false;
-  }
-#undef AQV_BG_CASE
-  if (k.channels == 1) {
-    if (learn) gbm_blocks<1, L, true>(s, p, k);
-    else gbm_blocks<1, L, false>(s, p, k);
-    return true;
-  }
-  if (k.channels == 3) {
-    if (learn) gbm_blocks<3, L, true>(s, p, k);
-    else gbm_blocks<3, L, false>(s, p, k);
-    return true;
-  }
-  return false;
-}
-
-using BlocksFn = bool (*)(const Span&, const Planes&, const BackgroundConstants&);
-
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define AQV_BG_X86 1
-// 256-bit vectors with AVX-512's 32 registers: every plane of a block stays in a register.
-__attribute__((target("avx512f,avx512vl"))) bool run_blocks_avx512(const Span& s, const Planes& p,
-                                                                    const BackgroundConstants& k) {
-  return run_blocks<8>(s, p, k);
-}
-// The same on 16 registers (some spills; still 1.5x faster than 4 lanes at 640x480).
-__attribute__((target("avx2"))) bool run_blocks_avx2(const Span& s, const Planes& p, const BackgroundConstants& k) {
-  return run_blocks<8>(s, p, k);
-}
+// The block kernels, once per build (cpu_background_blocks.inc).
+#if defined(AQV_BG_X86)
+#pragma GCC push_options
+#pragma GCC target("avx512f,avx512vl,avx512dq,avx512bw")
+namespace avx512 {
+constexpr int kLanes = 16;
+#define AQV_BG_ISA 512
+#include "cpu_background_blocks.inc"
+#undef AQV_BG_ISA
+}  // namespace avx512
+#pragma GCC pop_options
+#pragma GCC push_options
+#pragma GCC target("avx2")
+namespace avx2 {
+constexpr int kLanes = 8;
+#define AQV_BG_ISA 2
+#include "cpu_background_blocks.inc"
+#undef AQV_BG_ISA
+}  // namespace avx2
+#pragma GCC pop_options
 #endif
-bool run_blocks_baseline(const Span& s, const Planes& p, const BackgroundConstants& k) {
-  return run_blocks<4>(s, p, k);
-}
+namespace baseline {
+constexpr int kLanes = 4;
+#define AQV_BG_ISA 0
+#include "cpu_background_blocks.inc"
+#undef AQV_BG_ISA
+}  // namespace baseline
+
+using BlocksFn = bool (*)(const BackgroundConstants&, float*, const std::uint8_t*, std::uint8_t*, std::size_t);
 
 struct BlocksImpl {
   BlocksFn fn;
@@ -398,10 +100,12 @@ struct BlocksImpl {
 BlocksImpl pick_blocks() {
 #if defined(AQV_BG_X86)
   __builtin_cpu_init();
-  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl")) return {run_blocks_avx512, 8};
-  if (__builtin_cpu_supports("avx2")) return {run_blocks_avx2, 8};
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512dq") &&
+      __builtin_cpu_supports("avx512bw"))
+    return {avx512::run_blocks, avx512::kLanes};
+  if (__builtin_cpu_supports("avx2")) return {avx2::run_blocks, avx2::kLanes};
 #endif
-  return {run_blocks_baseline, 4};
+  return {baseline::run_blocks, baseline::kLanes};
 }
 
 const BlocksImpl& blocks_impl() {
@@ -409,60 +113,122 @@ const BlocksImpl& blocks_impl() {
   return impl;
 }
 
-// The reference's own code for pixels [from, count) of a span.
-void run_scalar(const Span& s, std::size_t from, const Planes& p, const BackgroundConstants& k) {
-  const int C = k.channels;
+// The reference's own code for pixels [i0, i1) of the flat index, on the block layout (plane stride L
+// within a block); in/out are the frame's samples and mask bytes from pixel i0 on.
+void run_scalar(const BackgroundConstants& k, float* blocks, int lanes, std::size_t i0, std::size_t i1,
+                const std::uint8_t* in, std::uint8_t* out) {
+  const int C = k.channels, K = k.components;
+  const std::size_t L = std::size_t(lanes), P = std::size_t(K * (2 + C));
   const bool gmm = k.method == AQV_BG_METHOD_GMM;
   float x[3];
-  for (std::size_t q = from; q < s.count; ++q) {
-    const std::size_t i = s.i0 + q;
-    for (int c = 0; c < C; ++c) x[c] = float(s.in[q * std::size_t(C) + std::size_t(c)]);
-    const bool fg = gmm ? reference::gmm_pixel(p.weight + i, p.variance + i, p.mean + i, p.n, x, k)
-                        : reference::gbm_pixel(p.weight + i, p.variance + i, p.mean + i, p.n, x, k);
-    s.out[q] = fg ? 255 : 0;
+  for (std::size_t i = i0; i < i1; ++i) {
+    float* const w = blocks + i / L * P * L + i % L;
+    for (int c = 0; c < C; ++c) x[c] = float(in[(i - i0) * std::size_t(C) + std::size_t(c)]);
+    const bool fg = gmm ? reference::gmm_pixel(w, w + std::size_t(K) * L, w + std::size_t(2 * K) * L, L, x, k)
+                        : reference::gbm_pixel(w, w + std::size_t(K) * L, w + std::size_t(2 * K) * L, L, x, k);
+    out[i - i0] = fg ? 255 : 0;
   }
 }
 
-void run_span(const Span& s, const Planes& p, const BackgroundConstants& k) {
-  const BlocksImpl& impl = blocks_impl();
-  std::size_t done = 0;
-  if (impl.fn(s, p, k)) done = s.count / std::size_t(impl.lanes) * std::size_t(impl.lanes);
-  run_scalar(s, done, p, k);
+// Which reference plane block plane p is, and where that plane starts in `s`.
+template <class State>
+auto plane_of(State& s, int p) {
+  const std::size_t n = s.pixels();
+  const int K = s.components;
+  if (p < K) return s.weight.data() + std::size_t(p) * n;
+  if (p < 2 * K) return s.variance.data() + std::size_t(p - K) * n;
+  return s.mean.data() + std::size_t(p - 2 * K) * n;
 }
 
 }  // namespace
 
+void BackgroundRunner::AlignedDelete::operator()(float* p) const { ::operator delete[](p, std::align_val_t(64)); }
+
+// The reference's initial model (reference::make_background_state) built in place: weights and means 0,
+// variances var0. The spec was checked (BackgroundModel::check).
 BackgroundRunner::BackgroundRunner(const BackgroundParams& params, const ImageDesc& frame, Arena& arena)
-    : params_(params), state_(reference::make_background_state(params, frame)), arena_(arena) {}
+    : params_(params), lanes_(blocks_impl().lanes), arena_(arena) {
+  shape_.width = frame.width;
+  shape_.height = frame.height;
+  shape_.channels = frame.channels;
+  shape_.components = params.method == BackgroundMethod::gmm ? params.components : 1;
+  const float var0 = reference::background_constants(params, frame.channels, 1).var0;
+  const int K = shape_.components, P = K * (2 + shape_.channels);
+  const std::size_t L = std::size_t(lanes_), blocks = (shape_.pixels() + L - 1) / L;
+  const std::size_t bytes = blocks * std::size_t(P) * L * sizeof(float);
+  blocks_.reset(static_cast<float*>(::operator new[](bytes, std::align_val_t(64))));
+  float* st = blocks_.get();
+  for (std::size_t b = 0; b < blocks; ++b)
+    for (int p = 0; p < P; ++p, st += L) std::fill_n(st, L, p >= K && p < 2 * K ? var0 : 0.0f);
+}
 
 // The rate was checked by BackgroundModel::set_learning_rate (host/src/ops/background_model.cpp).
 void BackgroundRunner::set_learning_rate(float rate) { params_.learning_rate = rate; }
 
-void BackgroundRunner::run(ConstImageView frame, ImageView mask) {
-  auto& s = state_;
-  const BackgroundConstants k = reference::background_constants(params_, s.channels, s.frames + 1);
-  const std::size_t n = s.pixels();
-  const Planes planes{s.weight.data(), s.variance.data(), s.mean.data(), n};
-  const std::size_t C = std::size_t(s.channels), width = std::size_t(s.width);
-  const bool contiguous = frame.stride_bytes == width * C && mask.stride_bytes == width;
-  if (contiguous) {
-    // Ranges of the flat index cut at a multiple of every block size; the last one holds the tail.
-    // 4096 pixels a task (~10-30 us): the 160x120 mask of the pipeline is 5 tasks, so a worker that
-    // wakes late still finds work, and a worker that never wakes costs nothing.
-    constexpr std::size_t pixels_per_task = 4096;
-    const int tasks = int((n + pixels_per_task - 1) / pixels_per_task);
-    run_tasks(arena_, tasks, [&](int task) {
-      const std::size_t i0 = std::size_t(task) * pixels_per_task, i1 = std::min(n, i0 + pixels_per_task);
-      run_span(Span{frame.data + i0 * C, mask.data + i0, i0, i1 - i0}, planes, k);
-    });
-  } else {
-    const int rows_per_task = std::max(1, int(4096 / std::max<std::size_t>(1, width)));
-    run_tasks(arena_, (s.height + rows_per_task - 1) / rows_per_task, [&](int task) {
-      for (int y = task * rows_per_task; y < std::min(s.height, (task + 1) * rows_per_task); ++y)
-        run_span(Span{frame.row(y), mask.row(y), std::size_t(y) * width, width}, planes, k);
-    });
+void BackgroundRunner::read_state(reference::BackgroundState& state) const {
+  state = shape_;
+  reference::shape_background_state(state, ImageDesc{shape_.width, shape_.height, shape_.channels, PixelFormat::u8},
+                                    shape_.components, shape_.frames);
+  const std::size_t n = shape_.pixels(), L = std::size_t(lanes_);
+  const int P = shape_.components * (2 + shape_.channels);
+  for (int p = 0; p < P; ++p) {
+    float* const plane = plane_of(state, p);
+    for (std::size_t i0 = 0; i0 < n; i0 += L)
+      std::memcpy(plane + i0, blocks_.get() + (i0 / L * std::size_t(P) + std::size_t(p)) * L,
+                  std::min(L, n - i0) * sizeof(float));
   }
-  if (k.alpha > 0.0f) ++s.frames;
+}
+
+// The state's fit was checked by BackgroundModel::write_state.
+void BackgroundRunner::write_state(const reference::BackgroundState& state) {
+  shape_.frames = state.frames;
+  const std::size_t n = shape_.pixels(), L = std::size_t(lanes_);
+  const int P = shape_.components * (2 + shape_.channels);
+  for (int p = 0; p < P; ++p) {
+    const float* const plane = plane_of(state, p);
+    for (std::size_t i0 = 0; i0 < n; i0 += L)
+      std::memcpy(blocks_.get() + (i0 / L * std::size_t(P) + std::size_t(p)) * L, plane + i0,
+                  std::min(L, n - i0) * sizeof(float));
+  }
+}
+
+void BackgroundRunner::run(ConstImageView frame, ImageView mask) {
+  const int C = shape_.channels;
+  const BackgroundConstants k = reference::background_constants(params_, C, shape_.frames + 1);
+  const std::size_t n = shape_.pixels(), width = std::size_t(shape_.width), height = std::size_t(shape_.height);
+  const std::size_t row = width * std::size_t(C);
+  const std::uint8_t* in = frame.data;
+  std::uint8_t* out = mask.data;
+  // The blocks run along the flat index: rows of a padded view are packed first.
+  const bool packed_in = frame.stride_bytes != row, packed_out = mask.stride_bytes != width;
+  if (packed_in) {
+    packed_in_.resize(n * std::size_t(C));
+    for (std::size_t y = 0; y < height; ++y) std::memcpy(packed_in_.data() + y * row, frame.row(int(y)), row);
+    in = packed_in_.data();
+  }
+  if (packed_out) {
+    packed_out_.resize(n);
+    out = packed_out_.data();
+  }
+  const BlocksImpl& impl = blocks_impl();
+  const std::size_t L = std::size_t(lanes_), P = std::size_t(shape_.components * (2 + C));
+  const std::size_t full = n / L;  // whole blocks; the pixels after them run the reference's scalar code
+  float* const st = blocks_.get();
+  // 4096 pixels a task (~10-30 us): the 160x120 mask of the pipeline is 5 tasks, so a worker that wakes
+  // late still finds work, and a worker that never wakes costs nothing.
+  const std::size_t blocks_per_task = 4096 / L;
+  const int tasks = int(std::max<std::size_t>(1, (full + blocks_per_task - 1) / blocks_per_task));
+  run_tasks(arena_, tasks, [&](int task) {
+    const std::size_t b0 = std::size_t(task) * blocks_per_task, b1 = std::min(full, b0 + blocks_per_task);
+    const std::size_t i0 = b0 * L;
+    std::size_t done = b0;
+    if (b1 > b0 && impl.fn(k, st + b0 * P * L, in + i0 * std::size_t(C), out + i0, b1 - b0)) done = b1;
+    const std::size_t i1 = task == tasks - 1 ? n : b1 * L;
+    run_scalar(k, st, lanes_, done * L, i1, in + done * L * std::size_t(C), out + done * L);
+  });
+  if (packed_out)
+    for (std::size_t y = 0; y < height; ++y) std::memcpy(mask.row(int(y)), packed_out_.data() + y * width, width);
+  if (k.alpha > 0.0f) ++shape_.frames;
 }
 
 namespace {
@@ -471,15 +237,15 @@ class CpuBackgroundModel final : public BackgroundModel {
  public:
   CpuBackgroundModel(CpuDevice& device, const Spec& spec)
       : BackgroundModel(spec), runner_(spec.params, spec.frame, device.arena()) {}
-  void enqueue_read_state(Stream&, reference::BackgroundState& state) override { state = runner_.state(); }
-  long long frames_learned() const override { return runner_.state().frames; }
-  void restart_learning() override { runner_.state().frames = 0; }
+  void enqueue_read_state(Stream&, reference::BackgroundState& state) override { runner_.read_state(state); }
+  long long frames_learned() const override { return runner_.frames(); }
+  void restart_learning() override { runner_.restart_learning(); }
 
  protected:
   void record(Stream&, const DeviceImage& frame, DeviceImage& mask) override {
     runner_.run(as_cpu(frame).pixels.view(), as_cpu(mask).pixels.view());
   }
-  void record_write_state(Stream&, const reference::BackgroundState& state) override { runner_.state() = state; }
+  void record_write_state(Stream&, const reference::BackgroundState& state) override { runner_.write_state(state); }
   void apply_learning_rate(float rate) override { runner_.set_learning_rate(rate); }
 
  private:
