@@ -243,8 +243,10 @@ AQV_INLINE void gmm_blocks(const BackgroundConstants& k, float* st, const std::u
   // 0.8 ms (the hardware prefetcher alone keeps too few lines in flight).
   constexpr std::size_t ahead = 256 / L;
   for (std::size_t b = 0; b < blocks; ++b, st += P * L, in += C * L, out += L) {
-    if (b + ahead < blocks)
+    if (b + ahead < blocks) {
+      AQV_UNROLL
       for (int q = 0; q < P * L; q += 64 / int(sizeof(float))) __builtin_prefetch(st + ahead * P * L + q);
+    }
     GmmBlock<K, C> m;
     AQV_UNROLL
     for (int j = 0; j < K; ++j) {
