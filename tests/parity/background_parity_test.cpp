@@ -62,6 +62,11 @@ const std::vector<Config>& configs() {
       {"160x120_gbm_grey", 160, 120, 1, 60, gbm()},
       {"97x61_gbm_colour", 97, 61, 3, 60, gbm()},
       {"641x481_gmm4_colour", 641, 481, 3, 45, gmm(4)},
+      // Every (K, channels, learning) the CPU backend specialises, on sizes whose last block is partial.
+      {"37x29_gmm3_grey", 37, 29, 1, 40, gmm(3)},
+      {"37x29_gmm5_grey", 37, 29, 1, 40, gmm(5)},
+      {"61x37_gmm4_colour_frozen", 61, 37, 3, 50, gmm(4), 30},
+      {"53x31_gbm_colour_frozen", 53, 31, 3, 40, gbm(), 20},
   };
   return list;
 }
@@ -139,6 +144,39 @@ TEST_P(BackgroundStateTransfer, AModelMovesBetweenDevicesThroughItsState) {
   EXPECT_EQ(back.frames, state.frames);
   auto wrong = reference::make_background_state(c.params, ImageDesc{c.width + 1, c.height, 1, PixelFormat::u8});
   EXPECT_THROW(model->write_state(*stream, wrong), Error);
+}
+
+// A model written mid-run (the CPU backend converts it to its own layout) goes on exactly as the reference.
+TEST_P(BackgroundStateTransfer, AWrittenModelGoesOnAsTheReference) {
+  AQV_OPEN_DEVICE_OR_SKIP(device, GetParam());
+  const int w = 97, h = 61, c = 3;  // 5917 pixels: the last block of every lane width is partial
+  const BackgroundParams params = gmm(4);
+  const ImageDesc desc{w, h, c, PixelFormat::u8}, mask_desc{w, h, 1, PixelFormat::u8};
+  auto want = reference::make_background_state(params, desc);
+  HostImage want_mask(mask_desc), got_mask(mask_desc);
+  for (int t = 0; t < 20; ++t)
+    reference::background_update(params, want, scene_frame(w, h, c, t).view(), want_mask.view());
+  auto model = make_background_model(*device, params, desc);
+  auto frame = device->create_image(desc);
+  auto mask = device->create_image(mask_desc);
+  auto stream = device->create_stream();
+  model->write_state(*stream, want);
+  for (int t = 20; t < 40; ++t) {
+    const auto img = scene_frame(w, h, c, t);
+    reference::background_update(params, want, img.view(), want_mask.view());
+    device->upload(*stream, img.view(), *frame);
+    model->enqueue(*stream, *frame, *mask);
+    device->download(*stream, *mask, got_mask.view());
+    stream->finish();
+    ASSERT_EQ(got_mask.bytes, want_mask.bytes) << "mask of frame " << t;
+  }
+  reference::BackgroundState got;
+  model->enqueue_read_state(*stream, got);
+  stream->finish();
+  EXPECT_EQ(got.frames, want.frames);
+  EXPECT_EQ(first_difference(got.weight, want.weight, "weight"), "");
+  EXPECT_EQ(first_difference(got.variance, want.variance, "variance"), "");
+  EXPECT_EQ(first_difference(got.mean, want.mean, "mean"), "");
 }
 
 std::string name(const testing::TestParamInfo<std::tuple<test::DeviceCase, int>>& info) {
