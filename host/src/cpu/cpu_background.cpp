@@ -50,8 +50,8 @@
 #if defined(__GNUC__)
 #define AQV_INLINE __attribute__((always_inline)) inline
 // Loops over components, channels and sort steps unrolled before GCC's scalar replacement, so that the
-// per-block arrays are registers, not stack slots.
-#define AQV_UNROLL _Pragma("GCC unroll 16")
+// per-block arrays are registers, not stack slots (32: also the prefetch of a block's up to 25 lines).
+#define AQV_UNROLL _Pragma("GCC unroll 32")
 #else
 #define AQV_INLINE inline
 #define AQV_UNROLL

@@ -37,6 +37,19 @@ AQV_INLINE bool any_lane(const vi& m) {
 #endif
 }
 
+// Whether every lane of a -1/0 mask is set.
+AQV_INLINE bool all_lanes(const vi& m) {
+#if AQV_BG_ISA == 512
+  return _mm512_test_epi32_mask(__m512i(m), __m512i(m)) == 0xFFFF;
+#elif AQV_BG_ISA == 2
+  return _mm256_movemask_ps(__m256(m)) == 0xFF;
+#elif defined(__SSE2__)
+  return _mm_movemask_epi8(__m128i(m)) == 0xFFFF;
+#else
+  return !any_lane(~m);
+#endif
+}
+
 // L bytes as L int32 lanes (GCC 12 scalarises __builtin_convertvector from 8 to 32 bits). The maskz
 // form with all lanes set is the same instruction; the plain one warns (maybe-uninitialized) in GCC 12.
 AQV_INLINE vi widen(const std::uint8_t* p) {
@@ -111,35 +124,40 @@ struct GmmBlock {
   vf w[K], var[K], mu[K][C];
 };
 
-// GMM steps 1 and 2 (with the sort) on one block: the per-lane form of reference::gmm_pixel
-// (background.cl, AQV_BG_METHOD_GMM). Every branch of the reference is a per-lane select between values
-// the reference computes, each by the reference's expression in its order (add, sub, mul, compare only;
-// -ffp-contract=off keeps them unfused). hit[j]: -1 in the lanes whose component j (in the order after
-// the sort) matched, or replaced the last one; no lane set in any: no match and no learning.
-template <int K, int C, bool Learn>
-AQV_INLINE void gmm_update(const GmmLanes& g, GmmBlock<K, C>& m, const vf (&x)[C], vi (&hit)[K]) {
-  const float alpha = g.alpha, match2 = g.match2;
+// GMM on one block: the per-lane form of reference::gmm_pixel (background.cl, AQV_BG_METHOD_GMM). Every
+// branch of the reference is a per-lane select between values the reference computes, each by the
+// reference's expression in its order (add, sub, mul, compare only; -ffp-contract=off keeps them
+// unfused). hit[j]: -1 in the lanes whose component j matched (after learning: or replaced the last one;
+// after the sort: component j in sorted order); no lane set in any: no match and no learning.
+
+// 1. The first used component, in sorted order, within d^2 var; returns the lanes that found one.
+template <int K, int C>
+AQV_INLINE vi gmm_match(const GmmLanes& g, const GmmBlock<K, C>& m, const vf (&x)[C], vf (&d2)[K], vi (&hit)[K]) {
+  vi found = {};
+  AQV_UNROLL
+  for (int j = 0; j < K; ++j) {
+    d2[j] = g.zero;
+    AQV_UNROLL
+    for (int c = 0; c < C; ++c) {
+      const vf diff = x[c] - m.mu[j][c];
+      d2[j] = d2[j] + diff * diff;
+    }
+    hit[j] = (m.w[j] > 0.0f) & (d2[j] < g.match2 * m.var[j]) & ~found;
+    found = found | hit[j];
+  }
+  return found;
+}
+
+// 2. Learning, up to the sort. The hit's variance, d^2 (its sum of squared differences: the means have not
+// changed since step 1) and means are picked once, updated once and put back in its slot.
+template <int K, int C>
+AQV_INLINE void gmm_learn(const GmmLanes& g, GmmBlock<K, C>& m, const vf (&x)[C], const vf (&d2)[K], vi (&hit)[K],
+                          const vi& found) {
+  const float alpha = g.alpha;
   const vf zero = g.zero;
   vf(&w)[K] = m.w;
   vf(&var)[K] = m.var;
   vf(&mu)[K][C] = m.mu;
-  // 1. The first used component, in sorted order, within d^2 var.
-  vf d2[K];
-  vi found = {};
-  AQV_UNROLL
-  for (int j = 0; j < K; ++j) {
-    d2[j] = zero;
-    AQV_UNROLL
-    for (int c = 0; c < C; ++c) {
-      const vf diff = x[c] - mu[j][c];
-      d2[j] = d2[j] + diff * diff;
-    }
-    hit[j] = (w[j] > 0.0f) & (d2[j] < match2 * var[j]) & ~found;
-    found = found | hit[j];
-  }
-  if constexpr (!Learn) return;
-  // 2. The hit learns: its variance, d^2 (its sum of squared differences: the means have not changed
-  // since step 1) and means picked once, updated once and put back in its slot.
   vf hv = var[0], hd = d2[0], hm[C];
   AQV_UNROLL
   for (int c = 0; c < C; ++c) hm[c] = mu[0][c];
@@ -177,14 +195,26 @@ AQV_INLINE void gmm_update(const GmmLanes& g, GmmBlock<K, C>& m, const vf (&x)[C
   AQV_UNROLL
   for (int c = 0; c < C; ++c) mu[K - 1][c] = miss ? x[c] : mu[K - 1][c];
   hit[K - 1] = hit[K - 1] | miss;
-  // Stable insertion sort by fitness, descending. It moves nothing in a lane where no component is
-  // fitter than the one before it (each j's first comparison fails and breaks), so a block with no such
-  // lane skips it -- 99% of the blocks once the model has settled. In the others a lane whose comparison
-  // fails stops moving for the rest of this j (the reference's break).
+}
+
+// Whether the stable insertion sort by fitness (descending) moves anything: it moves nothing in a lane
+// where no component is fitter than the one before it (each j's first comparison fails and breaks).
+template <int K, int C>
+AQV_INLINE bool gmm_unsorted(const GmmBlock<K, C>& m) {
   vi unsorted = {};
   AQV_UNROLL
-  for (int q = 1; q < K; ++q) unsorted = unsorted | (w[q] * w[q] * var[q - 1] > w[q - 1] * w[q - 1] * var[q]);
-  if (!any_lane(unsorted)) return;
+  for (int q = 1; q < K; ++q)
+    unsorted = unsorted | (m.w[q] * m.w[q] * m.var[q - 1] > m.w[q - 1] * m.w[q - 1] * m.var[q]);
+  return any_lane(unsorted);
+}
+
+// The insertion sort; a lane whose comparison fails stops moving for the rest of this j (the reference's
+// break). The hit masks move with their components.
+template <int K, int C>
+AQV_INLINE void gmm_sort(GmmBlock<K, C>& m, vi (&hit)[K]) {
+  vf(&w)[K] = m.w;
+  vf(&var)[K] = m.var;
+  vf(&mu)[K][C] = m.mu;
   AQV_UNROLL
   for (int j = 1; j < K; ++j) {
     vi moving = ~vi{};
@@ -257,16 +287,34 @@ AQV_INLINE void gmm_blocks(const BackgroundConstants& k, float* st, const std::u
     }
     vf x[C];
     load_samples<C>(in, x);
+    vf d2[K];
     vi hit[K];
-    gmm_update<K, C, Learn>(g, m, x, hit);
+    const vi found = gmm_match<K, C>(g, m, x, d2, hit);
     if constexpr (Learn) {
+      // Every lane matched its first component (once the model has settled: 94% of the blocks at 640x480
+      // colour, 97% grey): the same code with the masks as constants, which GCC folds away, and only the
+      // weights and the first component change.
+      const bool first = all_lanes(hit[0]);
+      if (first) {
+        AQV_UNROLL
+        for (int j = 0; j < K; ++j) hit[j] = j == 0 ? ~vi{} : vi{};
+        gmm_learn<K, C>(g, m, x, d2, hit, ~vi{});
+      } else {
+        gmm_learn<K, C>(g, m, x, d2, hit, found);
+      }
+      // 99% of the blocks have no lane to sort once the model has settled.
+      const bool sort = gmm_unsorted<K, C>(m);
+      if (sort) gmm_sort<K, C>(m, hit);
+      // Vectors that did not change are not stored, so that their cache lines stay clean.
       AQV_UNROLL
       for (int j = 0; j < K; ++j) {
-        store(st + j * L, m.w[j]);
+        if (j > 0 && first && !sort) break;
         store(st + (K + j) * L, m.var[j]);
         AQV_UNROLL
         for (int c = 0; c < C; ++c) store(st + (2 * K + j * C + c) * L, m.mu[j][c]);
       }
+      AQV_UNROLL
+      for (int j = 0; j < K; ++j) store(st + j * L, m.w[j]);
     }
     const vi foreground = gmm_foreground<K, C>(g, m, hit);
     // A later per-lane test of the foreground lanes against the updated, sorted components (m: w, var,
