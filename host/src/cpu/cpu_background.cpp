@@ -1,34 +1,51 @@
 // The background models on the CPU backend: bit for bit reference::gmm_pixel / gbm_pixel
-// (reference/include/aquavis/reference/background_pixel.hpp), in the reference's state planes.
+// (reference/include/aquavis/reference/background_pixel.hpp), on a CPU-private layout of the reference's
+// state; read_state / write_state convert to and from the reference's planes.
 //
-// Design: the branch-free structure of kernels/opencl/background.cl in GCC vector extensions. A block
-// of L adjacent pixels of the flat index i = y*w + x is one vector per plane (lane l = pixel i + l). The
-// hit is a -1/0 mask per component that moves with its component through the insertion sort; the sort's
-// `break` is a mask that once clear stays clear; every branch of the reference is a per-lane select
-// between values the reference computes, each by the reference's expression in its order (add, sub,
-// mul, compare only; -ffp-contract=off keeps them unfused). Specialised on K (3..5), C (1, 3) and
-// whether the frame learns, so that a block's planes live in registers. Three builds, picked once at
-// run time: AVX-512VL with 8 lanes (256-bit vectors, 32 registers), AVX2 with 8 lanes, and the baseline
-// (SSE2 / any GCC target) with 4. Pixels that do not fill a block (the image's tail, or each row's tail
-// when a view is padded) run the reference's own scalar code. Threads: TBB tasks (cpu_threads.hpp) take
-// contiguous ranges of the flat index, a multiple of every block size each (rows when a view is padded).
+// Design: the branch-free structure of kernels/opencl/background.cl in GCC vector extensions
+// (cpu_background_blocks.inc). A block of L adjacent pixels of the flat index i = y*w + x is one vector
+// per plane (lane l = pixel i + l), and its K*(2+C) plane vectors are contiguous: the state is the
+// reference's planes cut into blocks (plane stride L within a block), one memory stream instead of 20
+// (colour K = 4), so a plane's vector is one cache line at L = 16 and no two planes fight for a cache
+// set. The hit is a -1/0 mask per component that moves with its component through the insertion sort;
+// every branch of the reference is a per-lane select. Specialised on K (3..5), C (1, 3) and whether the
+// frame learns. Three builds, picked once at run time: AVX-512 F/VL/DQ/BW with 16 lanes (512-bit
+// vectors), AVX2 with 8, the baseline (SSE2 / any GCC target) with 4; each includes the kernels inside
+// its own `#pragma GCC target` region (see the .inc). The pixels after the last whole block run the
+// reference's own scalar code on the block layout (its planes at stride L). Threads: TBB tasks
+// (cpu_threads.hpp) of 4096 pixels, whole blocks each; a view with padded rows is packed first.
 //
-// Measurements that chose this (this 2-core AMD EPYC with AVX-512, one thread, K = 4, ms per frame):
-//                        640x480 grey   640x480 colour
-//   reference per pixel       6.2            9.1
-//   SSE2, 4 lanes             2.1            9.4
-//   AVX2, 4 lanes             1.5            6.5
-//   AVX2, 8 lanes             0.95           4.7
-//   AVX-512VL, 8 lanes        0.74           3.5
-// 16 lanes in 512-bit vectors: GCC 12 scalarises their comparisons (3x slower than 8 lanes) and ICEs
-// (do_store_flag) on the sort's mask chain. `#pragma GCC unroll` on the component loops: 0.95 -> 0.72
-// ms (the per-block arrays become registers). The sort's early exit when no lane moves: grey 1.25 ->
-// 1.0 ms (measured before the unrolling); colour slower with it, so grey only.
-// bench --stages gmm, grey K = 4, 2 threads, medians, one quiet run (x = OpenCV bgsegm MOG / ours):
-//   640x480: reference per pixel 2.56 ms (1.20x MOG), this 0.55 ms (5.7x);
-//   320x240: 0.68 ms (1.11x) -> 0.15 ms (5.1x). With OMP_NUM_THREADS=1: 0.87 ms (3.8x), 0.20 ms (3.9x).
-// On a loaded machine both versions' medians snapped to 8 or 12 ms under OpenMP: the team waited for a
-// worker the scheduler parked behind the master; with TBB the caller never waits for an idle worker.
+// Why colour was slow (K = 4, 640x480, one thread: grey 0.9 ms, colour 4.0 ms, not ~1.7x grey; two
+// threads halved both, so compute, not memory): ~1000 instructions per 8-pixel block -- the 20 planes x
+// 2 grouped blocks' pointers and 40 state vectors spilled (32 registers), the 3-channel deinterleave and
+// the mask store done lane by lane (vpinsrd / vpextrd, 8 byte stores), the hit's variance and means
+// updated in every component, and the insertion sort run in every block (colour had no early exit). 16
+// lanes had been scalarised (44-62 ms): GCC 12 types a vector comparison by the target of the function
+// it is written in, and the always-inlined templates were written outside any target.
+// Measurements that chose this (this 2-core AMD EPYC VM, AVX-512; K = 4, one thread, ms per frame,
+// medians of one interleaved run per size; the middle rows by a stand-alone copy of the kernels):
+//                                                   640x480 grey  colour   320x240 grey  colour
+//   previous (8 lanes AVX-512VL, reference planes)          0.99    4.16           0.22    1.02
+//   blocks, 8 lanes, the hit updated once                   1.35    2.22           0.33    0.43
+//     + the sort skipped when no lane is out of order       0.78    1.21           0.19    0.28
+//     + the state prefetched 256 pixels ahead               0.76    1.17           0.18    0.27
+//   16 lanes, sort always                                   0.80    1.87           0.18    0.25
+//     + the sort skipped                                    0.55    1.41           0.11    0.16
+//       (with the old lane-by-lane sample gather)              -    1.82              -    0.28
+//     + the state prefetched                                0.47    0.77           0.11    0.18
+//     + first-component blocks with constant masks          0.34    0.76           0.08    0.15
+// The sort skip: 99% of the blocks have no lane to sort once the model has settled. The prefetch: the
+// hardware prefetcher alone keeps too few lines in flight at 640x480 (every second line only: 1.7 ms,
+// into L2 only: 0.95, 512 pixels ahead: 0.93; the samples and mask too: no change). The first-component
+// path (94% of colour blocks, 97% grey): 30% less time in cache (128x64 colour 0.017 -> 0.012 ms);
+// 640x480 colour stays at ~0.75 ms on one thread, which is then memory-bound (24.6 MB read a frame).
+// Tried and dropped: masked stores of only the lanes that changed (0.74 -> 0.80 ms colour).
+// bench --stages gmm, 2 threads, K = 4, medians, previous -> this in two consecutive runs (load ~3 on the
+// 2 cores), x: against OpenCV in the same run (bgsegm MOG / ours for grey, MOG2 / ours for colour):
+//   640x480 grey 0.87 -> 0.32 ms (4.1x -> 11.2x MOG); colour 3.10 -> 0.69 ms (1.1x -> 4.9x MOG2, 3.4 ms)
+//   320x240 grey 0.21 -> 0.11 ms (4.4x -> 7.8x MOG);  colour 0.68 -> 0.13 ms (2.0x -> 6.3x MOG2, 0.8 ms)
+// When the second core is free, two threads halve the one-thread times (640x480 colour ~0.35 ms); when
+// other work holds it, the medians approach the one-thread times.
 #include "cpu_background.hpp"
 
 #include <algorithm>
