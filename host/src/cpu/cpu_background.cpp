@@ -52,6 +52,7 @@
 #include <cstdint>
 #include <cstring>
 #include <new>
+#include <utility>
 
 #include "aquavis/error.hpp"
 #include "cpu_device.hpp"

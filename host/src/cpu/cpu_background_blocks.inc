@@ -70,27 +70,28 @@ AQV_INLINE vi widen(const std::uint8_t* p) {
 #endif
 }
 
+// Channel c of three interleaved-channel vectors: element 3l + c of f0 | f1 | f2, by two two-source
+// shuffles (AVX-512: vpermt2ps).
+template <int c, int... l>
+AQV_INLINE vf channel(const vf& f0, const vf& f1, const vf& f2, std::integer_sequence<int, l...>) {
+  const vf a = __builtin_shufflevector(f0, f1, (3 * l + c < 2 * L ? 3 * l + c : 0)...);
+  return __builtin_shufflevector(a, f2, (3 * l + c < 2 * L ? l : L + 3 * l + c - 2 * L)...);
+}
+
 // A block's L*C interleaved samples as C vectors (channel c of lane l = src[l*C + c]): the 3L bytes as
-// three vectors of L floats, then two two-source shuffles a channel (AVX-512: vpermt2ps).
+// three vectors of L floats, then the channels picked out of them.
 template <int C>
 AQV_INLINE void load_samples(const std::uint8_t* src, vf (&x)[C]) {
   if constexpr (C == 1) {
     x[0] = __builtin_convertvector(widen(src), vf);
   } else {
     static_assert(C == 3);
-    vf f[3];
-    AQV_UNROLL
-    for (int q = 0; q < 3; ++q) f[q] = __builtin_convertvector(widen(src + q * L), vf);
-    AQV_UNROLL
-    for (int c = 0; c < 3; ++c) {
-      vi lo, hi;
-      for (int l = 0; l < L; ++l) {
-        const int e = 3 * l + c;
-        lo[l] = e < 2 * L ? e : 0;
-        hi[l] = e < 2 * L ? l : L + (e - 2 * L);
-      }
-      x[c] = __builtin_shuffle(__builtin_shuffle(f[0], f[1], lo), f[2], hi);
-    }
+    const vf f0 = __builtin_convertvector(widen(src), vf), f1 = __builtin_convertvector(widen(src + L), vf),
+             f2 = __builtin_convertvector(widen(src + 2 * L), vf);
+    constexpr std::make_integer_sequence<int, L> lanes{};
+    x[0] = channel<0>(f0, f1, f2, lanes);
+    x[1] = channel<1>(f0, f1, f2, lanes);
+    x[2] = channel<2>(f0, f1, f2, lanes);
   }
 }
 
