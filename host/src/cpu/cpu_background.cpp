@@ -40,6 +40,8 @@
 // path (94% of colour blocks, 97% grey): 30% less time in cache (128x64 colour 0.017 -> 0.012 ms);
 // 640x480 colour stays at ~0.75 ms on one thread, which is then memory-bound (24.6 MB read a frame).
 // Tried and dropped: masked stores of only the lanes that changed (0.74 -> 0.80 ms colour).
+// The other builds, forced on this machine (640x480, one thread, previous -> this): AVX2 colour 4.8 ->
+// 0.73 ms, grey 0.95 -> 0.39; baseline (4 lanes, SSE2) colour 13.8 -> 1.5, grey 2.3 -> 0.87.
 // bench --stages gmm, 2 threads, K = 4, medians, previous -> this in two consecutive runs (load ~3 on the
 // 2 cores), x: against OpenCV in the same run (bgsegm MOG / ours for grey, MOG2 / ours for colour):
 //   640x480 grey 0.87 -> 0.32 ms (4.1x -> 11.2x MOG); colour 3.10 -> 0.69 ms (1.1x -> 4.9x MOG2, 3.4 ms)
