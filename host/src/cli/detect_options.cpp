@@ -17,8 +17,12 @@ void DetectOptions::add_to(CLI::App& cmd, const PipelineParams& defaults, const 
   keys.add(cmd, learning_rate_flag, "detect.background.learning_rate", defaults);
   keys.add(cmd, "--history", "detect.background.history", defaults);
   keys.add(cmd, "--background-ratio", "detect.background.background_ratio", defaults);
+  keys.add_switch(cmd, "--shadows", "detect.background.shadows", "true");
+  keys.add(cmd, "--shadow-tau", "detect.background.shadow_tau", defaults);
+  keys.add(cmd, "--shadow-label", "detect.background.shadow_label", defaults);
   keys.add(cmd, "--morphology", "detect.regions.morphology", defaults);
   keys.add(cmd, "--min-area", "detect.regions.min_area", defaults);
+  keys.add_switch(cmd, "--mask-min-area", "detect.regions.mask_min_area", "true");
   keys.add(cmd, "--target", "detect.target", defaults);
   keys.add(cmd, "--downscale", "detect.downscale", defaults);
   keys.add(cmd, "--global-change", "detect.global_change_fraction", defaults);

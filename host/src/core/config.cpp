@@ -242,9 +242,13 @@ const std::vector<Key>& table() {
       number("detect.background.min_sigma", AQV_FIELD(detect.background.min_sigma)),
       number("detect.background.initial_weight", AQV_FIELD(detect.background.initial_weight)),
       number("detect.background.foreground_rate_factor", AQV_FIELD(detect.background.foreground_rate_factor)),
+      flag("detect.background.shadows", AQV_FIELD(detect.background.shadows)),
+      number("detect.background.shadow_tau", AQV_FIELD(detect.background.shadow_tau)),
+      named("detect.background.shadow_label", AQV_FIELD(detect.background.shadow_label), {{"0", 0}, {"127", 127}}),
       section("detect.regions"),
       text("detect.regions.morphology", AQV_FIELD(detect.regions.morphology), &check_morphology),
       number("detect.regions.min_area", AQV_FIELD(detect.regions.min_area)),
+      flag("detect.regions.mask_min_area", AQV_FIELD(detect.regions.mask_min_area)),
 
       section("wake"),
       number("wake.frames", AQV_FIELD(wake_frames)),

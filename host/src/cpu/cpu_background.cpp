@@ -1,6 +1,7 @@
-// The background models on the CPU backend: bit for bit reference::gmm_pixel / gbm_pixel
-// (reference/include/aquavis/reference/background_pixel.hpp), on a CPU-private layout of the reference's
-// state; read_state / write_state convert to and from the reference's planes.
+// The background models on the CPU backend: bit for bit reference::background_pixel (gmm_pixel /
+// gbm_pixel, then gmm_shadow / gbm_shadow when shadows are on; reference/include/aquavis/reference/
+// background_pixel.hpp), on a CPU-private layout of the reference's state; read_state / write_state
+// convert to and from the reference's planes.
 //
 // Design: the branch-free structure of kernels/opencl/background.cl in GCC vector extensions
 // (cpu_background_blocks.inc). A block of L adjacent pixels of the flat index i = y*w + x is one vector
@@ -14,6 +15,11 @@
 // its own `#pragma GCC target` region (see the .inc). The pixels after the last whole block run the
 // reference's own scalar code on the block layout (its planes at stride L). Threads: TBB tasks
 // (cpu_threads.hpp) of 4096 pixels, whole blocks each; a view with padded rows is packed first.
+// Shadows (BackgroundParams::shadows) are a further specialisation of the blocks, a function of its own
+// per build (run_blocks<true>) picked once a frame from the frame's constants: the shadow lanes run
+// after a block's update, on its model in registers, only in blocks with a foreground lane; off, the
+// blocks are the code they were before shadows (objdump of run_blocks<false>, all three builds: the
+// same instructions as before shadows, two registers renamed in the AVX ones).
 //
 // Why colour was slow (K = 4, 640x480, one thread: grey 0.9 ms, colour 4.0 ms, not ~1.7x grey; two
 // threads halved both, so compute, not memory): ~1000 instructions per 8-pixel block -- the 20 planes x
@@ -115,6 +121,7 @@ using BlocksFn = bool (*)(const BackgroundConstants&, float*, const std::uint8_t
 struct BlocksImpl {
   BlocksFn fn;
   int lanes;
+  BlocksFn shadow_fn;  // the same with shadows on
 };
 
 BlocksImpl pick_blocks() {
@@ -122,10 +129,10 @@ BlocksImpl pick_blocks() {
   __builtin_cpu_init();
   if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512dq") &&
       __builtin_cpu_supports("avx512bw"))
-    return {avx512::run_blocks, avx512::kLanes};
-  if (__builtin_cpu_supports("avx2")) return {avx2::run_blocks, avx2::kLanes};
+    return {avx512::run_blocks<false>, avx512::kLanes, avx512::run_blocks<true>};
+  if (__builtin_cpu_supports("avx2")) return {avx2::run_blocks<false>, avx2::kLanes, avx2::run_blocks<true>};
 #endif
-  return {baseline::run_blocks, baseline::kLanes};
+  return {baseline::run_blocks<false>, baseline::kLanes, baseline::run_blocks<true>};
 }
 
 const BlocksImpl& blocks_impl() {
@@ -133,20 +140,18 @@ const BlocksImpl& blocks_impl() {
   return impl;
 }
 
-// The reference's own code for pixels [i0, i1) of the flat index, on the block layout (plane stride L
-// within a block); in/out are the frame's samples and mask bytes from pixel i0 on.
+// The reference's own code (reference::background_pixel, shadows included) for pixels [i0, i1) of the
+// flat index, on the block layout (plane stride L within a block); in/out are the frame's samples and
+// mask bytes from pixel i0 on.
 void run_scalar(const BackgroundConstants& k, float* blocks, int lanes, std::size_t i0, std::size_t i1,
                 const std::uint8_t* in, std::uint8_t* out) {
   const int C = k.channels, K = k.components;
   const std::size_t L = std::size_t(lanes), P = std::size_t(K * (2 + C));
-  const bool gmm = k.method == AQV_BG_METHOD_GMM;
   float x[3];
   for (std::size_t i = i0; i < i1; ++i) {
     float* const w = blocks + i / L * P * L + i % L;
     for (int c = 0; c < C; ++c) x[c] = float(in[(i - i0) * std::size_t(C) + std::size_t(c)]);
-    const bool fg = gmm ? reference::gmm_pixel(w, w + std::size_t(K) * L, w + std::size_t(2 * K) * L, L, x, k)
-                        : reference::gbm_pixel(w, w + std::size_t(K) * L, w + std::size_t(2 * K) * L, L, x, k);
-    out[i - i0] = fg ? 255 : 0;
+    out[i - i0] = reference::background_pixel(w, w + std::size_t(K) * L, w + std::size_t(2 * K) * L, L, x, k);
   }
 }
 
@@ -231,6 +236,7 @@ void BackgroundRunner::run(ConstImageView frame, ImageView mask) {
     out = packed_out_.data();
   }
   const BlocksImpl& impl = blocks_impl();
+  const BlocksFn blocks_fn = k.shadows ? impl.shadow_fn : impl.fn;  // picked once a frame
   const std::size_t L = std::size_t(lanes_), P = std::size_t(shape_.components * (2 + C));
   const std::size_t full = n / L;  // whole blocks; the pixels after them run the reference's scalar code
   float* const st = blocks_.get();
@@ -242,7 +248,7 @@ void BackgroundRunner::run(ConstImageView frame, ImageView mask) {
     const std::size_t b0 = std::size_t(task) * blocks_per_task, b1 = std::min(full, b0 + blocks_per_task);
     const std::size_t i0 = b0 * L;
     std::size_t done = b0;
-    if (b1 > b0 && impl.fn(k, st + b0 * P * L, in + i0 * std::size_t(C), out + i0, b1 - b0)) done = b1;
+    if (b1 > b0 && blocks_fn(k, st + b0 * P * L, in + i0 * std::size_t(C), out + i0, b1 - b0)) done = b1;
     const std::size_t i1 = task == tasks - 1 ? n : b1 * L;
     run_scalar(k, st, lanes_, done * L, i1, in + done * L * std::size_t(C), out + done * L);
   });

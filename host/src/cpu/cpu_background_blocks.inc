@@ -96,6 +96,7 @@ AQV_INLINE void load_samples(const std::uint8_t* src, vf (&x)[C]) {
 }
 
 // A -1/0 mask as L mask bytes (0 or 255; GCC 12 scalarises __builtin_convertvector to bytes but for 512 bits).
+// Lanes of 1..127 (the shadow label) store as that byte too: the packs saturate to -128..127, 512 bits truncate.
 AQV_INLINE void store_mask(const vi& m, std::uint8_t* dst) {
 #if AQV_BG_ISA == 2
   const __m256i v = __m256i(m);
@@ -111,10 +112,12 @@ AQV_INLINE void store_mask(const vi& m, std::uint8_t* dst) {
 #endif
 }
 
-// GMM constants of a frame, as lanes.
+// GMM constants of a frame, as lanes; the shadow ones set only in the shadow specialisation.
 struct GmmLanes {
   float alpha, match2, ratio, var_min;
   vf zero, one, var_min_v, var0_v, weight0_v;
+  float shadow_tau;
+  vi shadow_label_v;
 };
 
 AQV_INLINE vf splat(float v) { return vf{} + v; }
@@ -255,8 +258,55 @@ AQV_INLINE vi gmm_foreground(const GmmLanes& g, const GmmBlock<K, C>& m, const v
   return ~any | (before > g.ratio * total);
 }
 
+// Shadows (reference::shadow_of / gmm_shadow / gbm_shadow; background.hpp), on the model after the
+// block's update, in registers; built only into the shadow specialisations of the blocks. Each value by
+// the reference's expression in its order, no division; every lane computes everything (the reference's
+// early returns only skip values that do not change its answer).
+
+// The lanes whose pixel is a shadow of the component (mu, var): num = x.mu, den = mu.mu (channel order),
+// then den > 0, num <= den, num >= tau den and sum_c (num mu_c - den x_c)^2 < ((d^2 var) num) num.
+template <int C>
+AQV_INLINE vi shadow_of(float tau, float match2, const vf (&mu)[C], const vf& var, const vf (&x)[C]) {
+  vf num = {}, den = {};
+  AQV_UNROLL
+  for (int c = 0; c < C; ++c) {
+    num = num + x[c] * mu[c];
+    den = den + mu[c] * mu[c];
+  }
+  const vi bright = (den > 0.0f) & (num <= den) & (num >= tau * den);
+  vf dist = {};
+  AQV_UNROLL
+  for (int c = 0; c < C; ++c) {
+    const vf e = num * mu[c] - den * x[c];
+    dist = dist + e * e;
+  }
+  return bright & (dist < match2 * var * num * num);
+}
+
+// GMM (reference::gmm_shadow): the foreground lanes that are a shadow of one of the background
+// components j = 0, 1, ... (in sorted order, while the weights sorted before j are <= T * total).
+template <int K, int C>
+AQV_INLINE vi gmm_shadow(const GmmLanes& g, const GmmBlock<K, C>& m, const vf (&x)[C], const vi& foreground) {
+  vf total = g.zero;
+  AQV_UNROLL
+  for (int j = 0; j < K; ++j) total = total + m.w[j];
+  vf before = g.zero;
+  vi open = foreground, shadow = {};
+  AQV_UNROLL
+  for (int j = 0; j < K; ++j) {
+    open = open & ~(before > g.ratio * total);  // once past the background components, stays past
+    shadow = shadow | (open & shadow_of<C>(g.shadow_tau, g.match2, m.mu[j], m.var[j], x));
+    before = before + m.w[j];
+  }
+  return shadow;
+}
+
+// The mask bytes' lanes: 0 background, -1 (255) foreground, the label (0 or 127) a shadow.
+AQV_INLINE vi shadow_mask(const vi& foreground, const vi& shadow, const vi& label) { return shadow ? label : foreground; }
+
 // GMM over `blocks` whole blocks: state st (K*(2+C)*L floats a block), samples in, mask bytes out.
-template <int K, int C, bool Learn>
+// Shadows: the shadow test after the update (off, the blocks are the code they were before shadows).
+template <int K, int C, bool Learn, bool Shadows = false>
 AQV_INLINE void gmm_blocks(const BackgroundConstants& k, float* st, const std::uint8_t* in, std::uint8_t* out,
                            std::size_t blocks) {
   GmmLanes g;
@@ -269,6 +319,10 @@ AQV_INLINE void gmm_blocks(const BackgroundConstants& k, float* st, const std::u
   g.var_min_v = splat(k.var_min);
   g.var0_v = splat(k.var0);
   g.weight0_v = splat(k.weight0);
+  if constexpr (Shadows) {
+    g.shadow_tau = k.shadow_tau;
+    g.shadow_label_v = vi{} + std::int32_t(k.shadow_label);  // 0 or 127 (BackgroundParams check)
+  }
   constexpr int P = K * (2 + C);
   // The state 256 pixels ahead (20 KB at K = 4 colour) is prefetched: 640x480 colour, one thread, 1.6 ->
   // 0.8 ms (the hardware prefetcher alone keeps too few lines in flight).
@@ -318,19 +372,27 @@ AQV_INLINE void gmm_blocks(const BackgroundConstants& k, float* st, const std::u
       for (int j = 0; j < K; ++j) store(st + j * L, m.w[j]);
     }
     const vi foreground = gmm_foreground<K, C>(g, m, hit);
-    // A later per-lane test of the foreground lanes against the updated, sorted components (m: w, var,
-    // mu; hit: the pixel's component; x: its samples) goes here, before the mask is stored.
-    store_mask(foreground, out);
+    if constexpr (Shadows) {
+      // On the updated, sorted components (m); a block without foreground has no shadow to test.
+      vi bytes = foreground;
+      if (any_lane(foreground)) bytes = shadow_mask(foreground, gmm_shadow<K, C>(g, m, x, foreground), g.shadow_label_v);
+      store_mask(bytes, out);
+    } else {
+      store_mask(foreground, out);
+    }
   }
 }
 
 // GBM over `blocks` whole blocks (background.cl, AQV_BG_METHOD_GBM): planes weight, variance, C means.
-template <int C, bool Learn>
+// Shadows as in gmm_blocks (reference::gbm_shadow: the one component, updated, is the background).
+template <int C, bool Learn, bool Shadows = false>
 AQV_INLINE void gbm_blocks(const BackgroundConstants& k, float* st, const std::uint8_t* in, std::uint8_t* out,
                            std::size_t blocks) {
   const float alpha = k.alpha, match2 = k.match2, var_min = k.var_min, slow = k.alpha * k.foreground_factor;
   const vf zero = {}, one = splat(1.0f), alpha_v = splat(alpha), slow_v = splat(slow), var_min_v = splat(var_min),
            var0_v = splat(k.var0);
+  [[maybe_unused]] const float shadow_tau = k.shadow_tau;
+  [[maybe_unused]] const vi shadow_label_v = vi{} + std::int32_t(k.shadow_label);  // 0 or 127
   constexpr int P = 2 + C;
   for (std::size_t b = 0; b < blocks; ++b, st += P * L, in += C * L, out += L) {
     vf x[C];
@@ -359,19 +421,36 @@ AQV_INLINE void gbm_blocks(const BackgroundConstants& k, float* st, const std::u
       store(st, first ? one : w);
       store(st + L, first ? var0_v : v);
     }
-    store_mask(foreground, out);
+    if constexpr (Shadows) {
+      vi bytes = foreground;
+      if (any_lane(foreground)) {
+        if constexpr (Learn) {  // the updated model, just stored (the learning code stays as it is without shadows)
+          var = load(st + L);
+          AQV_UNROLL
+          for (int c = 0; c < C; ++c) mu[c] = load(st + (2 + c) * L);
+        }
+        bytes = shadow_mask(foreground, foreground & shadow_of<C>(shadow_tau, match2, mu, var, x), shadow_label_v);
+      }
+      store_mask(bytes, out);
+    } else {
+      store_mask(foreground, out);
+    }
   }
 }
 
-// `blocks` whole blocks, specialised on the model; false when no specialisation fits.
+// `blocks` whole blocks, specialised on the model; false when no specialisation fits. run_blocks<true>:
+// the shadow specialisations, a function of their own, so that the shadows-off blocks keep their code
+// (the same instructions as before shadows; a template wrapper always-inlined into two functions did
+// not: GCC 12 allocated their registers differently). cpu_background.cpp picks one once a frame.
+template <bool Shadows>
 bool run_blocks(const BackgroundConstants& k, float* st, const std::uint8_t* in, std::uint8_t* out,
                 std::size_t blocks) {
   const bool learn = k.alpha > 0.0f;
-#define AQV_BG_CASE(KK, CC)                                      \
-  if (k.components == KK && k.channels == CC) {                  \
-    if (learn) gmm_blocks<KK, CC, true>(k, st, in, out, blocks);  \
-    else gmm_blocks<KK, CC, false>(k, st, in, out, blocks);       \
-    return true;                                                 \
+#define AQV_BG_CASE(KK, CC)                                                \
+  if (k.components == KK && k.channels == CC) {                            \
+    if (learn) gmm_blocks<KK, CC, true, Shadows>(k, st, in, out, blocks);  \
+    else gmm_blocks<KK, CC, false, Shadows>(k, st, in, out, blocks);       \
+    return true;                                                           \
   }
   if (k.method == AQV_BG_METHOD_GMM) {
     AQV_BG_CASE(3, 1) AQV_BG_CASE(4, 1) AQV_BG_CASE(5, 1)
@@ -381,13 +460,13 @@ bool run_blocks(const BackgroundConstants& k, float* st, const std::uint8_t* in,
 #undef AQV_BG_CASE
   if (k.components != 1) return false;
   if (k.channels == 1) {
-    if (learn) gbm_blocks<1, true>(k, st, in, out, blocks);
-    else gbm_blocks<1, false>(k, st, in, out, blocks);
+    if (learn) gbm_blocks<1, true, Shadows>(k, st, in, out, blocks);
+    else gbm_blocks<1, false, Shadows>(k, st, in, out, blocks);
     return true;
   }
   if (k.channels == 3) {
-    if (learn) gbm_blocks<3, true>(k, st, in, out, blocks);
-    else gbm_blocks<3, false>(k, st, in, out, blocks);
+    if (learn) gbm_blocks<3, true, Shadows>(k, st, in, out, blocks);
+    else gbm_blocks<3, false, Shadows>(k, st, in, out, blocks);
     return true;
   }
   return false;
