@@ -92,6 +92,12 @@ BackgroundParams gbm() {
   p.method = BackgroundMethod::gbm;
   return p;
 }
+BackgroundParams fast_gbm() {
+  BackgroundParams p = gbm();
+  p.learning_rate = 0.2f;
+  p.foreground_rate_factor = 1.0f;
+  return p;
+}
 BackgroundParams shadows(BackgroundParams p, int label, float tau) {
   p.shadows = true;
   p.shadow_label = label;
@@ -128,6 +134,13 @@ const std::vector<Config>& configs() {
       {"97x61_gbm_colour_shadows0", 97, 61, 3, 45, shadows(gbm(), 0, 0.5f), -1, &shadow_frame},
       {"160x120_gbm_grey_frozen_shadows127", 160, 120, 1, 40, shadows(gbm(), 127, 0.5f), 20, &shadow_frame},
       {"321x241_gmm4_colour_shadows127", 321, 241, 3, 30, shadows(gmm(4), 127, 0.5f), -1, &shadow_frame},
+      // The CPU backend's shadow specialisations that learn not, colour, on partial last blocks.
+      {"61x37_gmm4_colour_frozen_shadows127", 61, 37, 3, 45, shadows(gmm(4), 127, 0.5f), 25, &shadow_frame},
+      {"37x29_gmm3_grey_frozen_shadows0", 37, 29, 1, 45, shadows(gmm(3), 0, 0.5f), 25, &shadow_frame},
+      {"53x31_gbm_colour_frozen_shadows127", 53, 31, 3, 45, shadows(gbm(), 127, 0.5f), 25, &shadow_frame},
+      // Foreground that learns fast (rate 0.2, factor 1): the shadow test sees the updated model or fails.
+      {"97x61_gbm_colour_fast_shadows127_tau072", 97, 61, 3, 45, shadows(fast_gbm(), 127, 0.72f), -1, &shadow_frame},
+      {"160x120_gbm_grey_fast_shadows127_tau072", 160, 120, 1, 45, shadows(fast_gbm(), 127, 0.72f), -1, &shadow_frame},
   };
   return list;
 }
