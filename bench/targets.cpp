@@ -13,6 +13,7 @@ enum class Rule {
   min_fps,              // the row's fps >= threshold
   max_slowdown_vs,      // the row's median <= threshold x the median of the `versus` impl's row
   min_speedup_vs,       // the row's fps >= threshold x the fps of the `versus` impl's row
+  max_ms,               // the row's median <= threshold ms
 };
 
 struct Target {
@@ -35,6 +36,9 @@ constexpr Target kTargets[] = {
     {"issue 3", "CPU GMM >= 3x bgsegm MOG at 640x480 grey", "gmm", "grey", "cpu", 640, 480, Rule::min_ratio_to_anchor, 3},
     {"issue 3", "OpenCL GMM within 1.5x of the CPU path at 640x480 grey", "gmm", "grey", "opencl", 640, 480,
      Rule::max_slowdown_vs, 1.5, "cpu"},
+    {"issue 16", "CPU GMM colour K=4 <= 0.8 ms at 640x480", "gmm", "colour", "cpu", 640, 480, Rule::max_ms, 0.8},
+    {"issue 16", "CPU GMM colour K=4 >= 2x MOG2 colour at 640x480, same run", "gmm", "colour", "cpu", 640, 480,
+     Rule::min_speedup_vs, 2, "opencv_mog2"},
     {"issue 4", "FCT track on the CPU >= 1000 fps at 320x240", "track", "grey", "cpu_fct", 320, 240, Rule::min_fps, 1000},
     {"issue 6", "pipeline enhance + detect on the CPU >= 500 fps at 320x240", "pipeline", "enhance+detect", "cpu", 320,
      240, Rule::min_fps, 500},
@@ -76,6 +80,10 @@ std::vector<TargetCheck> check_targets(const std::vector<BenchRow>& rows) {
         case Rule::min_fps:
           c.met = r->fps >= t.threshold;
           c.measured = fmt::format("{:.0f} fps ({})", r->fps, ms(r->median_ms));
+          break;
+        case Rule::max_ms:
+          c.met = r->median_ms <= t.threshold;
+          c.measured = ms(r->median_ms);
           break;
         case Rule::max_slowdown_vs:
           if (const BenchRow* v = find(rows, t, t.versus)) {

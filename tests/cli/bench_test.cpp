@@ -154,7 +154,7 @@ TEST_F(Bench, EveryStageOnEveryBackendBesideItsAnchorsWithTheMachineRecord) {
         }
       }
     }
-  EXPECT_EQ(j.at("targets").size(), 9u);
+  EXPECT_EQ(j.at("targets").size(), 11u);  // bench/targets.cpp
   for (const auto& t : j.at("targets")) EXPECT_TRUE(t.at("met").is_null()) << "no target is at 160x120";
   EXPECT_TRUE(j.at("setup").empty());
 
