@@ -1,5 +1,23 @@
 // The CPU backend's network ops: conv2d and squeeze-excite on tensors in host memory.
+//
+// conv2d takes one of three paths by the plan's shape, each vectorised along the pixels of a row:
+// - pointwise (1x1, stride 1, no padding, groups of > 1 channel): a GEMM per group, out[oc][pixel] =
+//   sum_c w[oc][c] x in[c][pixel] over the whole map, in register tiles of MR output channels x NV
+//   vectors of pixels (the weights broadcast, each input vector loaded once per tile and used MR times);
+// - dense / grouped k x k: the same GEMM per output row, its K = c x k x k input rows read straight from
+//   the input's zero-padded "phase planes" (phase q of a stride-s plane holds its padded columns q, q + s,
+//   q + 2s, ..., so every tap of a row is a contiguous run) of the task's band of rows;
+// - depthwise (one input channel per group): per channel its phase planes, then each output row a
+//   vector at a time, the k x k taps unrolled (3x3 and 5x5 at strides 1 and 2).
+// Bias, activation and residual are applied to the accumulators before the one store. Summation order:
+// per output the reference's (input channel, kernel row, kernel column), with zero products for padding
+// taps and fused multiply-adds in the AVX builds: equal on integer data, within tolerance otherwise
+// (docs/numerics.md, "Network ops"). Three builds of the kernels (cpu_nn_kernels.inc), picked once at
+// run time: AVX-512 (16 lanes), AVX2 + FMA (8 lanes), the baseline (4 lanes, no FMA). Threads: TBB tasks
+// (cpu_threads.hpp) over blocks of (output channels x pixels), rows or channels, sized by work.
 #include <algorithm>
+#include <cstring>
+#include <vector>
 
 #include "aquavis/ops/conv2d.hpp"
 #include "aquavis/ops/squeeze_excite.hpp"
@@ -7,13 +25,159 @@
 #include "cpu_siam.hpp"
 #include "cpu_threads.hpp"
 
+#if defined(__GNUC__)
+#define AQV_NN_INLINE __attribute__((always_inline)) inline
+#define AQV_NN_UNROLL _Pragma("GCC unroll 32")
+#else
+#define AQV_NN_INLINE inline
+#define AQV_NN_UNROLL
+#endif
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define AQV_NN_X86 1
+#include <immintrin.h>
+#endif
+
 namespace aquavis::cpu {
 namespace {
 
-// One task per output plane: the plane accumulates weight x (strided) input row, tap by tap, so the
-// inner loop runs along x over contiguous outputs (GCC vectorises it; at stride 1 over contiguous
-// inputs too). Summation order: input channel, kernel row, kernel column -- the reference's, per output,
-// except that padding taps are skipped in whole runs; hence equal on integer data, tolerance otherwise.
+using reference::Activation;
+
+// Rows [0, M) x pixels [0, P) of one GEMM: row m's weights at a + m * lda (K of them), input row kk's
+// pixel p at rows[kk][p], output (and residual) row m at out + m * ldo.
+struct GemmJob {
+  const float* a;
+  std::size_t lda;
+  const float* const* rows;
+  int K;
+  const float* bias;
+  float* out;
+  const float* res;  // or null
+  std::size_t ldo;
+  Activation act;
+};
+
+// One depthwise channel: its phase planes (phase q, row r at planes + (q * rows + r) * wq, row 0 the
+// first padded row), k x k weights, output plane oh x ow.
+struct DwJob {
+  const float* planes;
+  int rows, wq;
+  int k, s, oh, ow;
+  const float* w;
+  float bias;
+  float* out;
+  const float* res;  // or null
+  Activation act;
+};
+
+#if defined(AQV_NN_X86)
+#pragma GCC push_options
+#pragma GCC target("avx512f,avx512vl,avx512dq,fma")
+#define AQV_NN_NS avx512
+#define AQV_NN_L 16
+#define AQV_NN_MR 8
+#define AQV_NN_NV 2
+#define AQV_NN_FMA _mm512_fmadd_ps
+#define AQV_NN_FMAF __builtin_fmaf
+#include "cpu_nn_kernels.inc"
+#undef AQV_NN_NS
+#undef AQV_NN_L
+#undef AQV_NN_MR
+#undef AQV_NN_NV
+#undef AQV_NN_FMA
+#pragma GCC pop_options
+
+#pragma GCC push_options
+#pragma GCC target("avx2,fma")
+#define AQV_NN_NS avx2
+#define AQV_NN_L 8
+#define AQV_NN_MR 4
+#define AQV_NN_NV 3
+#define AQV_NN_FMA _mm256_fmadd_ps
+#include "cpu_nn_kernels.inc"
+#undef AQV_NN_NS
+#undef AQV_NN_L
+#undef AQV_NN_MR
+#undef AQV_NN_NV
+#undef AQV_NN_FMA
+#undef AQV_NN_FMAF
+#pragma GCC pop_options
+#endif
+
+#define AQV_NN_NS baseline
+#define AQV_NN_L 4
+#define AQV_NN_MR 4
+#define AQV_NN_NV 2
+#define AQV_NN_FMA(a, b, c) ((a) * (b) + (c))
+#define AQV_NN_FMAF(a, b, c) ((a) * (b) + (c))
+#include "cpu_nn_kernels.inc"
+#undef AQV_NN_NS
+#undef AQV_NN_L
+#undef AQV_NN_MR
+#undef AQV_NN_NV
+#undef AQV_NN_FMA
+#undef AQV_NN_FMAF
+
+struct Kernels {
+  void (*gemm)(const GemmJob&, int m0, int m1, int p0, int p1);
+  void (*phase_rows)(const float* src, int h, int w, int pad, int s, int r0, int rows, int wq, float* dst);
+  void (*depthwise)(const DwJob&);
+  float (*sum)(const float*, int);
+  float (*dot)(const float*, const float*, int);
+  void (*scale)(const float*, float, Activation, float*, int);
+  int lanes, mr, nr;  // vector width, GEMM tile (channels, pixels)
+};
+
+#define AQV_NN_KERNELS(ns) \
+  Kernels { ns::gemm, ns::phase_rows, ns::depthwise, ns::sum, ns::dot, ns::scale, ns::L, ns::kGemmMR, ns::kGemmNV * ns::L }
+
+Kernels pick_kernels() {
+#if defined(AQV_NN_X86)
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512dq"))
+    return AQV_NN_KERNELS(avx512);
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return AQV_NN_KERNELS(avx2);
+#endif
+  return AQV_NN_KERNELS(baseline);
+}
+
+const Kernels& kernels() {
+  static const Kernels k = pick_kernels();
+  return k;
+}
+
+// Work below this many multiply-adds runs on the caller alone; above, tasks of about kTaskMacs each.
+constexpr long long kParallelMacs = 100000;
+constexpr long long kTaskMacs = 100000;
+
+int task_count(long long macs, long long units) {
+  if (macs < kParallelMacs) return 1;
+  return int(std::max(1LL, std::min(units, (macs + kTaskMacs - 1) / kTaskMacs)));
+}
+
+template <class Fn>
+void run(Arena& arena, int tasks, const Fn& fn) {
+  if (tasks <= 1) {
+    for (int t = 0; t < tasks; ++t) fn(t);
+  } else {
+    run_tasks(arena, tasks, fn);
+  }
+}
+
+// A scratch buffer of the calling thread, grown as needed.
+float* scratch(std::size_t floats) {
+  thread_local std::vector<float> buffer;
+  if (buffer.size() < floats) buffer.resize(floats);
+  return buffer.data();
+}
+
+// [lo, hi) of part `i` of `parts` of `n` units (in blocks of `block`, the last one partial).
+void split(int n, int block, int parts, int i, int& lo, int& hi) {
+  const int blocks = (n + block - 1) / block;
+  lo = std::min(n, int((long long)blocks * i / parts) * block);
+  hi = std::min(n, int((long long)blocks * (i + 1) / parts) * block);
+}
+
 class CpuConv2d final : public Conv2d {
  public:
   CpuConv2d(CpuDevice& device, const Spec& spec) : Conv2d(spec), arena_(device.arena()) {}
@@ -21,62 +185,129 @@ class CpuConv2d final : public Conv2d {
  protected:
   void record(Stream&, const DeviceTensor& input, const DeviceTensor& weights, const DeviceTensor& bias, DeviceTensor& out,
               const DeviceTensor* residual) override {
-    const reference::Conv2dPlan& p = plan();
-    const int H = p.in_height, W = p.in_width, oh = p.out_height(), ow = p.out_width(), k = p.kernel, s = p.stride;
-    const int per_group_in = p.in_channels / p.groups, per_group_out = p.out_channels / p.groups;
     const float* in = as_cpu(input).values.data();
     const float* w = as_cpu(weights).values.data();
     const float* b = as_cpu(bias).values.data();
     const float* r = residual ? as_cpu(*residual).values.data() : nullptr;
     float* o = as_cpu(out).values.data();
-    const std::size_t plane_out = std::size_t(oh) * std::size_t(ow), plane_in = std::size_t(H) * std::size_t(W);
-    auto plane = [&](int task) {
-      const int n = task / p.out_channels, oc = task % p.out_channels;
-      const int first_in = (oc / per_group_out) * per_group_in;
-      float* acc = o + std::size_t(task) * plane_out;
-      std::fill(acc, acc + plane_out, 0.0f);
-      for (int c = 0; c < per_group_in; ++c) {
-        const float* src = in + (std::size_t(n) * std::size_t(p.in_channels) + std::size_t(first_in + c)) * plane_in;
-        const float* wc = w + (std::size_t(oc) * std::size_t(per_group_in) + std::size_t(c)) * std::size_t(k * k);
-        for (int i = 0; i < k; ++i) {
-          // Output rows whose tap row y * s + i - pad lies inside the input.
-          const int y_lo = std::max(0, (p.pad - i + s - 1) / s), y_hi = std::min(oh - 1, (H - 1 + p.pad - i) / s);
-          for (int j = 0; j < k; ++j) {
-            const float wv = wc[i * k + j];
-            const int x_lo = std::max(0, (p.pad - j + s - 1) / s), x_hi = std::min(ow - 1, (W - 1 + p.pad - j) / s);
-            for (int y = y_lo; y <= y_hi; ++y) {
-              const float* row = src + std::size_t(y * s + i - p.pad) * std::size_t(W) + std::ptrdiff_t(j - p.pad);
-              float* dst = acc + std::size_t(y) * std::size_t(ow);
-              if (s == 1) {
-                for (int x = x_lo; x <= x_hi; ++x) dst[x] += wv * row[x];
-              } else {
-                for (int x = x_lo; x <= x_hi; ++x) dst[x] += wv * row[std::ptrdiff_t(x) * s];
-              }
-            }
-          }
-        }
-      }
-      const float bv = b[oc];
-      const float* res = r ? r + std::size_t(task) * plane_out : nullptr;
-      for (std::size_t i = 0; i < plane_out; ++i) {
-        const float v = reference::activate(p.activation, acc[i] + bv);
-        acc[i] = res ? v + res[i] : v;
-      }
-    };
-    const int planes = p.count * p.out_channels;
-    // Below ~100k multiply-adds a worker's wake-up costs more than it saves (as for xcorr).
-    if ((long long)planes * (long long)plane_out * per_group_in * k * k > 100000) {
-      run_tasks(arena_, planes, plane);
-    } else {
-      for (int t = 0; t < planes; ++t) plane(t);
-    }
+    const reference::Conv2dPlan& p = plan();
+    if (p.in_channels == p.groups) depthwise(in, w, b, r, o);
+    else if (p.kernel == 1 && p.stride == 1 && p.pad == 0) pointwise(in, w, b, r, o);
+    else dense(in, w, b, r, o);
   }
 
  private:
+  long long macs() const {
+    const reference::Conv2dPlan& p = plan();
+    return (long long)p.count * p.out_channels * p.out_height() * p.out_width() * (p.in_channels / p.groups) * p.kernel * p.kernel;
+  }
+
+  // 1x1, stride 1, no padding: per (map, group) one GEMM over the whole plane.
+  void pointwise(const float* in, const float* w, const float* b, const float* r, float* o) {
+    const reference::Conv2dPlan& p = plan();
+    const Kernels& kn = kernels();
+    const int pgi = p.in_channels / p.groups, pgo = p.out_channels / p.groups, P = p.in_height * p.in_width;
+    const int G = p.count * p.groups;
+    const std::size_t plane = std::size_t(P);
+    const float** rows = scratch_rows(std::size_t(p.count) * std::size_t(p.in_channels));
+    for (int c = 0; c < p.count * p.in_channels; ++c) rows[c] = in + std::size_t(c) * plane;
+    const int mb = (pgo + kn.mr - 1) / kn.mr, pb = (P + kn.nr - 1) / kn.nr;
+    const int tasks = task_count(macs(), (long long)G * mb * pb);
+    // Split each (map, group) into ms x ps parts: channels first (each task reads all of its input).
+    const int per = (tasks + G - 1) / G, ms = std::min(mb, per), ps = std::min(pb, (per + ms - 1) / ms);
+    run(arena_, G * ms * ps, [&](int t) {
+      const int ng = t / (ms * ps), mi = (t / ps) % ms, pi = t % ps;
+      const int n = ng / p.groups, g = ng % p.groups;
+      const std::size_t first_out = std::size_t(n) * std::size_t(p.out_channels) + std::size_t(g) * std::size_t(pgo);
+      const GemmJob job{w + std::size_t(g) * std::size_t(pgo) * std::size_t(pgi), std::size_t(pgi),
+                        rows + std::size_t(n) * std::size_t(p.in_channels) + std::size_t(g) * std::size_t(pgi), pgi,
+                        b + std::size_t(g) * std::size_t(pgo), o + first_out * plane, r ? r + first_out * plane : nullptr,
+                        plane, p.activation};
+      int m0, m1, p0, p1;
+      split(pgo, kn.mr, ms, mi, m0, m1);
+      split(P, kn.nr, ps, pi, p0, p1);
+      if (m0 < m1 && p0 < p1) kn.gemm(job, m0, m1, p0, p1);
+    });
+  }
+
+  // Dense or grouped k x k (or strided / padded 1x1): tasks over bands of output rows, each with the
+  // phase planes of its band's input rows; per output row and group one GEMM, K = channels x k x k.
+  void dense(const float* in, const float* w, const float* b, const float* r, float* o) {
+    const reference::Conv2dPlan& p = plan();
+    const Kernels& kn = kernels();
+    const int pgi = p.in_channels / p.groups, pgo = p.out_channels / p.groups;
+    const int k = p.kernel, s = p.stride, oh = p.out_height(), ow = p.out_width(), K = pgi * k * k;
+    const int wq = ow + (k - 1) / s;
+    const std::size_t plane_in = std::size_t(p.in_height) * std::size_t(p.in_width), plane_out = std::size_t(oh) * std::size_t(ow);
+    const int tasks = task_count(macs(), (long long)p.count * oh);
+    const int bands = std::max(1, tasks / p.count), band = (oh + bands - 1) / bands;
+    run(arena_, p.count * bands, [&](int t) {
+      const int n = t / bands, y0 = (t % bands) * band, y1 = std::min(oh, y0 + band);
+      if (y0 >= y1) return;
+      const int rows = (y1 - y0 - 1) * s + k;  // padded input rows of the band
+      const std::size_t channel = std::size_t(s) * std::size_t(rows) * std::size_t(wq);
+      float* planes = scratch(std::size_t(p.in_channels) * channel);
+      const float** table = scratch_rows(std::size_t(K));
+      for (int c = 0; c < p.in_channels; ++c)
+        kn.phase_rows(in + (std::size_t(n) * std::size_t(p.in_channels) + std::size_t(c)) * plane_in, p.in_height, p.in_width,
+                      p.pad, s, y0 * s, rows, wq, planes + std::size_t(c) * channel);
+      for (int y = y0; y < y1; ++y)
+        for (int g = 0; g < p.groups; ++g) {
+          for (int c = 0; c < pgi; ++c)
+            for (int i = 0; i < k; ++i)
+              for (int j = 0; j < k; ++j)
+                table[(c * k + i) * k + j] = planes + std::size_t(g * pgi + c) * channel +
+                                             (std::size_t(j % s) * std::size_t(rows) + std::size_t((y - y0) * s + i)) * std::size_t(wq) +
+                                             std::size_t(j / s);
+          const std::size_t at = (std::size_t(n) * std::size_t(p.out_channels) + std::size_t(g) * std::size_t(pgo)) * plane_out +
+                                 std::size_t(y) * std::size_t(ow);
+          const GemmJob job{w + std::size_t(g) * std::size_t(pgo) * std::size_t(K), std::size_t(K), table, K,
+                            b + std::size_t(g) * std::size_t(pgo), o + at, r ? r + at : nullptr, plane_out, p.activation};
+          kn.gemm(job, 0, pgo, 0, ow);
+        }
+    });
+  }
+
+  // One input channel per group: tasks over output channels, each channel from its phase planes.
+  void depthwise(const float* in, const float* w, const float* b, const float* r, float* o) {
+    const reference::Conv2dPlan& p = plan();
+    const Kernels& kn = kernels();
+    const int pgo = p.out_channels / p.groups, k = p.kernel, s = p.stride, oh = p.out_height(), ow = p.out_width();
+    const int rows = (oh - 1) * s + k, wq = (ow + kn.lanes - 1) / kn.lanes * kn.lanes + (k - 1) / s;
+    const std::size_t plane_in = std::size_t(p.in_height) * std::size_t(p.in_width), plane_out = std::size_t(oh) * std::size_t(ow);
+    const int channels = p.count * p.out_channels;
+    const int tasks = task_count(macs(), channels);
+    run(arena_, tasks, [&](int t) {
+      int c0, c1;
+      split(channels, 1, tasks, t, c0, c1);
+      float* planes = scratch(std::size_t(s) * std::size_t(rows) * std::size_t(wq));
+      int built = -1;
+      for (int c = c0; c < c1; ++c) {
+        const int n = c / p.out_channels, oc = c % p.out_channels, src = n * p.in_channels + oc / pgo;
+        if (src != built) {
+          kn.phase_rows(in + std::size_t(src) * plane_in, p.in_height, p.in_width, p.pad, s, 0, rows, wq, planes);
+          built = src;
+        }
+        const DwJob job{planes, rows, wq, k, s, oh, ow, w + std::size_t(oc) * std::size_t(k * k), b[oc],
+                        o + std::size_t(c) * plane_out, r ? r + std::size_t(c) * plane_out : nullptr, p.activation};
+        kn.depthwise(job);
+      }
+    });
+  }
+
+  // A table of row pointers of the calling thread (the pointwise path's, which its tasks only read, or
+  // a dense task's own).
+  static const float** scratch_rows(std::size_t n) {
+    thread_local std::vector<const float*> table;
+    if (table.size() < n) table.resize(n);
+    return table.data();
+  }
+
   Arena& arena_;
 };
 
-// Squeeze-excite is a sliver of the network's work: the reference itself, bit for bit.
+// Squeeze-excite: means, the two small layers and the gating, each vectorised (sums reordered: within
+// the contract's tolerance, docs/numerics.md).
 class CpuSqueezeExcite final : public SqueezeExcite {
  public:
   explicit CpuSqueezeExcite(const Spec& spec) : SqueezeExcite(spec) {}
@@ -84,9 +315,31 @@ class CpuSqueezeExcite final : public SqueezeExcite {
  protected:
   void record(Stream&, const DeviceTensor& input, const DeviceTensor& fc1, const DeviceTensor& fc1_bias, const DeviceTensor& fc2,
               const DeviceTensor& fc2_bias, DeviceTensor& out) override {
-    as_cpu(out).values = reference::squeeze_excite(plan(), as_cpu(input).values, as_cpu(fc1).values, as_cpu(fc1_bias).values,
-                                                   as_cpu(fc2).values, as_cpu(fc2_bias).values);
+    const reference::SqueezeExcitePlan& p = plan();
+    const Kernels& kn = kernels();
+    const int C = p.channels, J = p.hidden, HW = p.height * p.width;
+    const float* w1 = as_cpu(fc1).values.data();
+    const float* b1 = as_cpu(fc1_bias).values.data();
+    const float* w2 = as_cpu(fc2).values.data();
+    const float* b2 = as_cpu(fc2_bias).values.data();
+    mean_.resize(std::size_t(C));
+    hidden_.resize(std::size_t(J));
+    for (int n = 0; n < p.count; ++n) {
+      const float* in = as_cpu(input).values.data() + std::size_t(n) * std::size_t(C) * std::size_t(HW);
+      float* o = as_cpu(out).values.data() + std::size_t(n) * std::size_t(C) * std::size_t(HW);
+      for (int c = 0; c < C; ++c) mean_[std::size_t(c)] = kn.sum(in + std::size_t(c) * std::size_t(HW), HW) / float(HW);
+      for (int j = 0; j < J; ++j)
+        hidden_[std::size_t(j)] =
+            reference::activate(Activation::relu, kn.dot(w1 + std::size_t(j) * std::size_t(C), mean_.data(), C) + b1[j]);
+      for (int c = 0; c < C; ++c) {
+        const float gate = reference::activate(p.gate, kn.dot(w2 + std::size_t(c) * std::size_t(J), hidden_.data(), J) + b2[c]);
+        kn.scale(in + std::size_t(c) * std::size_t(HW), gate, p.after, o + std::size_t(c) * std::size_t(HW), HW);
+      }
+    }
   }
+
+ private:
+  std::vector<float> mean_, hidden_;
 };
 
 }  // namespace

@@ -1,0 +1,227 @@
+// The CPU backend's network kernels for one instruction set, included by cpu_nn.cpp once per build
+// (AVX-512, AVX2 + FMA, baseline) inside a `#pragma GCC target` region, so that every function and
+// template instantiation here is compiled for it. The includer defines:
+//   AQV_NN_NS   the namespace of this build
+//   AQV_NN_L    floats per vector
+//   AQV_NN_MR, AQV_NN_NV  the GEMM tile: output channels x vectors of pixels
+//   AQV_NN_FMA  fused multiply-add of vectors (a * b + c), AQV_NN_FMAF the same on floats
+// and the shared declarations (GemmJob, DwJob, SeJob) before it. Bit patterns: every sum is the
+// reference's order of terms (with zero products for padding taps), fused or not as the build is the
+// same in every lane and in the scalar tails, so a value never depends on where its pixel falls.
+namespace AQV_NN_NS {
+
+constexpr int L = AQV_NN_L;
+constexpr int kGemmMR = AQV_NN_MR, kGemmNV = AQV_NN_NV;  // a GEMM tile: channels x vectors of pixels
+typedef float vf __attribute__((vector_size(L * sizeof(float))));
+
+AQV_NN_INLINE vf load(const float* p) {
+  vf v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+AQV_NN_INLINE void store(float* p, vf v) { std::memcpy(p, &v, sizeof v); }
+AQV_NN_INLINE vf splat(float x) { return vf{} + x; }
+AQV_NN_INLINE vf fma(vf a, vf b, vf c) { return AQV_NN_FMA(a, b, c); }
+AQV_NN_INLINE float fmaf(float a, float b, float c) { return AQV_NN_FMAF(a, b, c); }
+
+// reference::activate lane by lane: std::max / min / clamp as libstdc++ writes them (the same selects,
+// so -0 and NaN come out as the reference's), sigmoid and exp by the reference's scalar code.
+AQV_NN_INLINE vf activate(Activation a, vf x) {
+  const vf zero = {}, one = zero + 1.0f, six = zero + 6.0f;
+  switch (a) {
+    case Activation::none: return x;
+    case Activation::relu: return x < zero ? zero : x;
+    case Activation::relu6: {
+      const vf m = x < zero ? zero : x;
+      return six < m ? six : m;
+    }
+    case Activation::hard_swish: {
+      vf t = x * AQV_ACT_HARD_SLOPE + 0.5f;
+      t = t < zero ? zero : (one < t ? one : t);
+      return x * t;
+    }
+    case Activation::hard_sigmoid: {
+      const vf t = x * AQV_ACT_HARD_SLOPE + 0.5f;
+      return t < zero ? zero : (one < t ? one : t);
+    }
+    default:
+      for (int l = 0; l < L; ++l) x[l] = reference::activate(a, x[l]);
+      return x;
+  }
+}
+
+// out = activate(sum + bias) (+ residual), `n` lanes of it (all when n == L).
+AQV_NN_INLINE void finish(vf sum, float bias, Activation act, const float* res, float* out, int n = L) {
+  vf v = activate(act, sum + bias);
+  if (n == L) {
+    if (res) v += load(res);
+    store(out, v);
+  } else {
+    for (int l = 0; l < n; ++l) out[l] = res ? v[l] + res[l] : v[l];
+  }
+}
+AQV_NN_INLINE void finish_scalar(float sum, float bias, Activation act, const float* res, float* out) {
+  const float v = reference::activate(act, sum + bias);
+  *out = res ? v + *res : v;
+}
+
+// ---- GEMM: out[m][p] = finish(sum_kk a[m][kk] * rows[kk][p]) -------------------------------------
+// An MR x (NV vectors) tile of accumulators in registers; per kk, NV loads of the input row, MR
+// broadcasts of weights and MR * NV fused multiply-adds.
+template <int MR, int NV>
+AQV_NN_INLINE void gemm_tile(const GemmJob& j, int m0, int p) {
+  vf acc[MR][NV];
+  AQV_NN_UNROLL for (int m = 0; m < MR; ++m) AQV_NN_UNROLL for (int v = 0; v < NV; ++v) acc[m][v] = vf{};
+  const float* a = j.a + std::size_t(m0) * j.lda;
+  for (int kk = 0; kk < j.K; ++kk) {
+    const float* r = j.rows[kk] + p;
+    vf b[NV];
+    AQV_NN_UNROLL for (int v = 0; v < NV; ++v) b[v] = load(r + v * L);
+    AQV_NN_UNROLL for (int m = 0; m < MR; ++m) {
+      const vf w = splat(a[std::size_t(m) * j.lda + std::size_t(kk)]);
+      AQV_NN_UNROLL for (int v = 0; v < NV; ++v) acc[m][v] = fma(w, b[v], acc[m][v]);
+    }
+  }
+  AQV_NN_UNROLL for (int m = 0; m < MR; ++m) {
+    const std::size_t at = std::size_t(m0 + m) * j.ldo + std::size_t(p);
+    AQV_NN_UNROLL for (int v = 0; v < NV; ++v)
+      finish(acc[m][v], j.bias[m0 + m], j.act, j.res ? j.res + at + v * L : nullptr, j.out + at + v * L);
+  }
+}
+
+// Pixels [p, p1) (fewer than a vector) of channels [m0, m1), one at a time.
+AQV_NN_INLINE void gemm_scalar(const GemmJob& j, int m0, int m1, int p, int p1) {
+  for (int m = m0; m < m1; ++m) {
+    const float* a = j.a + std::size_t(m) * j.lda;
+    for (int q = p; q < p1; ++q) {
+      float sum = 0.0f;
+      for (int kk = 0; kk < j.K; ++kk) sum = fmaf(a[kk], j.rows[kk][q], sum);
+      const std::size_t at = std::size_t(m) * j.ldo + std::size_t(q);
+      finish_scalar(sum, j.bias[m], j.act, j.res ? j.res + at : nullptr, j.out + at);
+    }
+  }
+}
+
+template <int MR>
+AQV_NN_INLINE void gemm_rows(const GemmJob& j, int m0, int p0, int p1) {
+  int p = p0;
+  for (; p + kGemmNV * L <= p1; p += kGemmNV * L) gemm_tile<MR, kGemmNV>(j, m0, p);
+  for (; p + L <= p1; p += L) gemm_tile<MR, 1>(j, m0, p);
+  if (p < p1) gemm_scalar(j, m0, m0 + MR, p, p1);
+}
+
+// Channels [m0, m1) x pixels [p0, p1) of the job: tiles of kGemmMR channels, the rest in one narrower.
+void gemm(const GemmJob& j, int m0, int m1, int p0, int p1) {
+  int m = m0;
+  for (; m + kGemmMR <= m1; m += kGemmMR) gemm_rows<kGemmMR>(j, m, p0, p1);
+  switch (m1 - m) {
+    case 0: break;
+#define AQV_NN_CASE(r) \
+  case r: gemm_rows<r>(j, m, p0, p1); break;
+    AQV_NN_CASE(1) AQV_NN_CASE(2) AQV_NN_CASE(3) AQV_NN_CASE(4) AQV_NN_CASE(5) AQV_NN_CASE(6) AQV_NN_CASE(7)
+#undef AQV_NN_CASE
+    default: gemm_rows<1>(j, m, p0, p1); break;  // not reached while kGemmMR <= 8
+  }
+}
+
+// ---- Phase planes -------------------------------------------------------------------------------
+// Rows [r0, r0 + rows) of the zero-padded plane `src` (h x w, padded by `pad`) split by column phase:
+// phase q holds padded columns q, q + s, q + 2s, ..., so a stride-s tap reads contiguous memory. Phase
+// q's row r lands at dst + (q * rows + r - r0) * wq; columns past the padded plane are zeros.
+template <int S>
+AQV_NN_INLINE void phase_rows_s(const float* src, int h, int w, int pad, int r0, int rows, int wq, float* dst) {
+  for (int q = 0; q < S; ++q)
+    for (int r = r0; r < r0 + rows; ++r) {
+      float* d = dst + (std::size_t(q) * std::size_t(rows) + std::size_t(r - r0)) * std::size_t(wq);
+      const int y = r - pad;
+      if (y < 0 || y >= h) {
+        std::fill(d, d + wq, 0.0f);
+        continue;
+      }
+      const float* row = src + std::size_t(y) * std::size_t(w);
+      // Column u holds source x = u * S + q - pad: inside for u in [u0, u1).
+      const int u0 = std::min(wq, std::max(0, (pad - q + S - 1) / S));
+      const int last = w - 1 + pad - q;  // may be negative (then no column is inside)
+      const int u1 = std::max(u0, std::min(wq, last < 0 ? 0 : last / S + 1));
+      std::fill(d, d + u0, 0.0f);
+      const float* from = row + (q - pad);
+      for (int u = u0; u < u1; ++u) d[u] = from[std::ptrdiff_t(u) * S];
+      std::fill(d + u1, d + wq, 0.0f);
+    }
+}
+void phase_rows(const float* src, int h, int w, int pad, int s, int r0, int rows, int wq, float* dst) {
+  switch (s) {
+    case 1: phase_rows_s<1>(src, h, w, pad, r0, rows, wq, dst); break;
+    case 2: phase_rows_s<2>(src, h, w, pad, r0, rows, wq, dst); break;
+    case 3: phase_rows_s<3>(src, h, w, pad, r0, rows, wq, dst); break;
+    default: phase_rows_s<4>(src, h, w, pad, r0, rows, wq, dst); break;
+  }
+}
+
+// ---- Depthwise ----------------------------------------------------------------------------------
+// One output row of one channel from its phase planes: along x a vector at a time, the k x k taps
+// unrolled (K, S > 0) or looped, in the reference's order (row i, column j).
+template <int K, int S>
+AQV_NN_INLINE void dw_row(const DwJob& j, int y) {
+  const int k = K > 0 ? K : j.k, s = S > 0 ? S : j.s;
+  const std::size_t phase = std::size_t(j.rows) * std::size_t(j.wq);
+  const float* base = j.planes + std::size_t(y * s) * std::size_t(j.wq);
+  float* out = j.out + std::size_t(y) * std::size_t(j.ow);
+  const float* res = j.res ? j.res + std::size_t(y) * std::size_t(j.ow) : nullptr;
+  for (int x = 0; x < j.ow; x += L) {
+    vf acc = {};
+    AQV_NN_UNROLL for (int i = 0; i < k; ++i) {
+      const float* row = base + std::size_t(i) * std::size_t(j.wq) + std::size_t(x);
+      AQV_NN_UNROLL for (int t = 0; t < k; ++t)
+        acc = fma(splat(j.w[i * k + t]), load(row + std::size_t(t % s) * phase + std::size_t(t / s)), acc);
+    }
+    finish(acc, j.bias, j.act, res ? res + x : nullptr, out + x, std::min(L, j.ow - x));
+  }
+}
+
+template <int K, int S>
+void dw_rows(const DwJob& j) {
+  for (int y = 0; y < j.oh; ++y) dw_row<K, S>(j, y);
+}
+
+void depthwise(const DwJob& j) {
+  if (j.k == 3 && j.s == 1) return dw_rows<3, 1>(j);
+  if (j.k == 3 && j.s == 2) return dw_rows<3, 2>(j);
+  if (j.k == 5 && j.s == 1) return dw_rows<5, 1>(j);
+  if (j.k == 5 && j.s == 2) return dw_rows<5, 2>(j);
+  dw_rows<0, 0>(j);
+}
+
+// ---- Squeeze-excite pieces ------------------------------------------------------------------------
+// The sum of n floats, L partial sums in lanes, then the lanes in order, then the tail.
+float sum(const float* x, int n) {
+  vf acc[4] = {};
+  int i = 0;
+  for (; i + 4 * L <= n; i += 4 * L)
+    AQV_NN_UNROLL for (int u = 0; u < 4; ++u) acc[u] += load(x + i + u * L);
+  for (; i + L <= n; i += L) acc[0] += load(x + i);
+  const vf v = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+  float total = 0.0f;
+  for (int l = 0; l < L; ++l) total += v[l];
+  for (; i < n; ++i) total += x[i];
+  return total;
+}
+// The dot product of two float rows of n.
+float dot(const float* a, const float* b, int n) {
+  vf acc = {};
+  int i = 0;
+  for (; i + L <= n; i += L) acc = fma(load(a + i), load(b + i), acc);
+  float total = 0.0f;
+  for (int l = 0; l < L; ++l) total += acc[l];
+  for (; i < n; ++i) total = fmaf(a[i], b[i], total);
+  return total;
+}
+// dst = activate(after, src * gate), n floats.
+void scale(const float* src, float gate, Activation after, float* dst, int n) {
+  int i = 0;
+  const vf g = splat(gate);
+  for (; i + L <= n; i += L) store(dst + i, activate(after, load(src + i) * g));
+  for (; i < n; ++i) dst[i] = reference::activate(after, src[i] * gate);
+}
+
+}  // namespace AQV_NN_NS
