@@ -70,6 +70,19 @@ struct DwJob {
   Activation act;
 };
 
+// The activations the kernels apply in vectors; the others run in post() over the stored sums.
+constexpr bool vector_activation(Activation a) {
+  return a == Activation::none || a == Activation::relu || a == Activation::relu6 || a == Activation::hard_swish ||
+         a == Activation::hard_sigmoid;
+}
+// out[p] = activate(act, out[p]) (+ res[p]) for p in [p0, p1).
+void post(Activation act, float* out, const float* res, int p0, int p1) {
+  for (int q = p0; q < p1; ++q) {
+    const float v = reference::activate(act, out[q]);
+    out[q] = res ? v + res[q] : v;
+  }
+}
+
 #if defined(AQV_NN_X86)
 #pragma GCC push_options
 #pragma GCC target("avx512f,avx512vl,avx512dq,fma")
@@ -77,6 +90,8 @@ struct DwJob {
 #define AQV_NN_L 16
 #define AQV_NN_MR 8
 #define AQV_NN_NV 2
+#define AQV_NN_DW3 6
+#define AQV_NN_DW5 4
 #define AQV_NN_FMA _mm512_fmadd_ps
 #define AQV_NN_FMAF __builtin_fmaf
 #include "cpu_nn_kernels.inc"
@@ -84,6 +99,8 @@ struct DwJob {
 #undef AQV_NN_L
 #undef AQV_NN_MR
 #undef AQV_NN_NV
+#undef AQV_NN_DW3
+#undef AQV_NN_DW5
 #undef AQV_NN_FMA
 #pragma GCC pop_options
 
@@ -93,12 +110,16 @@ struct DwJob {
 #define AQV_NN_L 8
 #define AQV_NN_MR 4
 #define AQV_NN_NV 3
+#define AQV_NN_DW3 2
+#define AQV_NN_DW5 2
 #define AQV_NN_FMA _mm256_fmadd_ps
 #include "cpu_nn_kernels.inc"
 #undef AQV_NN_NS
 #undef AQV_NN_L
 #undef AQV_NN_MR
 #undef AQV_NN_NV
+#undef AQV_NN_DW3
+#undef AQV_NN_DW5
 #undef AQV_NN_FMA
 #undef AQV_NN_FMAF
 #pragma GCC pop_options
@@ -108,6 +129,8 @@ struct DwJob {
 #define AQV_NN_L 4
 #define AQV_NN_MR 4
 #define AQV_NN_NV 2
+#define AQV_NN_DW3 2
+#define AQV_NN_DW5 2
 #define AQV_NN_FMA(a, b, c) ((a) * (b) + (c))
 #define AQV_NN_FMAF(a, b, c) ((a) * (b) + (c))
 #include "cpu_nn_kernels.inc"
@@ -115,6 +138,8 @@ struct DwJob {
 #undef AQV_NN_L
 #undef AQV_NN_MR
 #undef AQV_NN_NV
+#undef AQV_NN_DW3
+#undef AQV_NN_DW5
 #undef AQV_NN_FMA
 #undef AQV_NN_FMAF
 
@@ -237,7 +262,7 @@ class CpuConv2d final : public Conv2d {
     const Kernels& kn = kernels();
     const int pgi = p.in_channels / p.groups, pgo = p.out_channels / p.groups;
     const int k = p.kernel, s = p.stride, oh = p.out_height(), ow = p.out_width(), K = pgi * k * k;
-    const int wq = ow + (k - 1) / s;
+    const int wq = (ow + (k - 1) / s + kn.lanes - 1) / kn.lanes * kn.lanes;  // a multiple of the vector
     const std::size_t plane_in = std::size_t(p.in_height) * std::size_t(p.in_width), plane_out = std::size_t(oh) * std::size_t(ow);
     const int tasks = task_count(macs(), (long long)p.count * oh);
     const int bands = std::max(1, tasks / p.count), band = (oh + bands - 1) / bands;
@@ -273,7 +298,8 @@ class CpuConv2d final : public Conv2d {
     const reference::Conv2dPlan& p = plan();
     const Kernels& kn = kernels();
     const int pgo = p.out_channels / p.groups, k = p.kernel, s = p.stride, oh = p.out_height(), ow = p.out_width();
-    const int rows = (oh - 1) * s + k, wq = (ow + kn.lanes - 1) / kn.lanes * kn.lanes + (k - 1) / s;
+    const int rows = (oh - 1) * s + k;
+    const int wq = ((ow + kn.lanes - 1) / kn.lanes * kn.lanes + (k - 1) / s + kn.lanes - 1) / kn.lanes * kn.lanes;
     const std::size_t plane_in = std::size_t(p.in_height) * std::size_t(p.in_width), plane_out = std::size_t(oh) * std::size_t(ow);
     const int channels = p.count * p.out_channels;
     const int tasks = task_count(macs(), channels);

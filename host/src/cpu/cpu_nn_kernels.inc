@@ -4,6 +4,7 @@
 //   AQV_NN_NS   the namespace of this build
 //   AQV_NN_L    floats per vector
 //   AQV_NN_MR, AQV_NN_NV  the GEMM tile: output channels x vectors of pixels
+//   AQV_NN_DW3, AQV_NN_DW5  depthwise output rows per register block
 //   AQV_NN_FMA  fused multiply-add of vectors (a * b + c), AQV_NN_FMAF the same on floats
 // and the shared declarations (GemmJob, DwJob, SeJob) before it. Bit patterns: every sum is the
 // reference's order of terms (with zero products for padding taps), fused or not as the build is the
@@ -12,6 +13,7 @@ namespace AQV_NN_NS {
 
 constexpr int L = AQV_NN_L;
 constexpr int kGemmMR = AQV_NN_MR, kGemmNV = AQV_NN_NV;  // a GEMM tile: channels x vectors of pixels
+constexpr int kDwRows3 = AQV_NN_DW3, kDwRows5 = AQV_NN_DW5;  // depthwise output rows per block (3x3, 5x5)
 typedef float vf __attribute__((vector_size(L * sizeof(float))));
 
 AQV_NN_INLINE vf load(const float* p) {
@@ -20,16 +22,17 @@ AQV_NN_INLINE vf load(const float* p) {
   return v;
 }
 AQV_NN_INLINE void store(float* p, vf v) { std::memcpy(p, &v, sizeof v); }
-AQV_NN_INLINE vf splat(float x) { return vf{} + x; }
+AQV_NN_INLINE vf splat(float x) { return x - vf{}; }  // x - 0 folds to a broadcast (and keeps -0)
 AQV_NN_INLINE vf fma(vf a, vf b, vf c) { return AQV_NN_FMA(a, b, c); }
 AQV_NN_INLINE float fmaf(float a, float b, float c) { return AQV_NN_FMAF(a, b, c); }
 
-// reference::activate lane by lane: std::max / min / clamp as libstdc++ writes them (the same selects,
-// so -0 and NaN come out as the reference's), sigmoid and exp by the reference's scalar code.
+// reference::activate lane by lane for the activations that vectorise (vector_activation): std::max /
+// min / clamp as libstdc++ writes them (the same selects, so -0 and NaN come out as the reference's).
+// The others (sigmoid, exp) are left to a scalar pass over the stored sums (post): a call to exp in
+// a tile's epilogue would clobber every vector register and spill its accumulators.
 AQV_NN_INLINE vf activate(Activation a, vf x) {
   const vf zero = {}, one = zero + 1.0f, six = zero + 6.0f;
   switch (a) {
-    case Activation::none: return x;
     case Activation::relu: return x < zero ? zero : x;
     case Activation::relu6: {
       const vf m = x < zero ? zero : x;
@@ -44,9 +47,7 @@ AQV_NN_INLINE vf activate(Activation a, vf x) {
       const vf t = x * AQV_ACT_HARD_SLOPE + 0.5f;
       return t < zero ? zero : (one < t ? one : t);
     }
-    default:
-      for (int l = 0; l < L; ++l) x[l] = reference::activate(a, x[l]);
-      return x;
+    default: return x;  // none (and, unused, the scalar ones)
   }
 }
 
@@ -111,7 +112,7 @@ AQV_NN_INLINE void gemm_rows(const GemmJob& j, int m0, int p0, int p1) {
 }
 
 // Channels [m0, m1) x pixels [p0, p1) of the job: tiles of kGemmMR channels, the rest in one narrower.
-void gemm(const GemmJob& j, int m0, int m1, int p0, int p1) {
+void gemm_blocks(const GemmJob& j, int m0, int m1, int p0, int p1) {
   int m = m0;
   for (; m + kGemmMR <= m1; m += kGemmMR) gemm_rows<kGemmMR>(j, m, p0, p1);
   switch (m1 - m) {
@@ -124,30 +125,92 @@ void gemm(const GemmJob& j, int m0, int m1, int p0, int p1) {
   }
 }
 
+void gemm(const GemmJob& j, int m0, int m1, int p0, int p1) {
+  if (vector_activation(j.act)) return gemm_blocks(j, m0, m1, p0, p1);
+  GemmJob sums = j;
+  sums.act = Activation::none;
+  sums.res = nullptr;
+  gemm_blocks(sums, m0, m1, p0, p1);
+  for (int m = m0; m < m1; ++m) post(j.act, j.out + std::size_t(m) * j.ldo, j.res ? j.res + std::size_t(m) * j.ldo : nullptr, p0, p1);
+}
+
 // ---- Phase planes -------------------------------------------------------------------------------
 // Rows [r0, r0 + rows) of the zero-padded plane `src` (h x w, padded by `pad`) split by column phase:
 // phase q holds padded columns q, q + s, q + 2s, ..., so a stride-s tap reads contiguous memory. Phase
-// q's row r lands at dst + (q * rows + r - r0) * wq; columns past the padded plane are zeros.
+// q's row r lands at dst + (q * rows + r - r0) * wq (wq a multiple of L); columns past the padded
+// plane are zeros. Vector stores only (a call to memset / memcpy per short row cost more than the taps).
+
+// line[0, n) = zeros, then line[pad, pad + count) = row[0, count).
+AQV_NN_INLINE void padded_line(const float* row, int count, int pad, float* line, int n) {
+  for (int u = 0; u < n; u += L) store(line + u, vf{});
+  if (count >= L) {
+    int x = 0;
+    for (; x + L <= count; x += L) store(line + pad + x, load(row + x));
+    if (x < count) store(line + pad + count - L, load(row + count - L));  // the last, overlapping
+  } else {
+    for (int x = 0; x < count; ++x) line[pad + x] = row[x];
+  }
+}
+
+typedef std::int32_t vi __attribute__((vector_size(L * sizeof(std::int32_t))));
+AQV_NN_INLINE vi lane_mask(int first, int step) {
+  vi m;
+  for (int l = 0; l < L; ++l) m[l] = first + step * l;
+  return m;
+}
+
 template <int S>
 AQV_NN_INLINE void phase_rows_s(const float* src, int h, int w, int pad, int r0, int rows, int wq, float* dst) {
-  for (int q = 0; q < S; ++q)
-    for (int r = r0; r < r0 + rows; ++r) {
-      float* d = dst + (std::size_t(q) * std::size_t(rows) + std::size_t(r - r0)) * std::size_t(wq);
-      const int y = r - pad;
-      if (y < 0 || y >= h) {
-        std::fill(d, d + wq, 0.0f);
-        continue;
-      }
-      const float* row = src + std::size_t(y) * std::size_t(w);
-      // Column u holds source x = u * S + q - pad: inside for u in [u0, u1).
-      const int u0 = std::min(wq, std::max(0, (pad - q + S - 1) / S));
-      const int last = w - 1 + pad - q;  // may be negative (then no column is inside)
-      const int u1 = std::max(u0, std::min(wq, last < 0 ? 0 : last / S + 1));
-      std::fill(d, d + u0, 0.0f);
-      const float* from = row + (q - pad);
-      for (int u = u0; u < u1; ++u) d[u] = from[std::ptrdiff_t(u) * S];
-      std::fill(d + u1, d + wq, 0.0f);
+  const std::size_t phase = std::size_t(rows) * std::size_t(wq);
+  for (int r = r0; r < r0 + rows; ++r) {
+    float* d = dst + std::size_t(r - r0) * std::size_t(wq);
+    const int y = r - pad;
+    if (y < 0 || y >= h) {
+      for (int q = 0; q < S; ++q)
+        for (int u = 0; u < wq; u += L) store(d + std::size_t(q) * phase + std::size_t(u), vf{});
+      continue;
     }
+    const float* row = src + std::size_t(y) * std::size_t(w);
+    if constexpr (S == 1) {
+      padded_line(row, std::max(0, std::min(w, wq - pad)), pad, d, wq);
+    } else if constexpr (S == 2) {
+      // Zeros, then the columns: two source vectors split into the phases per step (only stores
+      // here: reading back a row just written in pieces stalls on store forwarding).
+      float* d1 = d + phase;
+      for (int u = 0; u < wq; u += L) {
+        store(d + u, vf{});
+        store(d1 + u, vf{});
+      }
+      auto one = [&](int u) {
+        const int x = 2 * u - pad;
+        if (x >= 0 && x < w) d[u] = row[x];
+        if (x + 1 >= 0 && x + 1 < w) d1[u] = row[x + 1];
+      };
+      const int u_lo = (pad + 1) / 2;                                // phase 0's first inside column
+      const int u_max = std::min(wq - L, (w + pad - 2 * L) / 2);     // the last vector's start
+      for (int u = 0; u < std::min(u_lo, wq); ++u) one(u);
+      int u_end = u_lo;
+      if (u_max >= u_lo && w + pad - 2 * L >= 0) {
+        const vi even = lane_mask(0, 2), odd = lane_mask(1, 2);
+        auto vec = [&](int u) {
+          const float* from = row + (2 * u - pad);
+          const vf a = load(from), b = load(from + L);
+          store(d + u, __builtin_shuffle(a, b, even));
+          store(d1 + u, __builtin_shuffle(a, b, odd));
+        };
+        for (int u = u_lo; u < u_max; u += L) vec(u);
+        vec(u_max);
+        u_end = u_max + L;
+      }
+      for (int u = u_end; u < wq && 2 * u - pad < w; ++u) one(u);
+    } else {
+      for (int q = 0; q < S; ++q)
+        for (int u = 0; u < wq; ++u) {
+          const int x = u * S + q - pad;
+          d[std::size_t(q) * phase + std::size_t(u)] = x >= 0 && x < w ? row[x] : 0.0f;
+        }
+    }
+  }
 }
 void phase_rows(const float* src, int h, int w, int pad, int s, int r0, int rows, int wq, float* dst) {
   switch (s) {
@@ -159,37 +222,75 @@ void phase_rows(const float* src, int h, int w, int pad, int s, int r0, int rows
 }
 
 // ---- Depthwise ----------------------------------------------------------------------------------
-// One output row of one channel from its phase planes: along x a vector at a time, the k x k taps
-// unrolled (K, S > 0) or looped, in the reference's order (row i, column j).
-template <int K, int S>
-AQV_NN_INLINE void dw_row(const DwJob& j, int y) {
-  const int k = K > 0 ? K : j.k, s = S > 0 ? S : j.s;
+// R output rows of one channel at column x from its phase planes, the K x K taps unrolled: each input
+// vector (padded row r, tap column t) is loaded once and used by every output row it reaches, the
+// weights broadcast once per channel. Each output's sum runs over rows i, then columns t: the
+// reference's order.
+template <int K, int S, int R>
+AQV_NN_INLINE void dw_block(const DwJob& j, const vf* wv, int y0, int x) {
   const std::size_t phase = std::size_t(j.rows) * std::size_t(j.wq);
-  const float* base = j.planes + std::size_t(y * s) * std::size_t(j.wq);
-  float* out = j.out + std::size_t(y) * std::size_t(j.ow);
-  const float* res = j.res ? j.res + std::size_t(y) * std::size_t(j.ow) : nullptr;
-  for (int x = 0; x < j.ow; x += L) {
-    vf acc = {};
-    AQV_NN_UNROLL for (int i = 0; i < k; ++i) {
-      const float* row = base + std::size_t(i) * std::size_t(j.wq) + std::size_t(x);
-      AQV_NN_UNROLL for (int t = 0; t < k; ++t)
-        acc = fma(splat(j.w[i * k + t]), load(row + std::size_t(t % s) * phase + std::size_t(t / s)), acc);
+  const float* base = j.planes + std::size_t(y0 * S) * std::size_t(j.wq) + std::size_t(x);
+  vf acc[R];
+  AQV_NN_UNROLL for (int yy = 0; yy < R; ++yy) acc[yy] = vf{};
+  AQV_NN_UNROLL for (int r = 0; r < (R - 1) * S + K; ++r)
+    AQV_NN_UNROLL for (int t = 0; t < K; ++t) {
+      const vf v = load(base + std::size_t(r) * std::size_t(j.wq) + std::size_t(t % S) * phase + std::size_t(t / S));
+      AQV_NN_UNROLL for (int yy = 0; yy < R; ++yy) {
+        const int i = r - yy * S;
+        if (i >= 0 && i < K) acc[yy] = fma(wv[i * K + t], v, acc[yy]);
+      }
     }
-    finish(acc, j.bias, j.act, res ? res + x : nullptr, out + x, std::min(L, j.ow - x));
+  const int n = std::min(L, j.ow - x);
+  AQV_NN_UNROLL for (int yy = 0; yy < R; ++yy) {
+    const std::size_t at = std::size_t(y0 + yy) * std::size_t(j.ow) + std::size_t(x);
+    finish(acc[yy], j.bias, j.act, j.res ? j.res + at : nullptr, j.out + at, n);
   }
 }
 
-template <int K, int S>
+template <int K, int S, int R>
 void dw_rows(const DwJob& j) {
-  for (int y = 0; y < j.oh; ++y) dw_row<K, S>(j, y);
+  vf wv[K * K];
+  AQV_NN_UNROLL for (int i = 0; i < K * K; ++i) wv[i] = splat(j.w[i]);
+  int y = 0;
+  for (; y + R <= j.oh; y += R)
+    for (int x = 0; x < j.ow; x += L) dw_block<K, S, R>(j, wv, y, x);
+  for (; y < j.oh; ++y)
+    for (int x = 0; x < j.ow; x += L) dw_block<K, S, 1>(j, wv, y, x);
+}
+
+// Any kernel and stride: one output vector at a time, the taps looped.
+void dw_rows_any(const DwJob& j) {
+  const int k = j.k, s = j.s;
+  const std::size_t phase = std::size_t(j.rows) * std::size_t(j.wq);
+  for (int y = 0; y < j.oh; ++y) {
+    const float* base = j.planes + std::size_t(y * s) * std::size_t(j.wq);
+    for (int x = 0; x < j.ow; x += L) {
+      vf acc = {};
+      for (int i = 0; i < k; ++i) {
+        const float* row = base + std::size_t(i) * std::size_t(j.wq) + std::size_t(x);
+        for (int t = 0; t < k; ++t) acc = fma(splat(j.w[i * k + t]), load(row + std::size_t(t % s) * phase + std::size_t(t / s)), acc);
+      }
+      const std::size_t at = std::size_t(y) * std::size_t(j.ow) + std::size_t(x);
+      finish(acc, j.bias, j.act, j.res ? j.res + at : nullptr, j.out + at, std::min(L, j.ow - x));
+    }
+  }
+}
+
+void depthwise_rows(const DwJob& j) {
+  if (j.k == 3 && j.s == 1) return dw_rows<3, 1, kDwRows3>(j);
+  if (j.k == 3 && j.s == 2) return dw_rows<3, 2, kDwRows3>(j);
+  if (j.k == 5 && j.s == 1) return dw_rows<5, 1, kDwRows5>(j);
+  if (j.k == 5 && j.s == 2) return dw_rows<5, 2, kDwRows5>(j);
+  dw_rows_any(j);
 }
 
 void depthwise(const DwJob& j) {
-  if (j.k == 3 && j.s == 1) return dw_rows<3, 1>(j);
-  if (j.k == 3 && j.s == 2) return dw_rows<3, 2>(j);
-  if (j.k == 5 && j.s == 1) return dw_rows<5, 1>(j);
-  if (j.k == 5 && j.s == 2) return dw_rows<5, 2>(j);
-  dw_rows<0, 0>(j);
+  if (vector_activation(j.act)) return depthwise_rows(j);
+  DwJob sums = j;
+  sums.act = Activation::none;
+  sums.res = nullptr;
+  depthwise_rows(sums);
+  post(j.act, j.out, j.res, 0, j.oh * j.ow);
 }
 
 // ---- Squeeze-excite pieces ------------------------------------------------------------------------
@@ -219,6 +320,10 @@ float dot(const float* a, const float* b, int n) {
 // dst = activate(after, src * gate), n floats.
 void scale(const float* src, float gate, Activation after, float* dst, int n) {
   int i = 0;
+  if (!vector_activation(after)) {
+    for (; i < n; ++i) dst[i] = reference::activate(after, src[i] * gate);
+    return;
+  }
   const vf g = splat(gate);
   for (; i + L <= n; i += L) store(dst + i, activate(after, load(src + i) * g));
   for (; i < n; ++i) dst[i] = reference::activate(after, src[i] * gate);
