@@ -90,7 +90,7 @@ void post(Activation act, float* out, const float* res, int p0, int p1) {
 #define AQV_NN_L 16
 #define AQV_NN_MR 8
 #define AQV_NN_NV 2
-#define AQV_NN_DW3 6
+#define AQV_NN_DW3 8
 #define AQV_NN_DW5 4
 #define AQV_NN_FMA _mm512_fmadd_ps
 #define AQV_NN_FMAF __builtin_fmaf
@@ -174,6 +174,8 @@ const Kernels& kernels() {
 // Work below this many multiply-adds runs on the caller alone; above, tasks of about kTaskMacs each.
 constexpr long long kParallelMacs = 100000;
 constexpr long long kTaskMacs = 100000;
+// A depthwise band's phase planes: at most this many floats (16 KiB: L1 holds them and the weights).
+constexpr int kBandFloats = 4096;
 
 int task_count(long long macs, long long units) {
   if (macs < kParallelMacs) return 1;
@@ -293,30 +295,41 @@ class CpuConv2d final : public Conv2d {
     });
   }
 
-  // One input channel per group: tasks over output channels, each channel from its phase planes.
+  // One input channel per group: tasks over output channels; each input channel in bands of output
+  // rows whose phase planes stay in L1 (kBandFloats), each band built once for all the channels
+  // that read it (a depth multiplier's).
   void depthwise(const float* in, const float* w, const float* b, const float* r, float* o) {
     const reference::Conv2dPlan& p = plan();
     const Kernels& kn = kernels();
     const int pgo = p.out_channels / p.groups, k = p.kernel, s = p.stride, oh = p.out_height(), ow = p.out_width();
-    const int rows = (oh - 1) * s + k;
     const int wq = ((ow + kn.lanes - 1) / kn.lanes * kn.lanes + (k - 1) / s + kn.lanes - 1) / kn.lanes * kn.lanes;
+    int band = std::max(1, (kBandFloats / (s * wq) - k) / s + 1);
+    if (band >= 8) band -= band % 8;  // whole register blocks of rows
+    band = std::min(band, oh);
+    const int band_rows = (band - 1) * s + k;
     const std::size_t plane_in = std::size_t(p.in_height) * std::size_t(p.in_width), plane_out = std::size_t(oh) * std::size_t(ow);
     const int channels = p.count * p.out_channels;
     const int tasks = task_count(macs(), channels);
     run(arena_, tasks, [&](int t) {
       int c0, c1;
       split(channels, 1, tasks, t, c0, c1);
-      float* planes = scratch(std::size_t(s) * std::size_t(rows) * std::size_t(wq));
-      int built = -1;
-      for (int c = c0; c < c1; ++c) {
-        const int n = c / p.out_channels, oc = c % p.out_channels, src = n * p.in_channels + oc / pgo;
-        if (src != built) {
-          kn.phase_rows(in + std::size_t(src) * plane_in, p.in_height, p.in_width, p.pad, s, 0, rows, wq, planes);
-          built = src;
+      float* planes = scratch(std::size_t(s) * std::size_t(band_rows) * std::size_t(wq));
+      for (int c = c0; c < c1;) {
+        const int src = (c / p.out_channels) * p.in_channels + (c % p.out_channels) / pgo;
+        int c_end = c + 1;  // the task's channels that read src
+        while (c_end < c1 && (c_end / p.out_channels) * p.in_channels + (c_end % p.out_channels) / pgo == src) ++c_end;
+        for (int y0 = 0; y0 < oh; y0 += band) {
+          const int y1 = std::min(oh, y0 + band), rows = (y1 - y0 - 1) * s + k;
+          kn.phase_rows(in + std::size_t(src) * plane_in, p.in_height, p.in_width, p.pad, s, y0 * s, rows, wq, planes);
+          for (int cc = c; cc < c_end; ++cc) {
+            const int oc = cc % p.out_channels;
+            const std::size_t at = std::size_t(cc) * plane_out + std::size_t(y0) * std::size_t(ow);
+            const DwJob job{planes, rows, wq, k, s, y1 - y0, ow, w + std::size_t(oc) * std::size_t(k * k), b[oc], o + at,
+                            r ? r + at : nullptr, p.activation};
+            kn.depthwise(job);
+          }
         }
-        const DwJob job{planes, rows, wq, k, s, oh, ow, w + std::size_t(oc) * std::size_t(k * k), b[oc],
-                        o + std::size_t(c) * plane_out, r ? r + std::size_t(c) * plane_out : nullptr, p.activation};
-        kn.depthwise(job);
+        c = c_end;
       }
     });
   }

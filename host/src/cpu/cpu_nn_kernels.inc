@@ -174,23 +174,27 @@ AQV_NN_INLINE void phase_rows_s(const float* src, int h, int w, int pad, int r0,
     if constexpr (S == 1) {
       padded_line(row, std::max(0, std::min(w, wq - pad)), pad, d, wq);
     } else if constexpr (S == 2) {
-      // Zeros, then the columns: two source vectors split into the phases per step (only stores
-      // here: reading back a row just written in pieces stalls on store forwarding).
+      // Zeros where no vector lands, then the columns: two source vectors split into the phases per
+      // step (only stores here: reading back a row just written in pieces stalls on store forwarding).
       float* d1 = d + phase;
-      for (int u = 0; u < wq; u += L) {
-        store(d + u, vf{});
-        store(d1 + u, vf{});
-      }
       auto one = [&](int u) {
         const int x = 2 * u - pad;
         if (x >= 0 && x < w) d[u] = row[x];
         if (x + 1 >= 0 && x + 1 < w) d1[u] = row[x + 1];
       };
-      const int u_lo = (pad + 1) / 2;                                // phase 0's first inside column
-      const int u_max = std::min(wq - L, (w + pad - 2 * L) / 2);     // the last vector's start
+      const int u_lo = (pad + 1) / 2;                             // phase 0's first inside column (< L)
+      const int u_max = std::min(wq - L, (w + pad - 2 * L) / 2);  // the last vector's start
+      const bool vectors = u_max >= u_lo && w + pad - 2 * L >= 0;
+      const int zero_from = vectors ? (u_max + L) / L * L : 0;
+      store(d, vf{});
+      store(d1, vf{});
+      for (int u = zero_from; u < wq; u += L) {
+        store(d + u, vf{});
+        store(d1 + u, vf{});
+      }
       for (int u = 0; u < std::min(u_lo, wq); ++u) one(u);
       int u_end = u_lo;
-      if (u_max >= u_lo && w + pad - 2 * L >= 0) {
+      if (vectors) {
         const vi even = lane_mask(0, 2), odd = lane_mask(1, 2);
         auto vec = [&](int u) {
           const float* from = row + (2 * u - pad);
