@@ -171,9 +171,13 @@ const Kernels& kernels() {
   return k;
 }
 
-// Work below this many multiply-adds runs on the caller alone; above, tasks of about kTaskMacs each.
-constexpr long long kParallelMacs = 100000;
-constexpr long long kTaskMacs = 100000;
+// Threads by estimated time: the GEMM paths run ~100 multiply-adds per ns on one core (AVX-512),
+// depthwise ~25 (kDepthwiseCost x). Work under kParallelMacs GEMM-equivalents (~8 us) stays on the
+// caller -- a worker's wake-up and the tasks' hand-offs cost microseconds, and on a loaded machine the
+// other core is often not there -- and above it tasks of about kTaskMacs (~4 us) each.
+constexpr long long kParallelMacs = 800000;
+constexpr long long kTaskMacs = 400000;
+constexpr long long kDepthwiseCost = 4;
 // A depthwise band's phase planes: at most this many floats (16 KiB: L1 holds them and the weights).
 constexpr int kBandFloats = 4096;
 
@@ -309,7 +313,7 @@ class CpuConv2d final : public Conv2d {
     const int band_rows = (band - 1) * s + k;
     const std::size_t plane_in = std::size_t(p.in_height) * std::size_t(p.in_width), plane_out = std::size_t(oh) * std::size_t(ow);
     const int channels = p.count * p.out_channels;
-    const int tasks = task_count(macs(), channels);
+    const int tasks = task_count(macs() * kDepthwiseCost, channels);
     run(arena_, tasks, [&](int t) {
       int c0, c1;
       split(channels, 1, tasks, t, c0, c1);
