@@ -89,6 +89,11 @@ const std::vector<ConvCase>& conv_cases() {
         {"dense_exact_3x3_pad1", conv(2, 5, 7, 1, 13, 3, 1, 1, Activation::none), true},
         {"depthwise_exact_5x5_s2_relu", conv(1, 9, 9, 9, 17, 5, 2, 2, Activation::relu), true},
         {"pointwise_exact_relu6_residual", conv(3, 33, 17, 1, 6, 1, 1, 0, Activation::relu6, true), true},
+        // Exact at sizes that fill the CPU backend's vector tiles and row blocks (and leave tails).
+        {"pointwise_exact_96to96_relu6", conv(1, 96, 96, 1, 16, 1, 1, 0, Activation::relu6), true},
+        {"dense_exact_3to16_3x3_s2_relu", conv(1, 3, 16, 1, 67, 3, 2, 1, Activation::relu), true},
+        {"depthwise_exact_3x3_s1_32x32", conv(1, 24, 24, 24, 32, 3, 1, 1, Activation::relu6), true},
+        {"depthwise_exact_3x3_s2_66x66", conv(1, 8, 8, 8, 66, 3, 2, 1, Activation::none), true},
         // Grouped but not depthwise, 7x7, stride 3 and 4, no padding, odd and 1x1 maps.
         {"grouped_2x3_in_4_groups_exact", conv(1, 8, 12, 4, 11, 3, 1, 1, Activation::none), true},
         {"dense_7x7_s3_pad3", conv(1, 4, 6, 1, 23, 7, 3, 3, Activation::relu), false},
