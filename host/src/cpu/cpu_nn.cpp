@@ -3,19 +3,48 @@
 // conv2d takes one of three paths by the plan's shape, each vectorised along the pixels of a row:
 // - pointwise (1x1, stride 1, no padding, groups of > 1 channel): a GEMM per group, out[oc][pixel] =
 //   sum_c w[oc][c] x in[c][pixel] over the whole map, in register tiles of MR output channels x NV
-//   vectors of pixels (the weights broadcast, each input vector loaded once per tile and used MR times);
+//   vectors of pixels (the weights broadcast from their rows as they are, each input vector loaded
+//   once per tile and used MR times; no repacking, so nothing depends on the weights staying put);
 // - dense / grouped k x k: the same GEMM per output row, its K = c x k x k input rows read straight from
 //   the input's zero-padded "phase planes" (phase q of a stride-s plane holds its padded columns q, q + s,
 //   q + 2s, ..., so every tap of a row is a contiguous run) of the task's band of rows;
-// - depthwise (one input channel per group): per channel its phase planes, then each output row a
-//   vector at a time, the k x k taps unrolled (3x3 and 5x5 at strides 1 and 2).
-// Bias, activation and residual are applied to the accumulators before the one store. Summation order:
-// per output the reference's (input channel, kernel row, kernel column), with zero products for padding
-// taps and fused multiply-adds in the AVX builds: equal on integer data, within tolerance otherwise
-// (docs/numerics.md, "Network ops"). Three builds of the kernels (cpu_nn_kernels.inc), picked once at
-// run time: AVX-512 (16 lanes), AVX2 + FMA (8 lanes), the baseline (4 lanes, no FMA). Threads: TBB tasks
-// (cpu_threads.hpp) over blocks of (output channels x pixels), rows or channels, sized by work.
+// - depthwise (one input channel per group): per channel its phase planes in L1-sized bands of rows,
+//   then blocks of R output rows x one vector, the k x k taps unrolled (3x3 and 5x5 at strides 1 and 2),
+//   each input vector loaded once per block and used by every row it reaches.
+// Bias, activation (none / relu / relu6 / hard-swish / hard-sigmoid in vectors; sigmoid and exp in a
+// scalar pass over the stored sums) and residual are applied to the accumulators before the one store.
+// Summation order: per output the reference's (input channel, kernel row, kernel column), with zero
+// products for padding taps and fused multiply-adds in the AVX builds: equal on integer data, within
+// tolerance otherwise (docs/numerics.md, "Network ops"). Three builds of the kernels
+// (cpu_nn_kernels.inc, included once per `#pragma GCC target` region: intrinsics' FMA need the target
+// on every template instantiation, which an always_inline template under a target() wrapper does not
+// get), picked once at run time: AVX-512 (16 lanes, 8 x 2 tiles), AVX2 + FMA (8 lanes, 4 x 3 tiles:
+// 16 registers), the baseline (4 lanes, no FMA). Threads: TBB tasks (cpu_threads.hpp) over blocks of
+// (output channels x pixels), bands of rows or channels, by estimated time (kParallelMacs below).
+//
+// Measured on this 2-vCPU AMD EPYC (AVX-512), one thread, NanoTrack v2's per-frame layer shapes, us
+// per call (median of 300), the tap-by-tap plane loop this replaced -> now:
+//   pointwise 96->96 16x16 relu6 (10 a frame)   446 -> 20 (243 GFLOP/s)
+//   pointwise 16->72 64x64 relu                1690 -> 70 (K = 16: the epilogue and the 1.2 MB output)
+//   pointwise 40->240 / 240->40+res 16x16       531 / 427 -> 23 / 20
+//   stem 3->16 3x3 s2 255 -> 128, hard-swish   1913 -> 96
+//   depthwise 96 3x3 16x16 (10 a frame)          68 -> 9.2
+//   depthwise 240 5x5 16x16                     357 -> 35
+//   depthwise 16 3x3 s2 128 / 72 3x3 s2 64      345 / 409 -> 40 / 42
+//   depthwise 96 5x5 s2 32                      201 -> 25
+//   the 17 shapes times their count per frame: 13.8 -> 0.83 ms.
+// What chose the details (same runs): accumulators spilled to the stack while the epilogue could call
+// exp (every vector register is call-clobbered): 96->96 63 -> 25 us once sigmoid / exp moved to the
+// scalar pass. Tiles 8 x 2 vectors 20.1 us, 12 x 2 19.6, 8 x 3 20.3, 4 x 4 25.9 (96->96): 8 x 2, which
+// divides every channel count of the network but the head's 4 and 2. Depthwise 3x3 rows per block 8
+// against 6: 8.5 against 10.6 us (96 ch); 5x5 4 against 2: 32 against 43 us (240 ch). Stride-2 phase
+// rows built through a padded line read back at once stalled on store forwarding: 72 ch 3x3 s2 94 ->
+// 53 us with only stores; zeroing only where no vector lands 45 -> 35; bands of <= 16 KiB 96 ch 5x5 s2
+// 25 -> 19. AVX2 build: 96->96 39 us, the baseline 104 us. Two threads when the other core was free:
+// 96->96 12.7 us, the stem 50 us (1.6-1.9x); on this shared VM it was mostly busy, and ops under ~8 us
+// stay on the caller.
 #include <algorithm>
+#include <cstdint>
 #include <cstring>
 #include <vector>
 
@@ -195,7 +224,7 @@ void run(Arena& arena, int tasks, const Fn& fn) {
   }
 }
 
-// A scratch buffer of the calling thread, grown as needed.
+// A scratch buffer of the calling thread, grown as needed: a task's own (it runs to its end on its thread).
 float* scratch(std::size_t floats) {
   thread_local std::vector<float> buffer;
   if (buffer.size() < floats) buffer.resize(floats);
@@ -240,7 +269,10 @@ class CpuConv2d final : public Conv2d {
     const int pgi = p.in_channels / p.groups, pgo = p.out_channels / p.groups, P = p.in_height * p.in_width;
     const int G = p.count * p.groups;
     const std::size_t plane = std::size_t(P);
-    const float** rows = scratch_rows(std::size_t(p.count) * std::size_t(p.in_channels));
+    // The op's own table (not the thread's: while this thread waits for the tasks, TBB may run other
+    // work of the arena on it).
+    rows_.resize(std::size_t(p.count) * std::size_t(p.in_channels));
+    const float** rows = rows_.data();
     for (int c = 0; c < p.count * p.in_channels; ++c) rows[c] = in + std::size_t(c) * plane;
     const int mb = (pgo + kn.mr - 1) / kn.mr, pb = (P + kn.nr - 1) / kn.nr;
     const int tasks = task_count(macs(), (long long)G * mb * pb);
@@ -338,8 +370,7 @@ class CpuConv2d final : public Conv2d {
     });
   }
 
-  // A table of row pointers of the calling thread (the pointwise path's, which its tasks only read, or
-  // a dense task's own).
+  // A dense task's table of row pointers (of its thread, used only within the task).
   static const float** scratch_rows(std::size_t n) {
     thread_local std::vector<const float*> table;
     if (table.size() < n) table.resize(n);
@@ -347,6 +378,7 @@ class CpuConv2d final : public Conv2d {
   }
 
   Arena& arena_;
+  std::vector<const float*> rows_;  // the pointwise path's input rows
 };
 
 // Squeeze-excite: means, the two small layers and the gating, each vectorised (sums reordered: within
