@@ -40,7 +40,9 @@
 // against 6: 8.5 against 10.6 us (96 ch); 5x5 4 against 2: 32 against 43 us (240 ch). Stride-2 phase
 // rows built through a padded line read back at once stalled on store forwarding: 72 ch 3x3 s2 94 ->
 // 53 us with only stores; zeroing only where no vector lands 45 -> 35; bands of <= 16 KiB 96 ch 5x5 s2
-// 25 -> 19. AVX2 build: 96->96 39 us, the baseline 104 us. Two threads when the other core was free:
+// 25 -> 19. AVX2 build: 96->96 39 us, the baseline 104 us. Squeeze-excite (the reference's code ->
+// this): 240 ch 16x16 95 -> 15 us, 16 ch 64x64 85 -> 10; its means in order by transposes cost
+// 2 (240 ch) and 4.6 us (16 ch) over partial sums in lanes, ~12 us a frame, for 18x closer features. Two threads when the other core was free:
 // 96->96 12.7 us, the stem 50 us (1.6-1.9x); on this shared VM it was mostly busy, and ops under ~8 us
 // stay on the caller.
 #include <algorithm>
@@ -176,14 +178,14 @@ struct Kernels {
   void (*gemm)(const GemmJob&, int m0, int m1, int p0, int p1);
   void (*phase_rows)(const float* src, int h, int w, int pad, int s, int r0, int rows, int wq, float* dst);
   void (*depthwise)(const DwJob&);
-  float (*sum)(const float*, int);
+  void (*channel_sums)(const float* x, int channels, int n, float* sum);
   float (*dot)(const float*, const float*, int);
   void (*scale)(const float*, float, Activation, float*, int);
   int lanes, mr, nr;  // vector width, GEMM tile (channels, pixels)
 };
 
 #define AQV_NN_KERNELS(ns) \
-  Kernels { ns::gemm, ns::phase_rows, ns::depthwise, ns::sum, ns::dot, ns::scale, ns::L, ns::kGemmMR, ns::kGemmNV * ns::L }
+  Kernels { ns::gemm, ns::phase_rows, ns::depthwise, ns::channel_sums, ns::dot, ns::scale, ns::L, ns::kGemmMR, ns::kGemmNV * ns::L }
 
 Kernels pick_kernels() {
 #if defined(AQV_NN_X86)
@@ -381,8 +383,10 @@ class CpuConv2d final : public Conv2d {
   std::vector<const float*> rows_;  // the pointwise path's input rows
 };
 
-// Squeeze-excite: means, the two small layers and the gating, each vectorised (sums reordered: within
-// the contract's tolerance, docs/numerics.md).
+// Squeeze-excite: the means summed in the reference's order (and OpenCV DNN's: summed in lanes instead,
+// the network's features moved 18x further from DNN's, 7.4e-5 against 4.1e-6 relative over the shared
+// sequences), a lane per channel; the two small layers and the gating vectorised (their sums reordered:
+// within the contract's tolerance, docs/numerics.md).
 class CpuSqueezeExcite final : public SqueezeExcite {
  public:
   explicit CpuSqueezeExcite(const Spec& spec) : SqueezeExcite(spec) {}
@@ -402,7 +406,8 @@ class CpuSqueezeExcite final : public SqueezeExcite {
     for (int n = 0; n < p.count; ++n) {
       const float* in = as_cpu(input).values.data() + std::size_t(n) * std::size_t(C) * std::size_t(HW);
       float* o = as_cpu(out).values.data() + std::size_t(n) * std::size_t(C) * std::size_t(HW);
-      for (int c = 0; c < C; ++c) mean_[std::size_t(c)] = kn.sum(in + std::size_t(c) * std::size_t(HW), HW) / float(HW);
+      kn.channel_sums(in, C, HW, mean_.data());
+      for (int c = 0; c < C; ++c) mean_[std::size_t(c)] /= float(HW);
       for (int j = 0; j < J; ++j)
         hidden_[std::size_t(j)] =
             reference::activate(Activation::relu, kn.dot(w1 + std::size_t(j) * std::size_t(C), mean_.data(), C) + b1[j]);

@@ -15,6 +15,7 @@ constexpr int L = AQV_NN_L;
 constexpr int kGemmMR = AQV_NN_MR, kGemmNV = AQV_NN_NV;  // a GEMM tile: channels x vectors of pixels
 constexpr int kDwRows3 = AQV_NN_DW3, kDwRows5 = AQV_NN_DW5;  // depthwise output rows per block (3x3, 5x5)
 typedef float vf __attribute__((vector_size(L * sizeof(float))));
+typedef std::int32_t vi __attribute__((vector_size(L * sizeof(std::int32_t))));
 
 AQV_NN_INLINE vf load(const float* p) {
   vf v;
@@ -152,7 +153,6 @@ AQV_NN_INLINE void padded_line(const float* row, int count, int pad, float* line
   }
 }
 
-typedef std::int32_t vi __attribute__((vector_size(L * sizeof(std::int32_t))));
 AQV_NN_INLINE vi lane_mask(int first, int step) {
   vi m;
   for (int l = 0; l < L; ++l) m[l] = first + step * l;
@@ -298,18 +298,59 @@ void depthwise(const DwJob& j) {
 }
 
 // ---- Squeeze-excite pieces ------------------------------------------------------------------------
-// The sum of n floats, L partial sums in lanes, then the lanes in order, then the tail.
-float sum(const float* x, int n) {
-  vf acc[4] = {};
-  int i = 0;
-  for (; i + 4 * L <= n; i += 4 * L)
-    AQV_NN_UNROLL for (int u = 0; u < 4; ++u) acc[u] += load(x + i + u * L);
-  for (; i + L <= n; i += L) acc[0] += load(x + i);
-  const vf v = (acc[0] + acc[1]) + (acc[2] + acc[3]);
-  float total = 0.0f;
-  for (int l = 0; l < L; ++l) total += v[l];
-  for (; i < n; ++i) total += x[i];
-  return total;
+// sum[c] = x[c][0] + x[c][1] + ... + x[c][n - 1] in that order, L channels at a time: a lane per
+// channel, each L x L block (L channels x L pixels) transposed in registers so that step i adds pixel
+// i of every channel at once; the pixels and channels that fill no block by scalar chains.
+constexpr int kStages = L == 16 ? 4 : L == 8 ? 3 : L == 4 ? 2 : 1;  // log2(L)
+struct TransposeMasks {
+  vi lo[kStages], hi[kStages];  // stage st pairs rows r and r + b, b = L >> (st + 1)
+  TransposeMasks() {
+    for (int st = 0; st < kStages; ++st) {
+      const int b = L >> (st + 1);
+      for (int l = 0; l < L; ++l) {
+        lo[st][l] = (l & b) ? L + l - b : l;
+        hi[st][l] = (l & b) ? L + l : l + b;
+      }
+    }
+  }
+};
+AQV_NN_INLINE void transpose(vf (&v)[L], const TransposeMasks& m) {
+  AQV_NN_UNROLL for (int st = 0; st < kStages; ++st) {
+    const int b = L >> (st + 1);
+    const vi lo = m.lo[st], hi = m.hi[st];
+    AQV_NN_UNROLL for (int r = 0; r < L; ++r)
+      if ((r & b) == 0) {
+        const vf a = v[r], c = v[r + b];
+        v[r] = __builtin_shuffle(a, c, lo);
+        v[r + b] = __builtin_shuffle(a, c, hi);
+      }
+  }
+}
+void channel_sums(const float* x, int channels, int n, float* sum) {
+  static_assert((1 << kStages) == L, "L is a power of two up to 16");
+  const TransposeMasks masks;
+  int c = 0;
+  for (; c + L <= channels; c += L) {
+    const float* rows = x + std::size_t(c) * std::size_t(n);
+    vf acc = {};
+    int i = 0;
+    for (; i + L <= n; i += L) {
+      vf v[L];
+      AQV_NN_UNROLL for (int l = 0; l < L; ++l) v[l] = load(rows + std::size_t(l) * std::size_t(n) + std::size_t(i));
+      transpose(v, masks);
+      AQV_NN_UNROLL for (int l = 0; l < L; ++l) acc += v[l];
+    }
+    for (int l = 0; l < L; ++l) {
+      float t = acc[l];
+      for (int q = i; q < n; ++q) t += rows[std::size_t(l) * std::size_t(n) + std::size_t(q)];
+      sum[c + l] = t;
+    }
+  }
+  for (; c < channels; ++c) {
+    float t = 0.0f;
+    for (int i = 0; i < n; ++i) t += x[std::size_t(c) * std::size_t(n) + std::size_t(i)];
+    sum[c] = t;
+  }
 }
 // The dot product of two float rows of n.
 float dot(const float* a, const float* b, int n) {
