@@ -42,9 +42,9 @@
 // 53 us with only stores; zeroing only where no vector lands 45 -> 35; bands of <= 16 KiB 96 ch 5x5 s2
 // 25 -> 19. AVX2 build: 96->96 39 us, the baseline 104 us. Squeeze-excite (the reference's code ->
 // this): 240 ch 16x16 95 -> 15 us, 16 ch 64x64 85 -> 10; its means in order by transposes cost
-// 2 (240 ch) and 4.6 us (16 ch) over partial sums in lanes, ~12 us a frame, for 18x closer features. Two threads when the other core was free:
-// 96->96 12.7 us, the stem 50 us (1.6-1.9x); on this shared VM it was mostly busy, and ops under ~8 us
-// stay on the caller.
+// 2 (240 ch) and 4.6 us (16 ch) over partial sums in lanes, ~12 us a frame, for 18x closer features.
+// Two threads when the other core was free: 96->96 12.7 us, the stem 50 us (1.6-1.9x); on this shared
+// VM it was mostly busy, and ops under ~8 us stay on the caller.
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
