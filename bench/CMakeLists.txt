@@ -18,6 +18,8 @@ add_library(aquavis_bench STATIC
   measure.cpp stats.cpp setup_probe.cpp scene_frames.cpp anchor_msrcr.cpp anchor_background.cpp synthetic_frame.cpp
   machine.cpp targets.cpp report.cpp plot.cpp)
 add_library(aquavis::bench ALIAS aquavis_bench)
+# The track stage's cpu_nano_opencv row (the nano networks through OpenCV DNN) exists where DNN is built.
+set_source_files_properties(stage_track.cpp PROPERTIES COMPILE_DEFINITIONS "AQUAVIS_HAS_DNN=${AQUAVIS_HAS_DNN}")
 target_include_directories(aquavis_bench PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(aquavis_bench PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

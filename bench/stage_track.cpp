@@ -2,8 +2,8 @@
 // features on the device, the classifier update on the host -- and of the siam tracker (search-crop
 // features and both correlations on the device, proposal selection on the host; impl <backend>_siam)
 // on every device, and of the nano tracker (NanoTrack v2) with its default engine, impl <backend>_nano:
-// OpenCV DNN on the host CPU for the CPU backend (path 1), aquavis's kernels on the device for Vulkan and
-// OpenCL (path 2); and, impl cpu_nano_kernels, aquavis's kernels on the CPU backend. Beside OpenCV's TrackerMIL
+// aquavis's kernels on the device (path 2); and, impl cpu_nano_opencv where the build has OpenCV DNN, its
+// networks through OpenCV DNN on the host CPU (path 1). Beside OpenCV's TrackerMIL
 // (FCT's closest relative, the anchor), TrackerKCF and TrackerCSRT updating on the same frames in the
 // same run. The frames are the synthetic underwater scene (grey), the target its fish, started from the
 // true box. Device, upload and download times come from Tracker::last_timings (GPU-API backends); the
@@ -90,10 +90,12 @@ std::vector<BenchRow> run(const StageContext& ctx) {
     add_device_rows(ctx, rows, kStage, width, height, "grey", tracker_job(shared, box, Kind::fct), "_fct");
     add_device_rows(ctx, rows, kStage, width, height, "grey", tracker_job(shared, box, Kind::siam), "_siam");
     add_device_rows(ctx, rows, kStage, width, height, "grey", tracker_job(shared, box, Kind::nano), "_nano");
+#if AQUAVIS_HAS_DNN
     for (const auto& target : ctx.devices)
       if (target.device->info().backend == Backend::cpu)
-        add_row(ctx, rows, device_row(kStage, target, width, height, "grey", "_nano_kernels"),
-                [&] { return tracker_job(shared, box, Kind::nano, NanoEngine::aquavis)(*target.device); });
+        add_row(ctx, rows, device_row(kStage, target, width, height, "grey", "_nano_opencv"),
+                [&] { return tracker_job(shared, box, Kind::nano, NanoEngine::opencv)(*target.device); });
+#endif
   }
   return rows;
 }

@@ -44,7 +44,7 @@ constexpr Target kTargets[] = {
      240, Rule::min_fps, 500},
     {"issue 6", "pipeline enhance + track on the CPU >= 300 fps at 320x240", "pipeline", "enhance+track", "cpu", 320, 240,
      Rule::min_fps, 300},
-    // The learned tracker (cpu_nano: its default engine on the CPU backend, OpenCV DNN), both halves of the target.
+    // The learned tracker (cpu_nano: its default engine on the CPU backend, aquavis's kernels), both halves of the target.
     {"issue 15", "learned tracker on the CPU backend >= 100 fps at 320x240", "track", "grey", "cpu_nano", 320, 240,
      Rule::min_fps, 100},
     {"issue 15", "learned tracker on the CPU backend >= 1.5x CSRT's fps at 320x240, same run", "track", "grey", "cpu_nano",

@@ -7,8 +7,8 @@
 
 namespace aquavis {
 
-// Who runs the networks. automatic: OpenCV DNN when the tracker's device is the CPU backend and the build
-// has DNN (the faster of the two there, docs/nano.md), aquavis's kernels on every other device.
+// Who runs the networks. automatic: aquavis's kernels on the tracker's device, any backend (on the CPU
+// backend too since they overtook OpenCV DNN there, docs/nano.md); opencv: OpenCV DNN on the host CPU.
 enum class NanoEngine { automatic, opencv, aquavis };
 
 struct NanoParams {

@@ -200,7 +200,7 @@ const std::vector<ParamSpec>& param_specs() {
            "with python3-onnx); \"\": the shipped NanoTrack v2."),
       other("track.nano.engine",
             "Who runs the networks: aquavis: aquavis's conv2d / squeeze-excite / xcorr kernels on the tracker's device (any "
-            "backend); opencv: OpenCV DNN on the host CPU; auto: opencv on the CPU backend (faster there), aquavis elsewhere."),
+            "backend); opencv: OpenCV DNN on the host CPU; auto: aquavis (the faster on every backend measured)."),
       section("track.kalman", "Motion prediction of the target's centre (time in frames)."),
       other("track.kalman.model",
             "imm: constant velocity mixed with holding still (follows steady motion, falls back to the last position on erratic "

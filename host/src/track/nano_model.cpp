@@ -93,8 +93,9 @@ std::vector<float> input_blob(ConstImageView crop) {
 }
 
 std::unique_ptr<Engine> make_engine(const ModelFiles& files, NanoEngine choice, Device& device) {
-  if (choice == NanoEngine::automatic)
-    choice = device.info().backend == Backend::cpu && AQUAVIS_HAS_DNN ? NanoEngine::opencv : NanoEngine::aquavis;
+  // automatic: aquavis's kernels on every backend. On the CPU backend they overtook OpenCV DNN with the
+  // register-tiled conv2d (bench --stages track at 320x240, one run: 1.27 against 5.65 ms a frame).
+  if (choice == NanoEngine::automatic) choice = NanoEngine::aquavis;
   return choice == NanoEngine::opencv ? make_opencv_engine(files) : make_kernel_engine(files, device);
 }
 
