@@ -94,7 +94,8 @@ struct EvalDetectCommand {
       const HostImage img = to_host(frame);
       auto t0 = Clock::now();
       const Detection d = detector.detect(img.view());
-      const HostImage mask = d.scale == 1 ? d.mask : full_frame_mask(d, img.desc);
+      const HostImage full = d.scale == 1 ? HostImage() : full_frame_mask(d, img.desc);
+      const HostImage& mask = d.scale == 1 ? d.mask : full;  // no copy at full resolution
       seconds[0] += std::chrono::duration<double>(Clock::now() - t0).count();
       std::vector<cv::Mat> anchor_masks(subtractors.size());
       for (std::size_t a = 0; a < subtractors.size(); ++a) {

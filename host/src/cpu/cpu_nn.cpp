@@ -126,13 +126,6 @@ void post(Activation act, float* out, const float* res, int p0, int p1) {
 #define AQV_NN_FMA _mm512_fmadd_ps
 #define AQV_NN_FMAF __builtin_fmaf
 #include "cpu_nn_kernels.inc"
-#undef AQV_NN_NS
-#undef AQV_NN_L
-#undef AQV_NN_MR
-#undef AQV_NN_NV
-#undef AQV_NN_DW3
-#undef AQV_NN_DW5
-#undef AQV_NN_FMA
 #pragma GCC pop_options
 
 #pragma GCC push_options
@@ -144,15 +137,8 @@ void post(Activation act, float* out, const float* res, int p0, int p1) {
 #define AQV_NN_DW3 2
 #define AQV_NN_DW5 2
 #define AQV_NN_FMA _mm256_fmadd_ps
+#define AQV_NN_FMAF __builtin_fmaf
 #include "cpu_nn_kernels.inc"
-#undef AQV_NN_NS
-#undef AQV_NN_L
-#undef AQV_NN_MR
-#undef AQV_NN_NV
-#undef AQV_NN_DW3
-#undef AQV_NN_DW5
-#undef AQV_NN_FMA
-#undef AQV_NN_FMAF
 #pragma GCC pop_options
 #endif
 
@@ -165,14 +151,6 @@ void post(Activation act, float* out, const float* res, int p0, int p1) {
 #define AQV_NN_FMA(a, b, c) ((a) * (b) + (c))
 #define AQV_NN_FMAF(a, b, c) ((a) * (b) + (c))
 #include "cpu_nn_kernels.inc"
-#undef AQV_NN_NS
-#undef AQV_NN_L
-#undef AQV_NN_MR
-#undef AQV_NN_NV
-#undef AQV_NN_DW3
-#undef AQV_NN_DW5
-#undef AQV_NN_FMA
-#undef AQV_NN_FMAF
 
 struct Kernels {
   void (*gemm)(const GemmJob&, int m0, int m1, int p0, int p1);

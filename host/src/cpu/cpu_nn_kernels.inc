@@ -6,7 +6,8 @@
 //   AQV_NN_MR, AQV_NN_NV  the GEMM tile: output channels x vectors of pixels
 //   AQV_NN_DW3, AQV_NN_DW5  depthwise output rows per register block
 //   AQV_NN_FMA  fused multiply-add of vectors (a * b + c), AQV_NN_FMAF the same on floats
-// and the shared declarations (GemmJob, DwJob, vector_activation, post) before it. Every sum is the
+// and the shared declarations (GemmJob, DwJob, vector_activation, post) before it; the parameters are
+// undefined again at the end of this file. Every sum is the
 // reference's order of terms (with zero products for padding taps), fused or not as the build is the
 // same in every lane and in the scalar tails, so a value never depends on where its pixel falls.
 namespace AQV_NN_NS {
@@ -375,3 +376,12 @@ void scale(const float* src, float gate, Activation after, float* dst, int n) {
 }
 
 }  // namespace AQV_NN_NS
+
+#undef AQV_NN_NS
+#undef AQV_NN_L
+#undef AQV_NN_MR
+#undef AQV_NN_NV
+#undef AQV_NN_DW3
+#undef AQV_NN_DW5
+#undef AQV_NN_FMA
+#undef AQV_NN_FMAF

@@ -32,10 +32,13 @@ int frame_number(const fs::path& p) {
   return std::stoi(stem.substr(i));
 }
 
-HostImage read_roi(const fs::path& root, int width, int height) {
+// ROI.bmp, or without one an all-255 mask the size of the first frame (decoded for its size only then).
+HostImage read_roi(const fs::path& root, const fs::path& first_frame) {
   const fs::path file = root / "ROI.bmp";
   if (!fs::exists(file)) {
-    HostImage all(ImageDesc{width, height, 1, PixelFormat::u8});
+    const cv::Mat first = cv::imread(first_frame.string(), cv::IMREAD_UNCHANGED);
+    if (first.empty()) throw Error(ErrorKind::io, first_frame.string() + ": cannot decode the image");
+    HostImage all(ImageDesc{first.cols, first.rows, 1, PixelFormat::u8});
     std::fill(all.bytes.begin(), all.bytes.end(), std::uint8_t(255));
     return all;
   }
@@ -93,9 +96,7 @@ Sequence open_sequence(const fs::path& root) {
   if (s.scored_frames() == 0)
     throw Error(ErrorKind::io, root.string() + ": no input frame is numbered inside the scored range " + std::to_string(s.first_scored) +
                                    "-" + std::to_string(s.last_scored));
-  const cv::Mat first = cv::imread(s.frames.front().input.string(), cv::IMREAD_UNCHANGED);
-  if (first.empty()) throw Error(ErrorKind::io, s.frames.front().input.string() + ": cannot decode the image");
-  s.roi = read_roi(root, first.cols, first.rows);
+  s.roi = read_roi(root, s.frames.front().input);
   return s;
 }
 
