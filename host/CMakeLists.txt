@@ -37,11 +37,11 @@ endif()
 set_source_files_properties(src/core/device_registry.cpp PROPERTIES
   COMPILE_DEFINITIONS "AQUAVIS_HAS_VULKAN=${AQUAVIS_HAS_VULKAN};AQUAVIS_HAS_OPENCL=${AQUAVIS_HAS_OPENCL}")
 # The CPU path's hot loops: -O3 lets GCC vectorise the column passes (measured: see docs/benchmarks.md).
-set_source_files_properties(src/cpu/cpu_msrcr.cpp PROPERTIES COMPILE_OPTIONS "-O3")
+set_source_files_properties(src/cpu/cpu_msrcr.cpp src/cpu/cpu_stereo.cpp PROPERTIES COMPILE_OPTIONS "-O3")
 
 # --- aquavis::pipeline -----------------------------------------------------------------------------
 set(AQUAVIS_PIPELINE_CORE src/core/detector.cpp src/core/enhancer.cpp src/core/pipeline.cpp src/core/guidance.cpp
-    src/core/config.cpp)
+    src/core/config.cpp src/core/stereo_depth.cpp)
 file(GLOB AQUAVIS_PIPELINE_SOURCES CONFIGURE_DEPENDS src/track/*.cpp)
 add_library(aquavis_pipeline STATIC ${AQUAVIS_PIPELINE_CORE} ${AQUAVIS_PIPELINE_SOURCES})
 add_library(aquavis::pipeline ALIAS aquavis_pipeline)

@@ -1,0 +1,261 @@
+// Semi-global matching on the CPU backend, bit for bit reference::census_transform ..
+// reference::select_disparities. The reference walks each of the 8 paths over a whole volume of its
+// own; here the paths travel in two sweeps, as Hirschmuller's paper arranges them: the forward sweep
+// (rows down, columns right) carries left->right, top->bottom and the two downward diagonals, keeping
+// only the previous row's path costs, and the backward sweep the four mirrored paths. Each sweep adds
+// into its own sum volume, so the two run at once on two threads, and the selection adds them per row.
+// The inner loops run along the disparity axis in 16-bit lanes (cpu_stereo_kernels.inc).
+#include <algorithm>
+#include <cstring>
+#include <vector>
+
+#include "aquavis/ops/stereo_matcher.hpp"
+#include "cpu_device.hpp"
+#include "cpu_threads.hpp"
+#include "stereo_constants.h"
+
+#if defined(__x86_64__) || defined(__i386__)
+#define AQV_SGM_X86 1
+#endif
+
+namespace aquavis::cpu {
+namespace {
+
+// The pad either side of a stored path-cost vector: large enough never to win the d -+ 1 term, small
+// enough that pad + P1 fits 16 bits (0x7fff + AQV_STEREO_MAX_P2 < 0x10000).
+constexpr std::uint16_t kPathPad = 0x7fff;
+
+}  // namespace
+
+#if defined(AQV_SGM_X86)
+#pragma GCC push_options
+#pragma GCC target("avx512f,avx512bw,avx512vl,popcnt")
+#define AQV_SGM_NS avx512
+#include "cpu_stereo_kernels.inc"
+#undef AQV_SGM_NS
+#pragma GCC pop_options
+
+#pragma GCC push_options
+#pragma GCC target("avx2,popcnt")
+#define AQV_SGM_NS avx2
+#include "cpu_stereo_kernels.inc"
+#undef AQV_SGM_NS
+#pragma GCC pop_options
+#endif
+
+#define AQV_SGM_NS baseline
+#include "cpu_stereo_kernels.inc"
+#undef AQV_SGM_NS
+
+namespace {
+
+struct SgmKernels {
+  void (*census_row)(const std::uint8_t* const*, int, std::uint64_t*);
+  void (*cost_row)(const std::uint64_t*, const std::uint64_t*, int, int, int, std::uint8_t, std::uint8_t*);
+  std::uint16_t (*path_step)(const std::uint16_t*, std::uint16_t, const std::uint8_t*, int, std::uint16_t, std::uint16_t,
+                             std::uint16_t*, std::uint16_t*);
+  void (*add_rows)(const std::uint16_t*, const std::uint16_t*, std::size_t, std::uint16_t*);
+  int (*winner)(const std::uint16_t*, int);
+  bool (*ambiguous)(const std::uint16_t*, int, int, int);
+  void (*right_winners)(const std::uint16_t*, int, int, int, std::uint16_t*, std::uint16_t*);
+};
+
+#define AQV_SGM_KERNELS(ns) \
+  SgmKernels { ns::census_row, ns::cost_row, ns::path_step, ns::add_rows, ns::winner, ns::ambiguous, ns::right_winners }
+
+SgmKernels pick_kernels() {
+#if defined(AQV_SGM_X86)
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl") &&
+      __builtin_cpu_supports("popcnt"))
+    return AQV_SGM_KERNELS(avx512);
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt")) return AQV_SGM_KERNELS(avx2);
+#endif
+  return AQV_SGM_KERNELS(baseline);
+}
+
+const SgmKernels& kernels() {
+  static const SgmKernels k = pick_kernels();
+  return k;
+}
+
+// Two sum volumes let the sweeps run at once; past this many cost cells (64 MiB per volume) the
+// backward sweep adds into the forward sweep's volume after it instead, halving the memory.
+constexpr std::size_t kTwoVolumeCells = std::size_t(1) << 25;
+
+class SgmRunner {
+ public:
+  SgmRunner(int width, int height, const reference::SgmParams& params)
+      : w_(width), h_(height), nd_(params.num_disparities), p_(params) {
+    const std::size_t cells = std::size_t(w_) * std::size_t(h_) * std::size_t(nd_);
+    census_[0].resize(std::size_t(w_) * std::size_t(h_));
+    census_[1].resize(std::size_t(w_) * std::size_t(h_));
+    costs_.resize(cells);
+    sums_[0].resize(cells);
+    if (cells <= kTwoVolumeCells) sums_[1].resize(cells);
+  }
+
+  void run(Arena& arena, ConstImageView left, ConstImageView right, ImageView disparity) {
+    const SgmKernels& k = kernels();
+    run_tasks(arena, 2, [&](int side) { census(k, side == 0 ? left : right, census_[side].data()); });
+    const int cost_tasks = std::min(h_, 4 * arena.threads());
+    run_tasks(arena, cost_tasks, [&](int task) {
+      for (int y = h_ * task / cost_tasks; y < h_ * (task + 1) / cost_tasks; ++y)
+        k.cost_row(&census_[0][std::size_t(y) * std::size_t(w_)], &census_[1][std::size_t(y) * std::size_t(w_)], w_,
+                   p_.min_disparity, nd_, std::uint8_t(p_.outside_cost), &costs_[cell(0, y)]);
+    });
+    const bool two_volumes = !sums_[1].empty();
+    if (two_volumes) {
+      run_tasks(arena, 2, [&](int task) { sweep(k, left, task == 0, sums_[task].data(), true); });
+    } else {
+      sweep(k, left, true, sums_[0].data(), true);
+      sweep(k, left, false, sums_[0].data(), false);
+    }
+    const int select_tasks = std::min(h_, 4 * arena.threads());
+    run_tasks(arena, select_tasks, [&](int task) {
+      SelectScratch scratch(w_, nd_);
+      for (int y = h_ * task / select_tasks; y < h_ * (task + 1) / select_tasks; ++y) select_row(k, y, two_volumes, scratch, disparity);
+    });
+  }
+
+ private:
+  std::size_t cell(int x, int y) const { return (std::size_t(y) * std::size_t(w_) + std::size_t(x)) * std::size_t(nd_); }
+
+  void census(const SgmKernels& k, ConstImageView grey, std::uint64_t* out) const {
+    const int pad = AQV_CENSUS_HALF_WIDTH, rows = 2 * AQV_CENSUS_HALF_HEIGHT + 1;
+    std::vector<std::uint8_t> padded(std::size_t(rows) * std::size_t(w_ + 2 * pad));
+    const std::uint8_t* row_ptrs[2 * AQV_CENSUS_HALF_HEIGHT + 1];
+    for (int y = 0; y < h_; ++y) {
+      for (int i = 0; i < rows; ++i) {
+        const std::uint8_t* src = grey.row(std::clamp(y + i - AQV_CENSUS_HALF_HEIGHT, 0, h_ - 1));
+        std::uint8_t* dst = &padded[std::size_t(i) * std::size_t(w_ + 2 * pad)];
+        std::memset(dst, src[0], std::size_t(pad));
+        std::memcpy(dst + pad, src, std::size_t(w_));
+        std::memset(dst + pad + w_, src[w_ - 1], std::size_t(pad));
+        row_ptrs[i] = dst;
+      }
+      k.census_row(row_ptrs, w_, out + std::size_t(y) * std::size_t(w_));
+    }
+  }
+
+  // One sweep's four paths (two with paths = 4): `forward` runs rows down and columns right. The path
+  // costs of the previous row live in one buffer per vertical/diagonal path, the previous pixel's in one
+  // vector for the horizontal path; an out-of-image neighbour is the zero vector. `fresh`: the sums start
+  // at zero here (else this sweep adds to what is there).
+  void sweep(const SgmKernels& k, ConstImageView grey, bool forward, std::uint16_t* sums, bool fresh) const {
+    const int sx = forward ? 1 : -1, sy = forward ? 1 : -1, stride = nd_ + 2;
+    const int vertical_paths = p_.paths == 8 ? 3 : 1;  // (0, sy), then (sx, sy) and (-sx, sy)
+    const int qdx[3] = {0, sx, -sx};
+    std::vector<std::uint16_t> rows[2][3], mins[2][3];
+    for (int b = 0; b < 2; ++b)
+      for (int v = 0; v < vertical_paths; ++v) {
+        rows[b][v].assign(std::size_t(w_) * std::size_t(stride), kPathPad);
+        mins[b][v].assign(std::size_t(w_), 0);
+      }
+    std::vector<std::uint16_t> zero(std::size_t(stride), 0), horizontal[2];
+    zero.front() = zero.back() = kPathPad;
+    horizontal[0] = horizontal[1] = zero;
+    const std::uint16_t p1 = std::uint16_t(p_.p1);
+    const int y_first = forward ? 0 : h_ - 1, x_first = forward ? 0 : w_ - 1;
+    for (int n = 0; n < h_; ++n) {
+      const int y = y_first + sy * n;
+      const int cur = n & 1, prev = cur ^ 1;
+      const std::uint8_t* g = grey.row(y);
+      const std::uint8_t* g_prev = n > 0 ? grey.row(y - sy) : nullptr;
+      std::uint16_t* s_row = sums + cell(0, y);
+      if (fresh) std::memset(s_row, 0, std::size_t(w_) * std::size_t(nd_) * sizeof(std::uint16_t));
+      std::uint16_t h_min = 0;
+      for (int m = 0; m < w_; ++m) {
+        const int x = x_first + sx * m;
+        const std::uint8_t* c = &costs_[cell(x, y)];
+        std::uint16_t* s = s_row + std::size_t(x) * std::size_t(nd_);
+        // Horizontal: the previous pixel of this row, or the zero vector at the row's start.
+        const std::uint16_t* hq = m > 0 ? horizontal[(m - 1) & 1].data() + 1 : zero.data() + 1;
+        const std::uint16_t hq_min = m > 0 ? h_min : 0;
+        h_min = k.path_step(hq, hq_min, c, nd_, p1, penalty(g[x], m > 0 ? g[x - sx] : g[x]), horizontal[m & 1].data() + 1, s);
+        for (int v = 0; v < vertical_paths; ++v) {
+          const int qx = x - qdx[v];
+          const bool inside = n > 0 && qx >= 0 && qx < w_;
+          const std::uint16_t* q = inside ? &rows[prev][v][std::size_t(qx) * std::size_t(stride) + 1] : zero.data() + 1;
+          const std::uint16_t q_min = inside ? mins[prev][v][std::size_t(qx)] : 0;
+          const std::uint16_t p2 = penalty(g[x], inside ? g_prev[qx] : g[x]);
+          mins[cur][v][std::size_t(x)] =
+              k.path_step(q, q_min, c, nd_, p1, p2, &rows[cur][v][std::size_t(x) * std::size_t(stride) + 1], s);
+        }
+      }
+    }
+  }
+
+  // P2 for the step from intensity `from` to `at` (reference::path_costs).
+  std::uint16_t penalty(int at, int from) const {
+    if (p_.p2_gradient <= 0) return std::uint16_t(p_.p2);
+    const int step = at > from ? at - from : from - at;
+    return std::uint16_t(std::max(p_.p1, p_.p2 * p_.p2_gradient / (p_.p2_gradient + step)));
+  }
+
+  struct SelectScratch {
+    SelectScratch(int w, int nd)
+        : sums(static_cast<std::size_t>(w) * static_cast<std::size_t>(nd)), right_cost(static_cast<std::size_t>(w)), right_d(static_cast<std::size_t>(w)) {}
+    std::vector<std::uint16_t> sums, right_cost, right_d;
+  };
+
+  void select_row(const SgmKernels& k, int y, bool two_volumes, SelectScratch& scratch, ImageView disparity) const {
+    const std::size_t n = std::size_t(w_) * std::size_t(nd_);
+    const std::uint16_t* row = &sums_[0][cell(0, y)];
+    if (two_volumes) {
+      k.add_rows(row, &sums_[1][cell(0, y)], n, scratch.sums.data());
+      row = scratch.sums.data();
+    }
+    const int md = p_.min_disparity;
+    if (p_.lr_max_diff >= 0) k.right_winners(row, w_, md, nd_, scratch.right_cost.data(), scratch.right_d.data());
+    auto* out = reinterpret_cast<std::int16_t*>(disparity.row(y));
+    for (int x = 0; x < w_; ++x) {
+      const std::uint16_t* s = row + std::size_t(x) * std::size_t(nd_);
+      const int best = k.winner(s, nd_);
+      bool valid = p_.uniqueness == 0 || !k.ambiguous(s, nd_, best, p_.uniqueness);
+      if (valid && p_.lr_max_diff >= 0) {
+        const int xr = x - (md + best);
+        if (xr >= 0 && std::abs(best - int(scratch.right_d[std::size_t(xr)])) > p_.lr_max_diff) valid = false;
+      }
+      if (!valid) {
+        out[x] = AQV_STEREO_INVALID;
+        continue;
+      }
+      int offset = 0;
+      if (p_.subpixel && best > 0 && best + 1 < nd_) {
+        const int a = s[best - 1], b = s[best + 1];
+        const int e = std::max(a + b - 2 * int(s[best]), 1);
+        offset = int(unsigned(16 * (a - b) + e + 32 * e) / unsigned(2 * e)) - 16;  // reference::select_disparities
+      }
+      out[x] = std::int16_t(AQV_STEREO_SUBPIXEL_SCALE * (md + best) + offset);
+    }
+  }
+
+  int w_, h_, nd_;
+  reference::SgmParams p_;
+  std::vector<std::uint64_t> census_[2];
+  std::vector<std::uint8_t> costs_;
+  std::vector<std::uint16_t> sums_[2];
+};
+
+class CpuStereoMatcher final : public StereoMatcher {
+ public:
+  CpuStereoMatcher(CpuDevice& device, const Spec& spec) : StereoMatcher(spec), device_(device), runner_(spec.width, spec.height, spec.params) {}
+
+ protected:
+  void record(Stream&, const DeviceImage& left, const DeviceImage& right, DeviceImage& disparity) override {
+    runner_.run(device_.arena(), as_cpu(left).pixels.view(), as_cpu(right).pixels.view(), as_cpu(disparity).pixels.view());
+  }
+
+ private:
+  CpuDevice& device_;
+  SgmRunner runner_;
+};
+
+}  // namespace
+
+std::unique_ptr<StereoMatcher> make(CpuDevice& device, const StereoMatcher::Spec& spec) {
+  return std::make_unique<CpuStereoMatcher>(device, spec);
+}
+
+}  // namespace aquavis::cpu
