@@ -13,6 +13,7 @@
 #include "aquavis/detector.hpp"
 #include "aquavis/enhancer.hpp"
 #include "aquavis/guidance.hpp"
+#include "aquavis/reference/stereo_sgm.hpp"
 #include "aquavis/tracker.hpp"
 
 namespace aquavis {
@@ -53,6 +54,8 @@ struct PipelineParams {
   SiamParams siam;
   // The nano tracker's; its max_predicted comes from `track` as siam's does.
   NanoParams nano;
+  // The stereo matcher of a stereo source (aquavis/stereo_depth.hpp): range to the target, altitude.
+  reference::SgmParams stereo;
 
   bool operator==(const PipelineParams&) const = default;
 

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <sstream>
 
@@ -17,6 +18,28 @@ void check_output_folder(const std::string& path, const char* option) {
   std::error_code ec;
   if (!std::filesystem::is_directory(parent, ec))
     throw Error(ErrorKind::io, std::string(option) + " " + path + ": cannot write: no folder " + parent.string());
+}
+
+void write_text_file(const std::string& path, const std::string& text, const char* option) {
+  check_output_folder(path, option);
+  const std::filesystem::path target(path);
+  const std::filesystem::path partial = target.parent_path() / ("." + target.filename().string() + ".partial");
+  {
+    std::ofstream out(partial, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out) {
+      std::error_code ec;
+      std::filesystem::remove(partial, ec);
+      throw Error(ErrorKind::io, std::string(option) + " " + path + ": cannot write (disk full?)");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(partial, target, ec);
+  if (ec) {
+    std::filesystem::remove(partial, ec);
+    throw Error(ErrorKind::io, std::string(option) + " " + path + ": cannot write: " + ec.message());
+  }
 }
 
 void DeviceOptions::add_to(CLI::App& app) {

@@ -15,6 +15,10 @@ namespace aquavis::cli {
 // command will write at its end does not exist: a long run finds that out before, not after it.
 void check_output_folder(const std::string& path, const char* option);
 
+// Writes `text` to `path` through a temporary file in the same folder and a rename, so that a failure
+// (a full disk) leaves any earlier file whole. Throws Error(io) "OPTION PATH: cannot write ...".
+void write_text_file(const std::string& path, const std::string& text, const char* option);
+
 // Documented in README.md and docs/cli.md.
 enum ExitCode : int {
   exit_ok = 0,
@@ -65,6 +69,7 @@ void add_eval_command(CLI::App& app);
 void add_track_command(CLI::App& app);
 void add_eval_detect_command(CLI::App& eval);  // under `eval`
 void add_eval_track_command(CLI::App& eval);   // under `eval`
+void add_eval_stereo_command(CLI::App& eval);  // under `eval`
 void add_scene_command(CLI::App& app);
 
 // Parses "5,24,48" into floats; throws CLI::ValidationError naming the option on bad input.

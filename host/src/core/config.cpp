@@ -318,6 +318,20 @@ const std::vector<Key>& table() {
       section("guidance"),
       number("guidance.size_setpoint", AQV_FIELD(guidance.size_setpoint)),
       number("guidance.dead_band", AQV_FIELD(guidance.dead_band)),
+
+      section("stereo"),
+      number("stereo.min_disparity", AQV_FIELD(stereo.min_disparity)),
+      number("stereo.num_disparities", AQV_FIELD(stereo.num_disparities)),
+      number("stereo.paths", AQV_FIELD(stereo.paths)),
+      number("stereo.p1", AQV_FIELD(stereo.p1)),
+      number("stereo.p2", AQV_FIELD(stereo.p2)),
+      number("stereo.p2_gradient", AQV_FIELD(stereo.p2_gradient)),
+      number("stereo.outside_cost", AQV_FIELD(stereo.outside_cost)),
+      number("stereo.uniqueness", AQV_FIELD(stereo.uniqueness)),
+      number("stereo.lr_max_diff", AQV_FIELD(stereo.lr_max_diff)),
+      flag("stereo.subpixel", AQV_FIELD(stereo.subpixel)),
+      number("stereo.speckle_size", AQV_FIELD(stereo.speckle_size)),
+      number("stereo.speckle_range", AQV_FIELD(stereo.speckle_range)),
   };
   return keys;
 }

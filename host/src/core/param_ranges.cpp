@@ -13,6 +13,7 @@
 #include "msrcr_constants.h"
 #include "region_constants.h"
 #include "siam_constants.h"
+#include "stereo_constants.h"
 
 namespace aquavis {
 namespace {
@@ -229,6 +230,20 @@ const std::vector<ParamSpec>& param_specs() {
       number("guidance.size_setpoint", open_closed(0, 1),
              "Wanted box size: sqrt(box area / frame area); forward below it, back above."),
       number("guidance.dead_band", half_open(0, 1), "|offset| and |size ratio - 1| within this: no command on that axis (hold)."),
+
+      section("stereo", "Dense disparity by semi-global matching (census 9x7 costs), for a stereo source and `aquavis stereo`."),
+      number("stereo.min_disparity", at_least(0), "Smallest disparity searched (px)."),
+      number("stereo.num_disparities", closed(1, AQV_STEREO_MAX_DISPARITIES), "Disparities searched: min_disparity .. + this - 1."),
+      number("stereo.paths", closed(4, 8), "Aggregation paths: 4 (horizontal, vertical) or 8 (and the diagonals)."),
+      number("stereo.p1", closed(0, AQV_STEREO_MAX_P2), "Penalty of a one-pixel disparity step along a path (census bits)."),
+      number("stereo.p2", closed(0, AQV_STEREO_MAX_P2), "Penalty of a larger step (>= p1)."),
+      number("stereo.p2_gradient", closed(0, 255), "g > 0: P2 * g / (g + |intensity step|) at edges, never below p1; 0: constant P2."),
+      number("stereo.outside_cost", closed(0, AQV_CENSUS_BITS), "Matching cost of a disparity whose right pixel is outside the image."),
+      number("stereo.uniqueness", closed(0, 99), "Percent: no disparity where another, not adjacent, costs less than (100 + this)% of the best."),
+      number("stereo.lr_max_diff", closed(-1, AQV_STEREO_MAX_DISPARITIES), "Left-right check tolerance (whole px); -1: off."),
+      other("stereo.subpixel", "Parabola fit of the costs around the winner (1/16 px)."),
+      number("stereo.speckle_size", at_least(0), "Regions of similar disparity with at most this many pixels are removed; 0: off."),
+      number("stereo.speckle_range", closed(0, AQV_STEREO_MAX_DISPARITIES), "Largest disparity step inside one such region (px)."),
   };
   return specs;
 }

@@ -25,6 +25,8 @@ struct SgmParams {
   bool subpixel = true;      // parabola fit of the aggregated costs, in 1/16 px
   int speckle_size = 100;    // filter_speckles: regions of at most this many pixels go; 0 = off
   int speckle_range = 2;     // filter_speckles: largest step inside a region, in whole disparities
+
+  bool operator==(const SgmParams&) const = default;
 };
 
 // Throws Error(invalid_argument) naming the parameter that is out of range.
