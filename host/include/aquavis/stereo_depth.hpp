@@ -44,6 +44,10 @@ class StereoDepth {
   HostImage grey_[2], matched_;
 };
 
+// Throws Error(invalid_argument) "stereo: KEY must be RANGE" (the configuration table's ranges,
+// aquavis/param_ranges.hpp) or naming the rule two parameters break (p1 <= p2, paths 4 or 8).
+void validate(const reference::SgmParams& params);
+
 // The grey u8 image of a grey or B,G,R u8 view (reference::gray_of_bgr), as a tightly packed copy.
 HostImage grey_of(ConstImageView image);
 

@@ -5,6 +5,7 @@
 
 #include "aquavis/error.hpp"
 #include "aquavis/param_ranges.hpp"
+#include "aquavis/stereo_depth.hpp"
 
 namespace aquavis {
 namespace {
@@ -28,7 +29,7 @@ void validate(const PipelineParams& p) {
   check_param_range("pipeline", double(p.wake_area), "wake.area", "wake_area");
   check_param_range("pipeline", double(p.verify_frames), "track.verify_frames", "verify_frames");
   guidance_for(Box{0, 0, 1, 1}, 1, 1, p.guidance);  // throws on a bad set-point or dead band
-  reference::check_sgm_params(p.stereo);
+  validate(p.stereo);
 }
 
 std::string_view to_string(PipelineMode mode) { return mode == PipelineMode::detect ? "detect" : "track"; }

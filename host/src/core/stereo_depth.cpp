@@ -7,6 +7,7 @@
 
 #include "aquavis/error.hpp"
 #include "aquavis/ops/stereo_matcher.hpp"
+#include "aquavis/param_ranges.hpp"
 #include "aquavis/reference/msrcr_pixel.hpp"
 #include "stereo_constants.h"
 
@@ -38,6 +39,20 @@ void check_input(ConstImageView v, int width, int height, const char* what) {
 
 }  // namespace
 
+void validate(const reference::SgmParams& p) {
+  const struct {
+    int value;
+    const char* key;
+  } fields[] = {{p.min_disparity, "stereo.min_disparity"}, {p.num_disparities, "stereo.num_disparities"},
+                {p.paths, "stereo.paths"},                 {p.p1, "stereo.p1"},
+                {p.p2, "stereo.p2"},                       {p.p2_gradient, "stereo.p2_gradient"},
+                {p.outside_cost, "stereo.outside_cost"},   {p.uniqueness, "stereo.uniqueness"},
+                {p.lr_max_diff, "stereo.lr_max_diff"},     {p.speckle_size, "stereo.speckle_size"},
+                {p.speckle_range, "stereo.speckle_range"}};
+  for (const auto& f : fields) check_param_range("stereo", double(f.value), f.key, std::string(f.key).substr(7));
+  reference::check_sgm_params(p);  // the rules between fields: paths 4 or 8, p1 <= p2
+}
+
 HostImage grey_of(ConstImageView image) {
   check_view(image, "image");
   if (image.desc.format != PixelFormat::u8 || (image.desc.channels != 1 && image.desc.channels != 3))
@@ -49,7 +64,7 @@ HostImage grey_of(ConstImageView image) {
 
 StereoDepth::StereoDepth(Device& device, int width, int height, const reference::SgmParams& params, std::optional<Box> roi)
     : device_(device), width_(width), height_(height), params_(params) {
-  reference::check_sgm_params(params);
+  validate(params);
   if (width < 1 || height < 1)
     throw Error(ErrorKind::invalid_argument, "stereo: empty image size " + std::to_string(width) + "x" + std::to_string(height));
   x1_ = width, y1_ = height;
