@@ -8,9 +8,9 @@
 
 namespace aquavis {
 
-enum class PixelFormat { u8, f32 };
+enum class PixelFormat { u8, f32, s16 };
 
-inline std::size_t bytes_per_sample(PixelFormat f) { return f == PixelFormat::u8 ? 1 : 4; }
+inline std::size_t bytes_per_sample(PixelFormat f) { return f == PixelFormat::u8 ? 1 : f == PixelFormat::s16 ? 2 : 4; }
 
 struct ImageDesc {
   int width = 0;

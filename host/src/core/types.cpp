@@ -31,7 +31,7 @@ std::string api_failure(const char* call, const char* code, const char* file, in
 
 std::string to_string(const ImageDesc& d) {
   return std::to_string(d.width) + "x" + std::to_string(d.height) + "x" + std::to_string(d.channels) +
-         (d.format == PixelFormat::u8 ? " u8" : " f32");
+         (d.format == PixelFormat::u8 ? " u8" : d.format == PixelFormat::f32 ? " f32" : " s16");
 }
 
 void check_desc(const ImageDesc& desc, const char* what) {
