@@ -2,7 +2,8 @@
 # and targets"):
 #   aquavis::device    the device layer: registry, ops, the CPU backend and the Vulkan / OpenCL backends
 #                      that are built (AQUAVIS_WITH_*), with their embedded kernels (aquavis::kernels)
-#   aquavis::pipeline  what runs on a device: detector, enhancer, pipeline, guidance, config, trackers
+#   aquavis::pipeline  what runs on a device: detector, enhancer, pipeline, guidance, config, trackers;
+#                      stereo 3-D on the host (point clouds, voxel grid, PLY, altimeter, depth)
 #   aquavis::io        files, videos, cameras and streams; CDnet / OTB scoring; the synthetic scene
 #   aquavis::aquavis   all of them: the one target embedders and the command link
 # Sources are globbed per folder (CONFIGURE_DEPENDS): a new file in a folder needs no CMake edit. The
@@ -42,7 +43,7 @@ set_source_files_properties(src/cpu/cpu_msrcr.cpp PROPERTIES COMPILE_OPTIONS "-O
 # --- aquavis::pipeline -----------------------------------------------------------------------------
 set(AQUAVIS_PIPELINE_CORE src/core/detector.cpp src/core/enhancer.cpp src/core/pipeline.cpp src/core/guidance.cpp
     src/core/config.cpp)
-file(GLOB AQUAVIS_PIPELINE_SOURCES CONFIGURE_DEPENDS src/track/*.cpp)
+file(GLOB AQUAVIS_PIPELINE_SOURCES CONFIGURE_DEPENDS src/track/*.cpp src/stereo/*.cpp)
 add_library(aquavis_pipeline STATIC ${AQUAVIS_PIPELINE_CORE} ${AQUAVIS_PIPELINE_SOURCES})
 add_library(aquavis::pipeline ALIAS aquavis_pipeline)
 target_link_libraries(aquavis_pipeline
