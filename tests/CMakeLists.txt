@@ -24,6 +24,7 @@ aquavis_test(reference_msrcr_test reference reference/msrcr_reference_test.cpp r
 aquavis_test(reference_background_test reference reference/background_reference_test.cpp reference/post_processing_test.cpp)
 aquavis_test(otb_test reference reference/otb_test.cpp reference/vot_test.cpp)
 aquavis_test(synthetic_scene_test reference reference/synthetic_scene_test.cpp)
+aquavis_test(stereo_geometry_test reference reference/stereo_geometry_test.cpp reference/point_cloud_test.cpp)
 aquavis_test(background_parity_test parity parity/background_parity_test.cpp)
 aquavis_test(regions_parity_test parity parity/regions_parity_test.cpp)
 aquavis_test(detector_test parity parity/detector_test.cpp)
