@@ -14,7 +14,7 @@
 #   report.cpp            table, JSON, markdown
 #   plot.cpp              frames/s by stage and backend (PNG, drawn with OpenCV)
 add_library(aquavis_bench STATIC
-  bench.cpp stages.cpp stage_enhance.cpp stage_gmm.cpp stage_detect.cpp stage_track.cpp stage_xcorr.cpp stage_pipeline.cpp
+  bench.cpp stages.cpp stage_enhance.cpp stage_gmm.cpp stage_detect.cpp stage_track.cpp stage_xcorr.cpp stage_pipeline.cpp stage_stereo.cpp
   measure.cpp stats.cpp setup_probe.cpp scene_frames.cpp anchor_msrcr.cpp anchor_background.cpp synthetic_frame.cpp
   machine.cpp targets.cpp report.cpp plot.cpp)
 add_library(aquavis::bench ALIAS aquavis_bench)

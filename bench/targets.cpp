@@ -49,6 +49,10 @@ constexpr Target kTargets[] = {
      Rule::min_fps, 100},
     {"issue 15", "learned tracker on the CPU backend >= 1.5x CSRT's fps at 320x240, same run", "track", "grey", "cpu_nano",
      320, 240, Rule::min_speedup_vs, 1.5, "opencv_csrt"},
+    {"issue 17", "CPU stereo (8 paths) at least as fast as StereoSGBM MODE_SGBM_3WAY at 450x375 / 64 disparities, same run",
+     "stereo", "64d", "cpu", 450, 375, Rule::min_ratio_to_anchor, 1.0},
+    {"issue 17", "OpenCL stereo within 1.5x of the CPU backend at 450x375 / 64 disparities", "stereo", "64d", "opencl", 450,
+     375, Rule::max_slowdown_vs, 1.5, "cpu"},
 };
 
 // The fastest row of `impl` for the target's stage, variant and size (several devices may share a backend).

@@ -97,14 +97,15 @@ TEST_F(Bench, EveryStageOnEveryBackendBesideItsAnchorsWithTheMachineRecord) {
   const std::vector<std::pair<std::string, std::vector<std::string>>> stages{
       {"enhance", {""}}, {"gmm", {"grey", "colour"}}, {"detect", {"grey", "colour"}}, {"track", {"grey"}},
       {"xcorr", {"depthwise_256ch_5x5", "upchannel_2k_256ch_4x4", "upchannel_4k_256ch_4x4", "siam_tracker_12ch_30x16x16"}},
-      {"pipeline", {"enhance+detect", "enhance+track"}}};
+      {"pipeline", {"enhance+detect", "enhance+track"}}, {"stereo", {"64d", "128d"}}};
   const std::map<std::string, std::vector<std::string>> anchors{
       {"enhance", {"opencv_gaussianblur_msrcr"}},
       {"gmm", {"opencv_bgsegm_mog", "opencv_mog2"}},
       {"detect", {"opencv_bgsegm_mog", "opencv_mog2"}},
       {"track", {"opencv_mil", "opencv_kcf", "opencv_csrt"}},
       {"xcorr", {"opencv_matchtemplate", "opencv_filter2d"}},
-      {"pipeline", {"opencv_pipeline"}}};
+      {"pipeline", {"opencv_pipeline"}},
+      {"stereo", {"opencv_sgbm_3way", "opencv_sgbm", "opencv_sgbm_hh4", "opencv_bm"}}};
   auto find = [&](const std::string& stage, const std::string& variant, const std::string& impl) -> const json* {
     for (const auto& row : j.at("results"))
       if (row.at("stage") == stage && row.at("variant") == variant && row.at("impl") == impl) return &row;
@@ -125,7 +126,7 @@ TEST_F(Bench, EveryStageOnEveryBackendBesideItsAnchorsWithTheMachineRecord) {
       for (const auto& impl : impls) {
         const json* row = find(stage, variant, impl);
         ASSERT_TRUE(row) << "no row " << stage << " " << variant << " " << impl;
-        if (stage != "xcorr") {  // xcorr's shapes are fixed: its rows carry the search map's size
+        if (stage != "xcorr" && stage != "stereo") {  // fixed shapes: xcorr's rows carry the search map's size, stereo's its pair's
           EXPECT_EQ(row->at("width"), 160);
           EXPECT_EQ(row->at("height"), 120);
         }
@@ -154,7 +155,7 @@ TEST_F(Bench, EveryStageOnEveryBackendBesideItsAnchorsWithTheMachineRecord) {
         }
       }
     }
-  EXPECT_EQ(j.at("targets").size(), 11u);  // bench/targets.cpp
+  EXPECT_EQ(j.at("targets").size(), 13u);  // bench/targets.cpp
   for (const auto& t : j.at("targets")) EXPECT_TRUE(t.at("met").is_null()) << "no target is at 160x120";
   EXPECT_TRUE(j.at("setup").empty());
 

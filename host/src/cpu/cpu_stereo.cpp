@@ -29,7 +29,7 @@ constexpr std::uint16_t kPathPad = 0x7fff;
 
 #if defined(AQV_SGM_X86)
 #pragma GCC push_options
-#pragma GCC target("avx512f,avx512bw,avx512vl,popcnt")
+#pragma GCC target("avx512f,avx512bw,avx512vl,avx512vpopcntdq,popcnt")
 #define AQV_SGM_NS avx512
 #include "cpu_stereo_kernels.inc"
 #undef AQV_SGM_NS
@@ -52,22 +52,26 @@ namespace {
 struct SgmKernels {
   void (*census_row)(const std::uint8_t* const*, int, std::uint64_t*);
   void (*cost_row)(const std::uint64_t*, const std::uint64_t*, int, int, int, std::uint8_t, std::uint8_t*);
-  std::uint16_t (*path_step)(const std::uint16_t*, std::uint16_t, const std::uint8_t*, int, std::uint16_t, std::uint16_t,
-                             std::uint16_t*, std::uint16_t*);
+  using PathSteps = void (*)(const std::uint16_t* const*, const std::uint16_t*, const std::uint8_t*, int, std::uint16_t,
+                             const std::uint16_t*, std::uint16_t* const*, std::uint16_t*, std::uint16_t*);
+  PathSteps path_steps[2][2];  // [paths == 8][fresh]
   void (*add_rows)(const std::uint16_t*, const std::uint16_t*, std::size_t, std::uint16_t*);
-  int (*winner)(const std::uint16_t*, int);
-  bool (*ambiguous)(const std::uint16_t*, int, int, int);
+  int (*winner)(const std::uint16_t*, int, int, bool&);
   void (*right_winners)(const std::uint16_t*, int, int, int, std::uint16_t*, std::uint16_t*);
 };
 
 #define AQV_SGM_KERNELS(ns) \
-  SgmKernels { ns::census_row, ns::cost_row, ns::path_step, ns::add_rows, ns::winner, ns::ambiguous, ns::right_winners }
+  SgmKernels {                                                                                                          \
+    ns::census_row, ns::cost_row,                                                                                       \
+        {{ns::path_steps<2, false>, ns::path_steps<2, true>}, {ns::path_steps<4, false>, ns::path_steps<4, true>}},   \
+        ns::add_rows, ns::winner, ns::right_winners                                                      \
+  }
 
 SgmKernels pick_kernels() {
 #if defined(AQV_SGM_X86)
   __builtin_cpu_init();
   if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl") &&
-      __builtin_cpu_supports("popcnt"))
+      __builtin_cpu_supports("avx512vpopcntdq") && __builtin_cpu_supports("popcnt"))
     return AQV_SGM_KERNELS(avx512);
   if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt")) return AQV_SGM_KERNELS(avx2);
 #endif
@@ -100,9 +104,13 @@ class SgmRunner {
     run_tasks(arena, 2, [&](int side) { census(k, side == 0 ? left : right, census_[side].data()); });
     const int cost_tasks = std::min(h_, 4 * arena.threads());
     run_tasks(arena, cost_tasks, [&](int task) {
-      for (int y = h_ * task / cost_tasks; y < h_ * (task + 1) / cost_tasks; ++y)
-        k.cost_row(&census_[0][std::size_t(y) * std::size_t(w_)], &census_[1][std::size_t(y) * std::size_t(w_)], w_,
-                   p_.min_disparity, nd_, std::uint8_t(p_.outside_cost), &costs_[cell(0, y)]);
+      std::vector<std::uint64_t> reversed(static_cast<std::size_t>(w_));
+      for (int y = h_ * task / cost_tasks; y < h_ * (task + 1) / cost_tasks; ++y) {
+        const std::uint64_t* right_row = &census_[1][std::size_t(y) * std::size_t(w_)];
+        std::reverse_copy(right_row, right_row + w_, reversed.begin());
+        k.cost_row(&census_[0][std::size_t(y) * std::size_t(w_)], reversed.data(), w_, p_.min_disparity, nd_,
+                   std::uint8_t(p_.outside_cost), &costs_[cell(0, y)]);
+      }
     });
     const bool two_volumes = !sums_[1].empty();
     if (two_volumes) {
@@ -138,50 +146,53 @@ class SgmRunner {
     }
   }
 
-  // One sweep's four paths (two with paths = 4): `forward` runs rows down and columns right. The path
-  // costs of the previous row live in one buffer per vertical/diagonal path, the previous pixel's in one
-  // vector for the horizontal path; an out-of-image neighbour is the zero vector. `fresh`: the sums start
-  // at zero here (else this sweep adds to what is there).
+  // One sweep's four paths (two with paths = 4): `forward` runs rows down and columns right. Path k = 0
+  // is horizontal (its previous pixel's costs in one vector), k = 1 vertical, k = 2, 3 the diagonals
+  // (sx, sy) and (-sx, sy), each with the previous row's costs in a buffer; an out-of-image neighbour is
+  // the zero vector. `fresh`: this sweep writes the sums (else it adds to what is there).
   void sweep(const SgmKernels& k, ConstImageView grey, bool forward, std::uint16_t* sums, bool fresh) const {
     const int sx = forward ? 1 : -1, sy = forward ? 1 : -1, stride = nd_ + 2;
-    const int vertical_paths = p_.paths == 8 ? 3 : 1;  // (0, sy), then (sx, sy) and (-sx, sy)
-    const int qdx[3] = {0, sx, -sx};
-    std::vector<std::uint16_t> rows[2][3], mins[2][3];
+    const int paths = p_.paths == 8 ? 4 : 2;
+    const int qdx[4] = {sx, 0, sx, -sx};  // q = (x - qdx, y - sy) for the paths k >= 1; (x - sx, y) for k = 0
+    std::vector<std::uint16_t> rows[2][4], mins[2][4];
     for (int b = 0; b < 2; ++b)
-      for (int v = 0; v < vertical_paths; ++v) {
+      for (int v = 1; v < paths; ++v) {
         rows[b][v].assign(std::size_t(w_) * std::size_t(stride), kPathPad);
         mins[b][v].assign(std::size_t(w_), 0);
       }
     std::vector<std::uint16_t> zero(std::size_t(stride), 0), horizontal[2];
     zero.front() = zero.back() = kPathPad;
     horizontal[0] = horizontal[1] = zero;
+    const SgmKernels::PathSteps step = k.path_steps[paths == 4][fresh];
     const std::uint16_t p1 = std::uint16_t(p_.p1);
     const int y_first = forward ? 0 : h_ - 1, x_first = forward ? 0 : w_ - 1;
+    const std::uint16_t* prev[4];
+    std::uint16_t* out[4];
+    std::uint16_t prev_min[4], p2[4], least[4];
     for (int n = 0; n < h_; ++n) {
       const int y = y_first + sy * n;
-      const int cur = n & 1, prev = cur ^ 1;
+      const int cur = n & 1, before = cur ^ 1;
       const std::uint8_t* g = grey.row(y);
       const std::uint8_t* g_prev = n > 0 ? grey.row(y - sy) : nullptr;
       std::uint16_t* s_row = sums + cell(0, y);
-      if (fresh) std::memset(s_row, 0, std::size_t(w_) * std::size_t(nd_) * sizeof(std::uint16_t));
       std::uint16_t h_min = 0;
       for (int m = 0; m < w_; ++m) {
         const int x = x_first + sx * m;
-        const std::uint8_t* c = &costs_[cell(x, y)];
-        std::uint16_t* s = s_row + std::size_t(x) * std::size_t(nd_);
-        // Horizontal: the previous pixel of this row, or the zero vector at the row's start.
-        const std::uint16_t* hq = m > 0 ? horizontal[(m - 1) & 1].data() + 1 : zero.data() + 1;
-        const std::uint16_t hq_min = m > 0 ? h_min : 0;
-        h_min = k.path_step(hq, hq_min, c, nd_, p1, penalty(g[x], m > 0 ? g[x - sx] : g[x]), horizontal[m & 1].data() + 1, s);
-        for (int v = 0; v < vertical_paths; ++v) {
+        prev[0] = m > 0 ? horizontal[(m - 1) & 1].data() + 1 : zero.data() + 1;
+        prev_min[0] = m > 0 ? h_min : 0;
+        p2[0] = penalty(g[x], m > 0 ? g[x - sx] : g[x]);
+        out[0] = horizontal[m & 1].data() + 1;
+        for (int v = 1; v < paths; ++v) {
           const int qx = x - qdx[v];
           const bool inside = n > 0 && qx >= 0 && qx < w_;
-          const std::uint16_t* q = inside ? &rows[prev][v][std::size_t(qx) * std::size_t(stride) + 1] : zero.data() + 1;
-          const std::uint16_t q_min = inside ? mins[prev][v][std::size_t(qx)] : 0;
-          const std::uint16_t p2 = penalty(g[x], inside ? g_prev[qx] : g[x]);
-          mins[cur][v][std::size_t(x)] =
-              k.path_step(q, q_min, c, nd_, p1, p2, &rows[cur][v][std::size_t(x) * std::size_t(stride) + 1], s);
+          prev[v] = inside ? &rows[before][v][std::size_t(qx) * std::size_t(stride) + 1] : zero.data() + 1;
+          prev_min[v] = inside ? mins[before][v][std::size_t(qx)] : 0;
+          p2[v] = penalty(g[x], inside ? g_prev[qx] : g[x]);
+          out[v] = &rows[cur][v][std::size_t(x) * std::size_t(stride) + 1];
         }
+        step(prev, prev_min, &costs_[cell(x, y)], nd_, p1, p2, out, s_row + std::size_t(x) * std::size_t(nd_), least);
+        h_min = least[0];
+        for (int v = 1; v < paths; ++v) mins[cur][v][std::size_t(x)] = least[v];
       }
     }
   }
@@ -211,8 +222,9 @@ class SgmRunner {
     auto* out = reinterpret_cast<std::int16_t*>(disparity.row(y));
     for (int x = 0; x < w_; ++x) {
       const std::uint16_t* s = row + std::size_t(x) * std::size_t(nd_);
-      const int best = k.winner(s, nd_);
-      bool valid = p_.uniqueness == 0 || !k.ambiguous(s, nd_, best, p_.uniqueness);
+      bool ambiguous = false;
+      const int best = k.winner(s, nd_, p_.uniqueness, ambiguous);
+      bool valid = !ambiguous;
       if (valid && p_.lr_max_diff >= 0) {
         const int xr = x - (md + best);
         if (xr >= 0 && std::abs(best - int(scratch.right_d[std::size_t(xr)])) > p_.lr_max_diff) valid = false;

@@ -21,55 +21,101 @@ inline void census_row(const std::uint8_t* const* rows, int w, std::uint64_t* ou
 }
 
 // Costs of one row, [x][d]: the census distance to the right pixel x - (md + d), or `outside`.
-inline void cost_row(const std::uint64_t* left, const std::uint64_t* right, int w, int md, int nd, std::uint8_t outside,
+// `reversed` is the right row's census back to front (reversed[i] = right[w - 1 - i]), so that the d
+// loop reads forwards and vectorises (population count in 64-bit lanes).
+inline void cost_row(const std::uint64_t* left, const std::uint64_t* reversed, int w, int md, int nd, std::uint8_t outside,
                      std::uint8_t* out) {
   for (int x = 0; x < w; ++x) {
-    std::uint8_t* c = out + std::size_t(x) * std::size_t(nd);
+    std::uint8_t* __restrict c = out + std::size_t(x) * std::size_t(nd);
     const std::uint64_t l = left[x];
     const int inside = std::min(nd, std::max(0, x - md + 1));  // disparities whose right pixel exists
-    const std::uint64_t* r = right + (x - md);
-    for (int d = 0; d < inside; ++d) c[d] = std::uint8_t(__builtin_popcountll(l ^ r[-d]));
+    const std::uint64_t* __restrict r = reversed + (w - 1 - x + md);  // r[d] = right[x - md - d]
+    for (int d = 0; d < inside; ++d) c[d] = std::uint8_t(__builtin_popcountll(l ^ r[d]));
     for (int d = inside; d < nd; ++d) c[d] = outside;
   }
 }
 
-// One step of one path: out = C + min(prev, prev(d -+ 1) + P1, m + P2) - m, sum += out; returns the
-// minimum of out. `prev` has one pad on each side holding kPathPad, so the d - 1 / d + 1 neighbours of
-// the ends never win; a path's first pixel reads the zero vector, which makes out = C.
-inline std::uint16_t path_step(const std::uint16_t* prev, std::uint16_t prev_min, const std::uint8_t* cost, int nd,
-                               std::uint16_t p1, std::uint16_t p2, std::uint16_t* out, std::uint16_t* sum) {
-  const std::uint16_t jump = std::uint16_t(prev_min + p2);
-  std::uint16_t least = 0xffff;
+// One step of N paths at one pixel (N = 4: a sweep's horizontal, vertical and two diagonal paths; N = 2:
+// horizontal and vertical): out_k = C + min(prev_k, prev_k(d -+ 1) + P1, m_k + P2_k) - m_k, and the
+// pixel's sum gets every out_k (kFresh: the sum is written, not added to); least_k = min over d of out_k.
+// Each prev_k has one pad on each side holding kPathPad, so the d - 1 / d + 1 neighbours of the ends
+// never win; a path's first pixel reads the zero vector, which makes out = C. One loop for all N paths
+// loads the costs and the sums once per pixel instead of once per path.
+template <int N, bool kFresh>
+inline void path_steps(const std::uint16_t* const* prev, const std::uint16_t* prev_min, const std::uint8_t* __restrict cost, int nd,
+                       std::uint16_t p1, const std::uint16_t* p2, std::uint16_t* const* out, std::uint16_t* __restrict sum,
+                       std::uint16_t* least) {
+  static_assert(N == 2 || N == 4);
+  const std::uint16_t* __restrict q0 = prev[0];
+  const std::uint16_t* __restrict q1 = prev[1];
+  const std::uint16_t* __restrict q2 = prev[N == 4 ? 2 : 0];
+  const std::uint16_t* __restrict q3 = prev[N == 4 ? 3 : 0];
+  std::uint16_t* __restrict o0 = out[0];
+  std::uint16_t* __restrict o1 = out[1];
+  std::uint16_t* __restrict o2 = out[N == 4 ? 2 : 0];
+  std::uint16_t* __restrict o3 = out[N == 4 ? 3 : 0];
+  const std::uint16_t m0 = prev_min[0], m1 = prev_min[1], m2 = N == 4 ? prev_min[2] : 0, m3 = N == 4 ? prev_min[3] : 0;
+  const std::uint16_t j0 = std::uint16_t(m0 + p2[0]), j1 = std::uint16_t(m1 + p2[1]);
+  const std::uint16_t j2 = N == 4 ? std::uint16_t(m2 + p2[2]) : 0, j3 = N == 4 ? std::uint16_t(m3 + p2[3]) : 0;
+  std::uint16_t l0 = 0xffff, l1 = 0xffff, l2 = 0xffff, l3 = 0xffff;
+  // The buffers never overlap (the sweep's rows, vectors and volumes are separate); without this GCC
+  // versions the loop on run-time overlap checks and ran the scalar copy here (measured: 4x slower).
+#pragma GCC ivdep
   for (int d = 0; d < nd; ++d) {
-    const std::uint16_t side = std::uint16_t(std::min(prev[d - 1], prev[d + 1]) + p1);
-    const std::uint16_t best = std::min(std::min(prev[d], side), jump);
-    const std::uint16_t v = std::uint16_t(cost[d] + best - prev_min);
-    out[d] = v;
-    sum[d] = std::uint16_t(sum[d] + v);
-    least = std::min(least, v);
+    const std::uint16_t c = cost[d];
+    const std::uint16_t v0 = std::uint16_t(c + std::min(std::min(q0[d], std::uint16_t(std::min(q0[d - 1], q0[d + 1]) + p1)), j0) - m0);
+    const std::uint16_t v1 = std::uint16_t(c + std::min(std::min(q1[d], std::uint16_t(std::min(q1[d - 1], q1[d + 1]) + p1)), j1) - m1);
+    o0[d] = v0, o1[d] = v1;
+    l0 = std::min(l0, v0), l1 = std::min(l1, v1);
+    std::uint16_t total = std::uint16_t(v0 + v1);
+    if constexpr (N == 4) {
+      const std::uint16_t v2 = std::uint16_t(c + std::min(std::min(q2[d], std::uint16_t(std::min(q2[d - 1], q2[d + 1]) + p1)), j2) - m2);
+      const std::uint16_t v3 = std::uint16_t(c + std::min(std::min(q3[d], std::uint16_t(std::min(q3[d - 1], q3[d + 1]) + p1)), j3) - m3);
+      o2[d] = v2, o3[d] = v3;
+      l2 = std::min(l2, v2), l3 = std::min(l3, v3);
+      total = std::uint16_t(total + v2 + v3);
+    }
+    sum[d] = kFresh ? total : std::uint16_t(sum[d] + total);
   }
-  return least;
+  least[0] = l0, least[1] = l1;
+  if constexpr (N == 4) least[2] = l2, least[3] = l3;
 }
+// Instantiated here, inside the includer's `#pragma GCC target` region: an instantiation made later,
+// where the table takes their addresses, would be compiled for the baseline target.
+#define AQV_SGM_INSTANTIATE(N, F)                                                                                       \
+  template void path_steps<N, F>(const std::uint16_t* const*, const std::uint16_t*, const std::uint8_t* __restrict, int, \
+                                 std::uint16_t, const std::uint16_t*, std::uint16_t* const*, std::uint16_t* __restrict,  \
+                                 std::uint16_t*);
+AQV_SGM_INSTANTIATE(2, false)
+AQV_SGM_INSTANTIATE(2, true)
+AQV_SGM_INSTANTIATE(4, false)
+AQV_SGM_INSTANTIATE(4, true)
+#undef AQV_SGM_INSTANTIATE
 
 // sum = a + b over n values.
 inline void add_rows(const std::uint16_t* a, const std::uint16_t* b, std::size_t n, std::uint16_t* sum) {
   for (std::size_t i = 0; i < n; ++i) sum[i] = std::uint16_t(a[i] + b[i]);
 }
 
-// The winner of one pixel's costs: the smallest cost, the smallest d on ties -- one min over
-// (cost << 8 | d) packed in 32 bits.
-inline int winner(const std::uint16_t* s, int nd) {
-  std::uint32_t best = 0xffffffffu;
-  for (int d = 0; d < nd; ++d) best = std::min(best, (std::uint32_t(s[d]) << 8) | std::uint32_t(d));
-  return int(best & 0xffu);
-}
-
-// Whether some d with |d - best| > 1 has s[d] * (100 - u) < s[best] * 100.
-inline bool ambiguous(const std::uint16_t* s, int nd, int best, int uniqueness) {
-  const std::uint32_t bound = std::uint32_t(s[best]) * 100u, scale = std::uint32_t(100 - uniqueness);
-  int found = 0;
-  for (int d = 0; d < nd; ++d) found |= int((d < best - 1 || d > best + 1) & (std::uint32_t(s[d]) * scale < bound));
-  return found != 0;
+// The winner of one pixel's costs, the smallest d on ties, and whether some d with |d - best| > 1 has
+// s[d] * (100 - u) < s[best] * 100 (uniqueness u > 0), i.e. s[d] < t with t = ceil(100 s[best] /
+// (100 - u)) clamped to 0xffff (every sum is below it: at most 8 * 8062). Fixed-length loops in 16-bit
+// lanes: the minimum, the first index holding it, then the minimum away from it.
+inline int winner(const std::uint16_t* __restrict s, int nd, int uniqueness, bool& ambiguous) {
+  std::uint16_t least = 0xffff;
+  for (int d = 0; d < nd; ++d) least = std::min(least, s[d]);
+  std::uint16_t first = 0xffff;
+  for (int d = 0; d < nd; ++d) first = std::min(first, s[d] == least ? std::uint16_t(d) : std::uint16_t(0xffff));
+  ambiguous = false;
+  if (uniqueness > 0) {
+    const int best = first;
+    std::uint16_t far = 0xffff;
+    for (int d = 0; d < nd; ++d) far = std::min(far, (d < best - 1 || d > best + 1) ? s[d] : std::uint16_t(0xffff));
+    const std::uint32_t scale = std::uint32_t(100 - uniqueness);
+    const std::uint32_t t = std::min<std::uint32_t>((std::uint32_t(least) * 100u + scale - 1) / scale, 0xffffu);
+    ambiguous = far < t;
+  }
+  return first;
 }
 
 // The right image's winners on one row: for each right pixel xr, the d minimising S((xr + md + d), d),
