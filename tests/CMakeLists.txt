@@ -68,6 +68,10 @@ target_link_libraries(cli_test PRIVATE nlohmann_json::nlohmann_json ${AQUAVIS_OP
 # Its one video test needs videoio; without it, the test that a video is a clear error instead.
 set_source_files_properties(cli/cli_test.cpp PROPERTIES COMPILE_DEFINITIONS "AQUAVIS_HAS_VIDEOIO=${AQUAVIS_HAS_VIDEOIO}")
 add_dependencies(cli_test aquavis_cli)
+aquavis_test(stereo_cli_test cli cli/stereo_cli_test.cpp)
+target_compile_definitions(stereo_cli_test PRIVATE AQUAVIS_EXE="$<TARGET_FILE:aquavis_cli>")
+target_link_libraries(stereo_cli_test PRIVATE nlohmann_json::nlohmann_json)
+add_dependencies(stereo_cli_test aquavis_cli)
 if(AQUAVIS_WITH_VIDEOIO)  # `aquavis run` on videos, cameras and streams
   aquavis_test(run_test cli cli/run_test.cpp)
   target_compile_definitions(run_test PRIVATE AQUAVIS_EXE="$<TARGET_FILE:aquavis_cli>")

@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
   cli::add_enhance_command(app);
   cli::add_detect_command(app);
   cli::add_track_command(app);
+  cli::add_stereo_command(app);
   cli::add_eval_command(app);
   cli::add_run_command(app);
   cli::add_config_command(app);
