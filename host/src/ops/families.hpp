@@ -5,10 +5,12 @@
 #include "aquavis/ops/background_model.hpp"
 #include "aquavis/ops/conv2d.hpp"
 #include "aquavis/ops/cross_correlation.hpp"
+#include "aquavis/ops/debayer.hpp"
 #include "aquavis/ops/downscale.hpp"
 #include "aquavis/ops/fct_scorer.hpp"
 #include "aquavis/ops/mask_regions.hpp"
 #include "aquavis/ops/msrcr.hpp"
+#include "aquavis/ops/remap.hpp"
 #include "aquavis/ops/siam_features.hpp"
 #include "aquavis/ops/squeeze_excite.hpp"
 
@@ -21,7 +23,9 @@
   X(CrossCorrelation)          \
   X(SiamFeatures)              \
   X(Conv2d)                    \
-  X(SqueezeExcite)
+  X(SqueezeExcite)             \
+  X(Remap)                     \
+  X(Debayer)
 
 // Inside a backend's namespace: declares `std::unique_ptr<Op> make(DeviceType&, const Op::Spec&)` for
 // every family, and defines `const OpTable& op_table()` whose makers cast the Device to DeviceType.
