@@ -4,6 +4,7 @@
 #   AQUAVIS_HAS_VULKAN / _OPENCL / _VIDEOIO / _DNN  1 or 0, the values of the compile definitions of the
 #                                                   same names (used by the few files that guard a part)
 #   AQUAVIS_OPENCV_IMAGE     OpenCV core, imgproc, imgcodecs: what the library needs in every build
+#   AQUAVIS_OPENCV_CALIB3D   OpenCV calib3d: stereo calibration and the rectification maps (host/src/stereo)
 #   AQUAVIS_OPENCV_ANCHORS   OpenCV video, bgsegm, tracking: the CLI's and the bench's anchors (MOG, KCF, ...)
 #   AQUAVIS_OPENCV_VIDEOIO / AQUAVIS_OPENCV_DNN  opencv_videoio / opencv_dnn, or empty when the part is OFF
 include(FeatureSummary)
@@ -44,9 +45,10 @@ endif()
 if(AQUAVIS_WITH_DNN)
   list(APPEND AQUAVIS_OPENCV_OPTION_COMPONENTS dnn)
 endif()
-find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs video bgsegm tracking
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d video bgsegm tracking
              OPTIONAL_COMPONENTS ${AQUAVIS_OPENCV_OPTION_COMPONENTS})
 set(AQUAVIS_OPENCV_IMAGE opencv_core opencv_imgproc opencv_imgcodecs)
+set(AQUAVIS_OPENCV_CALIB3D opencv_calib3d)  # Debian 12: libopencv-calib3d-dev (part of libopencv-dev)
 set(AQUAVIS_OPENCV_ANCHORS opencv_video opencv_bgsegm opencv_tracking)
 set(AQUAVIS_OPENCV_VIDEOIO)
 set(AQUAVIS_OPENCV_DNN)

@@ -2,7 +2,8 @@
 # and targets"):
 #   aquavis::device    the device layer: registry, ops, the CPU backend and the Vulkan / OpenCL backends
 #                      that are built (AQUAVIS_WITH_*), with their embedded kernels (aquavis::kernels)
-#   aquavis::pipeline  what runs on a device: detector, enhancer, pipeline, guidance, config, trackers
+#   aquavis::pipeline  what runs on a device: detector, enhancer, pipeline, guidance, config, trackers,
+#                      stereo (rig files, calibration, rectification)
 #   aquavis::io        files, videos, cameras and streams; CDnet / OTB scoring; the synthetic scene
 #   aquavis::aquavis   all of them: the one target embedders and the command link
 # Sources are globbed per folder (CONFIGURE_DEPENDS): a new file in a folder needs no CMake edit. The
@@ -42,13 +43,13 @@ set_source_files_properties(src/cpu/cpu_msrcr.cpp PROPERTIES COMPILE_OPTIONS "-O
 # --- aquavis::pipeline -----------------------------------------------------------------------------
 set(AQUAVIS_PIPELINE_CORE src/core/detector.cpp src/core/enhancer.cpp src/core/pipeline.cpp src/core/guidance.cpp
     src/core/config.cpp)
-file(GLOB AQUAVIS_PIPELINE_SOURCES CONFIGURE_DEPENDS src/track/*.cpp)
+file(GLOB AQUAVIS_PIPELINE_SOURCES CONFIGURE_DEPENDS src/track/*.cpp src/stereo/*.cpp)
 add_library(aquavis_pipeline STATIC ${AQUAVIS_PIPELINE_CORE} ${AQUAVIS_PIPELINE_SOURCES})
 add_library(aquavis::pipeline ALIAS aquavis_pipeline)
 target_link_libraries(aquavis_pipeline
   PUBLIC aquavis::device
   PRIVATE aquavis::kernel_constants aquavis::warnings aquavis::numerics Eigen3::Eigen yaml-cpp
-          ${AQUAVIS_OPENCV_IMAGE} ${AQUAVIS_OPENCV_DNN})
+          ${AQUAVIS_OPENCV_IMAGE} ${AQUAVIS_OPENCV_CALIB3D} ${AQUAVIS_OPENCV_DNN})
 set_source_files_properties(src/track/siam_backbone.cpp PROPERTIES COMPILE_DEFINITIONS "AQUAVIS_HAS_DNN=${AQUAVIS_HAS_DNN}")
 # The nano tracker's model (docs/nano.md): the shipped NanoTrack v2 pair, prepared for OpenCV 4.6 at build
 # time (the head's Clip nodes rewritten), copied to the build tree and embedded as bytes with the prepare

@@ -66,6 +66,7 @@ void add_track_command(CLI::App& app);
 void add_eval_detect_command(CLI::App& eval);  // under `eval`
 void add_eval_track_command(CLI::App& eval);   // under `eval`
 void add_scene_command(CLI::App& app);
+void add_calibrate_command(CLI::App& app);
 
 // Parses "5,24,48" into floats; throws CLI::ValidationError naming the option on bad input.
 std::vector<float> parse_float_list(const std::string& text, const char* option);

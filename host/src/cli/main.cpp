@@ -42,6 +42,7 @@ int main(int argc, char** argv) {
   cli::add_config_command(app);
   cli::add_bench_command(app);
   cli::add_scene_command(app);
+  cli::add_calibrate_command(app);
   app.parse_complete_callback([&] { spdlog::set_level(verbose ? spdlog::level::debug : spdlog::level::info); });
   try {
     app.parse(argc, argv);
