@@ -3,7 +3,8 @@
 #   aquavis::device    the device layer: registry, ops, the CPU backend and the Vulkan / OpenCL backends
 #                      that are built (AQUAVIS_WITH_*), with their embedded kernels (aquavis::kernels)
 #   aquavis::pipeline  what runs on a device: detector, enhancer, pipeline, guidance, config, trackers;
-#                      stereo 3-D on the host (point clouds, voxel grid, PLY, altimeter, depth)
+#                      stereo (rig files, calibration, rectification, the matcher's host side, point clouds,
+#                      voxel grid, PLY, altimeter, depth)
 #   aquavis::io        files, videos, cameras and streams; CDnet / OTB scoring; the synthetic scene
 #   aquavis::aquavis   all of them: the one target embedders and the command link
 # Sources are globbed per folder (CONFIGURE_DEPENDS): a new file in a folder needs no CMake edit. The
@@ -49,7 +50,7 @@ add_library(aquavis::pipeline ALIAS aquavis_pipeline)
 target_link_libraries(aquavis_pipeline
   PUBLIC aquavis::device
   PRIVATE aquavis::kernel_constants aquavis::warnings aquavis::numerics Eigen3::Eigen yaml-cpp
-          ${AQUAVIS_OPENCV_IMAGE} ${AQUAVIS_OPENCV_DNN})
+          ${AQUAVIS_OPENCV_IMAGE} ${AQUAVIS_OPENCV_CALIB3D} ${AQUAVIS_OPENCV_DNN})
 set_source_files_properties(src/track/siam_backbone.cpp PROPERTIES COMPILE_DEFINITIONS "AQUAVIS_HAS_DNN=${AQUAVIS_HAS_DNN}")
 # The nano tracker's model (docs/nano.md): the shipped NanoTrack v2 pair, prepared for OpenCV 4.6 at build
 # time (the head's Clip nodes rewritten), copied to the build tree and embedded as bytes with the prepare
