@@ -6,12 +6,15 @@
 
 #include <algorithm>
 #include <chrono>
+#include <tuple>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 
 #include "aquavis/error.hpp"
 #include "aquavis/io.hpp"
 #include "aquavis/point_cloud.hpp"
+#include "aquavis/rectifier.hpp"
+#include "aquavis/stereo_rig.hpp"
 #include "aquavis/stereo_depth.hpp"
 #include "cli_common.hpp"
 #include "key_options.hpp"
@@ -38,7 +41,7 @@ void write_disparity_png(const fs::path& path, const HostImage& disparity) {
 }
 
 struct StereoCommand {
-  std::string left, right, disparity_out, cloud_out, roi_text;
+  std::string left, right, disparity_out, cloud_out, roi_text, rig_file;
   std::vector<std::string> sets;
   std::optional<int> max_disparity, min_disparity;
   double voxel = 0.05;
@@ -74,9 +77,20 @@ struct StereoCommand {
   void run() const {
     const reference::SgmParams p = params();
     const std::optional<Box> region = roi();
-    if (!cloud_out.empty())
+    if (!cloud_out.empty() && rig_file.empty())
       throw Error(ErrorKind::invalid_argument, "--cloud needs the rig's reprojection matrix: give --rig RIG.yaml");
+    if (!(voxel >= 0)) throw Error(ErrorKind::invalid_argument, "--voxel must be >= 0 (0: every point)");
+    const std::optional<StereoRig> rig = rig_file.empty() ? std::nullopt : std::optional<StereoRig>(read_rig(rig_file));
     const bool single = io::is_image_file(left) && io::is_image_file(right);
+    if (!cloud_out.empty()) {
+      if (single) {
+        check_output_folder(cloud_out, "--cloud");
+      } else {
+        std::error_code ec;
+        fs::create_directories(cloud_out, ec);
+        if (ec || !fs::is_directory(cloud_out)) throw Error(ErrorKind::io, "--cloud " + cloud_out + ": cannot make the output folder");
+      }
+    }
     if (single) {
       check_output_folder(disparity_out, "--disparity");
     } else {
@@ -92,6 +106,11 @@ struct StereoCommand {
     spdlog::info("stereo: {} disparities from {}, {} paths, P1 {} P2 {}", p.num_disparities, p.min_disparity, p.paths, p.p1, p.p2);
     StopSignals stop;
     std::unique_ptr<StereoDepth> depth;
+    std::unique_ptr<Rectifier> rectifier;
+    if (rig) {
+      rectifier = std::make_unique<Rectifier>(*dev, *rig);
+      spdlog::info("stereo: rectifying with {} (f {:.1f} px, baseline {:.4g})", rig_file, rectified_focal(*rig), rectified_baseline(*rig));
+    }
     Progress progress(left_source->frame_count(), !quiet);
     int pairs = 0;
     double ms_total = 0, density_total = 0;
@@ -108,6 +127,7 @@ struct StereoCommand {
       if (!depth || depth->width() != l->image.desc.width || depth->height() != l->image.desc.height)
         depth = std::make_unique<StereoDepth>(*dev, l->image.desc.width, l->image.desc.height, p, region);
       const auto t0 = std::chrono::steady_clock::now();
+      if (rectifier) std::tie(l->image, r->image) = rectifier->rectify(l->image.view(), r->image.view());
       const HostImage map = depth->disparity(l->image.view(), r->image.view());
       ms_total += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       std::size_t valid = 0;
@@ -115,6 +135,11 @@ struct StereoCommand {
       density_total += 100.0 * double(valid) / double(map.desc.pixels());
       const fs::path out = single ? fs::path(disparity_out) : fs::path(disparity_out) / (fs::path(l->name).stem().string() + ".png");
       write_disparity_png(out, map);
+      if (!cloud_out.empty()) {
+        std::vector<CloudPoint> points = reproject_to_points(map.view(), l->image.view(), rig->q);
+        if (voxel > 0) points = voxel_downsample(points, voxel);
+        write_ply(single ? fs::path(cloud_out) : fs::path(cloud_out) / (fs::path(l->name).stem().string() + ".ply"), points);
+      }
       ++pairs;
       progress.tick();
     }
@@ -141,7 +166,8 @@ void add_stereo_command(CLI::App& app) {
   cmd->add_option("--max-disparity", state->max_disparity, "largest disparity searched, px (sets stereo.num_disparities = this - min + 1)");
   cmd->add_option("--min-disparity", state->min_disparity, "smallest disparity searched, px (stereo.min_disparity)");
   cmd->add_option("--roi", state->roi_text, "X,Y,W,H: match only this region of the left image (outside: no disparity)");
-  cmd->add_option("--cloud", state->cloud_out, "also write the points (PLY, voxel-reduced); needs --rig");
+  cmd->add_option("--rig", state->rig_file, "a rig file (aquavis calibrate stereo, or OpenCV's YAML/XML): rectify each pair first");
+  cmd->add_option("--cloud", state->cloud_out, "also write the points X, Y, Z, colour (PLY, voxel-reduced): a .ply, or a folder for many pairs; needs --rig");
   cmd->add_option("--voxel", state->voxel, "voxel edge of the cloud's reduction, in the rig's units (0: every point)")->capture_default_str();
   cmd->add_option("--set", state->sets, "KEY=VALUE: a stereo.* configuration key (repeatable)");
   cmd->add_flag("-q,--quiet", state->quiet, "no progress line or summary");
