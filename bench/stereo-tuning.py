@@ -18,14 +18,17 @@ import sys
 import tempfile
 
 # Candidate values per key (the current default first). Ordered so that a tie keeps the earlier value.
+# The first search started from OpenCV-like checks (P1 10, P2 120, no P2 gradient, uniqueness 10,
+# left-right 1, outside cost 31, speckle 100 / 2) and ended on two edges of these lists (P1 20, outside
+# cost 16), which were then widened.
 CANDIDATES = {
-    "stereo.p1": ["10", "6", "8", "12", "16", "20"],
+    "stereo.p1": ["20", "6", "8", "10", "12", "16", "24", "28", "32"],
     "stereo.p2": ["120", "60", "80", "100", "150", "200", "300"],
-    "stereo.p2_gradient": ["0", "8", "16", "32", "64"],
-    "stereo.uniqueness": ["10", "0", "2", "5", "15"],
-    "stereo.lr_max_diff": ["1", "0", "2", "3", "-1"],
-    "stereo.outside_cost": ["31", "16", "24", "40", "62"],
-    "stereo.speckle_size": ["100", "0", "50", "200", "400"],
+    "stereo.p2_gradient": ["32", "0", "8", "16", "64"],
+    "stereo.uniqueness": ["0", "2", "5", "10", "15"],
+    "stereo.lr_max_diff": ["-1", "0", "1", "2", "3"],
+    "stereo.outside_cost": ["16", "0", "4", "8", "12", "24", "31", "40", "62"],
+    "stereo.speckle_size": ["0", "50", "100", "200", "400"],
     "stereo.speckle_range": ["2", "1", "3", "4"],
 }
 
