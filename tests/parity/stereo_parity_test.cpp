@@ -94,6 +94,8 @@ const Case kCases[] = {
     {"one_disparity", 17, 9, 0, 0, with(0, 1, 8, 0, 10, 1, true)},
     {"one_row_and_one_column", 1, 1, 0, 0, with(0, 4, 8, 0, 10, 1, true)},
     {"wide_range_narrow_image", 23, 19, 2, 3, with(0, 40, 8, 4, 10, 1, true)},
+    // The benchmark's size (aquavis bench --stages stereo) with the defaults.
+    {"bench_size_defaults", 450, 375, 20, 12, SgmParams{}},
 };
 
 class StereoParity : public testing::TestWithParam<test::DeviceCase> {
@@ -101,15 +103,8 @@ class StereoParity : public testing::TestWithParam<test::DeviceCase> {
   void TearDown() override { test::expect_no_validation_messages(); }
 };
 
-// While issue 17 brings the family to Vulkan and OpenCL: a visible skip on a backend without it.
-#define AQV_SKIP_WITHOUT_MATCHER(device)                                          \
-  if ((device)->op_table().find<StereoMatcher>() == nullptr) {                    \
-    GTEST_SKIP() << "this backend has no stereo-matcher op yet (issue 17)";       \
-  }
-
 TEST_P(StereoParity, DisparitiesEqualTheReference) {
   AQV_OPEN_DEVICE_OR_SKIP(device, GetParam());
-  AQV_SKIP_WITHOUT_MATCHER(device);
   std::uint32_t seed = 11;
   for (const Case& c : kCases) {
     SCOPED_TRACE(c.name);
@@ -143,7 +138,6 @@ TEST_P(StereoParity, TheMatcherFindsTheDisparityOfATexturedPlane) {
   // Not parity: the output means something. A fronto-parallel plane at disparity 7 (the left edge band
   // aside) must come out at 7 px on nearly every pixel.
   AQV_OPEN_DEVICE_OR_SKIP(device, GetParam());
-  AQV_SKIP_WITHOUT_MATCHER(device);
   const int w = 80, h = 48;
   const Pair pair = make_pair(w, h, 7, 0, 99);
   auto matcher = make_stereo_matcher(*device, w, h, with(0, 16, 8, 0, 10, 1, true));
@@ -169,7 +163,6 @@ TEST_P(StereoParity, TheMatcherFindsTheDisparityOfATexturedPlane) {
 
 TEST_P(StereoParity, BadSpecsAndImagesAreRejected) {
   AQV_OPEN_DEVICE_OR_SKIP(device, GetParam());
-  AQV_SKIP_WITHOUT_MATCHER(device);
   EXPECT_THROW(make_stereo_matcher(*device, 0, 10, SgmParams{}), Error);
   SgmParams bad;
   bad.num_disparities = AQV_STEREO_MAX_DISPARITIES + 1;

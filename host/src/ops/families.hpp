@@ -11,6 +11,7 @@
 #include "aquavis/ops/msrcr.hpp"
 #include "aquavis/ops/siam_features.hpp"
 #include "aquavis/ops/squeeze_excite.hpp"
+#include "aquavis/ops/stereo_matcher.hpp"
 
 #define AQUAVIS_OP_FAMILIES(X) \
   X(Msrcr)                     \
@@ -21,7 +22,8 @@
   X(CrossCorrelation)          \
   X(SiamFeatures)              \
   X(Conv2d)                    \
-  X(SqueezeExcite)
+  X(SqueezeExcite)             \
+  X(StereoMatcher)
 
 // Inside a backend's namespace: declares `std::unique_ptr<Op> make(DeviceType&, const Op::Spec&)` for
 // every family, and defines `const OpTable& op_table()` whose makers cast the Device to DeviceType.

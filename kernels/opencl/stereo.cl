@@ -1,0 +1,206 @@
+/* Semi-global matching on OpenCL C 1.2, bit for bit reference::census_transform ..
+ * reference::select_disparities (reference/stereo_sgm.cpp): integer arithmetic only. Built by
+ * host/src/opencl/cl_stereo.cpp with -cl-std=CL1.2 and
+ *   AQV_SGM_ND  num_disparities, 1 .. AQV_STEREO_MAX_DISPARITIES (constant trip counts, private vectors)
+ * Layouts, for P = width x height pixels:
+ *   census  four planes of P uints: left word 0, left word 1, right word 0, right word 1 (planes, so that
+ *           16 neighbouring right pixels are one vector load)
+ *   costs   [y][x][d] uchar with a per-pixel stride of NDV = ND rounded up to 16 (the bytes past ND are 0)
+ *   sums    [y][x][d] ushort, the same stride (the values past ND are never read)
+ * The path costs and sums run along d in ushort16 vectors: PoCL turns them into SIMD instructions on one
+ * core, while its work-items (path lines, pixels) spread over the cores. */
+#include "stereo_constants.h"
+
+#ifndef AQV_SGM_ND
+#define AQV_SGM_ND 64
+#endif
+#if AQV_SGM_ND < 1 || AQV_SGM_ND > AQV_STEREO_MAX_DISPARITIES
+#error "AQV_SGM_ND out of range"
+#endif
+
+#define ND AQV_SGM_ND
+#define NDV ((ND + 15) / 16 * 16)
+#define CHUNKS (NDV / 16)
+/* A path cost past either end of the disparity axis: never wins the d -+ 1 term (PAD + P1 < 2^16), and
+ * is above every real path cost (<= AQV_CENSUS_BITS + AQV_STEREO_MAX_P2), so it never is the minimum. */
+#define PAD ((ushort)0x7fff)
+#define LANES ((ushort16)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15))
+
+/* One work-item per pixel of either image (the left image's first): the 62 neighbour comparisons of the
+ * 9x7 window, coordinates clamped to the image, into the pixel's two census planes. */
+kernel void stereo_census(global const uchar* restrict left, global const uchar* restrict right, global uint* restrict census,
+                          int w, int h) {
+  const int x = (int)get_global_id(0), y = (int)get_global_id(1), image = (int)get_global_id(2);
+  if (x >= w || y >= h) return;
+  global const uchar* grey = image == 0 ? left : right;
+  const uint centre = grey[y * w + x];
+  uint words[2] = {0u, 0u};
+  int bit = 0;
+  for (int dy = -AQV_CENSUS_HALF_HEIGHT; dy <= AQV_CENSUS_HALF_HEIGHT; ++dy) {
+    global const uchar* row = grey + clamp(y + dy, 0, h - 1) * w;
+    for (int dx = -AQV_CENSUS_HALF_WIDTH; dx <= AQV_CENSUS_HALF_WIDTH; ++dx) {
+      if (dx == 0 && dy == 0) continue;
+      if (row[clamp(x + dx, 0, w - 1)] < centre) words[bit >> 5] |= 1u << (bit & 31);
+      ++bit;
+    }
+  }
+  const size_t pixels = (size_t)w * (size_t)h, p = (size_t)y * (size_t)w + (size_t)x;
+  census[(size_t)(2 * image) * pixels + p] = words[0];
+  census[(size_t)(2 * image + 1) * pixels + p] = words[1];
+}
+
+/* One work-item per left pixel: its NDV costs. A chunk of 16 disparities whose right pixels are all
+ * inside the row is one pair of vector loads of the right planes (x - md - d falls as d rises, so the
+ * lanes are reversed); a chunk at the image's left edge goes one disparity at a time. */
+kernel void stereo_costs(global const uint* restrict census, global uchar* restrict costs, int w, int h, int md,
+                         uint outside_cost) {
+  const int x = (int)get_global_id(0), y = (int)get_global_id(1);
+  if (x >= w || y >= h) return;
+  const size_t pixels = (size_t)w * (size_t)h, p = (size_t)y * (size_t)w + (size_t)x;
+  const uint l0 = census[p], l1 = census[pixels + p];
+  global const uint* r0 = census + 2 * pixels + (size_t)y * (size_t)w;
+  global const uint* r1 = r0 + pixels;
+  global uchar* c = costs + p * NDV;
+  for (int d0 = 0; d0 < NDV; d0 += 16) {
+    const int last = x - md - d0 - 15;  /* the right pixel of lane 15 */
+    if (last >= 0 && d0 + 16 <= ND) {
+      const uint16 rev = (uint16)(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+      const uint16 a = shuffle(vload16(0, r0 + last), rev), b = shuffle(vload16(0, r1 + last), rev);
+      vstore16(convert_uchar16(popcount(a ^ (uint16)l0) + popcount(b ^ (uint16)l1)), 0, c + d0);
+    } else {
+      for (int k = 0; k < 16; ++k) {
+        const int d = d0 + k, xr = x - md - d;
+        uint cost = d < ND ? outside_cost : 0u;
+        if (d < ND && xr >= 0) cost = popcount(l0 ^ r0[xr]) + popcount(l1 ^ r1[xr]);
+        c[d] = (uchar)cost;
+      }
+    }
+  }
+}
+
+ushort hmin16(ushort16 v) {
+  const ushort8 a = min(v.lo, v.hi);
+  const ushort4 b = min(a.lo, a.hi);
+  const ushort2 e = min(b.lo, b.hi);
+  return min(e.x, e.y);
+}
+
+/* The costs along one path direction r = (dx, dy), reference::path_costs, written into the sums (the
+ * first direction, accumulate 0) or added to them: one work-item per path line (a row for horizontal r, a
+ * column for vertical r, and for a diagonal each of the w + h - 1 lines that start on the image's entry
+ * row or column), walking it with the previous pixel's path costs L in private memory. Every pixel is on
+ * one line of a direction, so each sum is touched once per dispatch: no atomics, no barriers. L lives at
+ * [1, ND] of a vector padded with PAD on both sides, so that L(d - 1) and L(d + 1) are plain loads. */
+kernel void stereo_paths(global const uchar* restrict costs, global const uchar* restrict grey, global ushort* restrict sums,
+                         int w, int h, int dx, int dy, uint lines, uint p1, uint p2, uint p2_gradient, uint accumulate) {
+  const uint line = (uint)get_global_id(0);
+  if (line >= lines) return;
+  int x, y;
+  if (dy == 0) {
+    x = dx > 0 ? 0 : w - 1;
+    y = (int)line;
+  } else if (dx == 0) {
+    x = (int)line;
+    y = dy > 0 ? 0 : h - 1;
+  } else if (line < (uint)w) {
+    x = (int)line;
+    y = dy > 0 ? 0 : h - 1;
+  } else {
+    const int j = (int)line - w + 1; /* 1 .. h - 1 along the entry column */
+    x = dx > 0 ? 0 : w - 1;
+    y = dy > 0 ? j : h - 1 - j;
+  }
+  ushort buf_a[NDV + 2], buf_b[NDV + 2];
+  private ushort* cur = buf_a;
+  private ushort* nxt = buf_b;
+  buf_a[0] = buf_b[0] = PAD;
+  buf_a[NDV + 1] = buf_b[NDV + 1] = PAD;
+  const ushort16 phantom_pad = (ushort16)PAD;
+  const short16 phantom = (LANES + (ushort16)(NDV - 16)) >= (ushort16)ND;  /* lanes of the last chunk past ND */
+  size_t p = (size_t)y * (size_t)w + (size_t)x;
+  /* The first pixel: L = C. */
+  ushort16 least = (ushort16)0xffff;
+  for (int k = 0; k < CHUNKS; ++k) {
+    ushort16 v = convert_ushort16(vload16(k, costs + p * NDV));
+    if (k == CHUNKS - 1) v = select(v, phantom_pad, phantom);
+    vstore16(v, 0, cur + 1 + 16 * k);
+    global ushort* s = sums + p * NDV + 16 * k;
+    vstore16(accumulate ? vload16(0, s) + v : v, 0, s);
+    least = min(least, v);
+  }
+  ushort m = hmin16(least);
+  const ushort16 p1v = (ushort16)(ushort)p1;
+  for (;;) {
+    const size_t q = p;
+    x += dx;
+    y += dy;
+    if (x < 0 || x >= w || y < 0 || y >= h) break;
+    p = (size_t)y * (size_t)w + (size_t)x;
+    uint pen = p2;
+    if (p2_gradient > 0u) {
+      const uint step = abs((int)grey[p] - (int)grey[q]);
+      pen = max(p1, p2 * p2_gradient / (p2_gradient + step));
+    }
+    const ushort16 mv = (ushort16)m, jump = (ushort16)(ushort)(m + pen);
+    global const uchar* c = costs + p * NDV;
+    global ushort* s = sums + p * NDV;
+    least = (ushort16)0xffff;
+    for (int k = 0; k < CHUNKS; ++k) {
+      const ushort16 below = vload16(0, cur + 16 * k), here = vload16(0, cur + 16 * k + 1), above = vload16(0, cur + 16 * k + 2);
+      const ushort16 best = min(min(here, min(below, above) + p1v), jump);
+      ushort16 v = convert_ushort16(vload16(k, c)) + best - mv;
+      if (k == CHUNKS - 1) v = select(v, phantom_pad, phantom);
+      vstore16(v, 0, nxt + 16 * k + 1);
+      vstore16(accumulate ? vload16(k, s) + v : v, k, s);
+      least = min(least, v);
+    }
+    m = hmin16(least);
+    private ushort* t = cur;
+    cur = nxt;
+    nxt = t;
+  }
+}
+
+/* One work-item per left pixel: reference::select_disparities step by step. The winners are one min over
+ * (cost << 8 | d) (d < 256), which keeps the smallest d of equal costs; the right pixel's winner reads
+ * the same sums along the diagonal S((xr + md + d), d). */
+kernel void stereo_select(global const ushort* restrict sums, global short* restrict disparity, int w, int h, int md,
+                          uint uniqueness, int lr_max_diff, uint subpixel) {
+  const int x = (int)get_global_id(0), y = (int)get_global_id(1);
+  if (x >= w || y >= h) return;
+  const size_t p = (size_t)y * (size_t)w + (size_t)x;
+  global const ushort* s = sums + p * NDV;
+  uint packed = 0xffffffffu;
+  for (int d = 0; d < ND; ++d) packed = min(packed, ((uint)s[d] << 8) | (uint)d);
+  const int best = (int)(packed & 0xffu);
+  const uint smin = packed >> 8;
+  short result = (short)AQV_STEREO_INVALID;
+  bool valid = true;
+  if (uniqueness > 0u) {
+    const uint bound = smin * 100u, scale = 100u - uniqueness;
+    int found = 0;
+    for (int d = 0; d < ND; ++d) found |= ((d < best - 1) | (d > best + 1)) & ((uint)s[d] * scale < bound);
+    valid = found == 0;
+  }
+  if (valid && lr_max_diff >= 0) {
+    const int xr = x - (md + best);
+    if (xr >= 0) {
+      global const ushort* row = sums + (size_t)y * (size_t)w * NDV;
+      const int count = min(ND, w - xr - md);  /* the d whose left pixel xr + md + d is inside */
+      uint right = 0xffffffffu;
+      for (int d = 0; d < count; ++d) right = min(right, ((uint)row[(size_t)(xr + md + d) * NDV + (size_t)d] << 8) | (uint)d);
+      if ((int)abs(best - (int)(right & 0xffu)) > lr_max_diff) valid = false;
+    }
+  }
+  if (valid) {
+    int offset = 0;
+    if (subpixel && best > 0 && best + 1 < ND) {
+      const int a = s[best - 1], b = s[best + 1];
+      const int e = max(a + b - 2 * (int)smin, 1);
+      /* floor((16 (a - b) + e) / (2 e)) as the reference computes it: a non-negative dividend 32 e larger. */
+      offset = (int)((uint)(16 * (a - b) + e + 32 * e) / (uint)(2 * e)) - 16;
+    }
+    result = (short)(AQV_STEREO_SUBPIXEL_SCALE * (md + best) + offset);
+  }
+  disparity[p] = result;
+}
