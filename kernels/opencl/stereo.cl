@@ -26,13 +26,8 @@
 #define PAD ((ushort)0x7fff)
 #define LANES ((ushort16)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15))
 
-/* One work-item per pixel of either image (the left image's first): the 62 neighbour comparisons of the
- * 9x7 window, coordinates clamped to the image, into the pixel's two census planes. */
-kernel void stereo_census(global const uchar* restrict left, global const uchar* restrict right, global uint* restrict census,
-                          int w, int h) {
-  const int x = (int)get_global_id(0), y = (int)get_global_id(1), image = (int)get_global_id(2);
-  if (x >= w || y >= h) return;
-  global const uchar* grey = image == 0 ? left : right;
+/* The census of pixel (x, y) of `grey`, the 9x7 window clamped to the image, one pixel at a time. */
+uint2 census_at(global const uchar* grey, int x, int y, int w, int h) {
   const uint centre = grey[y * w + x];
   uint words[2] = {0u, 0u};
   int bit = 0;
@@ -44,18 +39,62 @@ kernel void stereo_census(global const uchar* restrict left, global const uchar*
       ++bit;
     }
   }
-  const size_t pixels = (size_t)w * (size_t)h, p = (size_t)y * (size_t)w + (size_t)x;
-  census[(size_t)(2 * image) * pixels + p] = words[0];
-  census[(size_t)(2 * image + 1) * pixels + p] = words[1];
+  return (uint2)(words[0], words[1]);
 }
 
-/* One work-item per left pixel: its NDV costs. A chunk of 16 disparities whose right pixels are all
- * inside the row is one pair of vector loads of the right planes (x - md - d falls as d rises, so the
- * lanes are reversed); a chunk at the image's left edge goes one disparity at a time. */
-kernel void stereo_costs(global const uint* restrict census, global uchar* restrict costs, int w, int h, int md,
-                         uint outside_cost) {
-  const int x = (int)get_global_id(0), y = (int)get_global_id(1);
-  if (x >= w || y >= h) return;
+/* One work-item per 16 pixels of a row of either image (the left image's first): the 62 neighbour
+ * comparisons of the 9x7 window into the pixels' two census planes. Away from the left and right edges
+ * the 16 pixels are one vector per neighbour (rows are clamped either way); at the edges, or in a short
+ * last segment, one pixel at a time. */
+kernel void stereo_census(global const uchar* restrict left, global const uchar* restrict right, global uint* restrict census,
+                          int w, int h) {
+  const int x0 = 16 * (int)get_global_id(0), y = (int)get_global_id(1), image = (int)get_global_id(2);
+  if (x0 >= w || y >= h) return;
+  global const uchar* grey = image == 0 ? left : right;
+  const size_t pixels = (size_t)w * (size_t)h, p = (size_t)y * (size_t)w + (size_t)x0;
+  global uint* word0 = census + (size_t)(2 * image) * pixels + p;
+  global uint* word1 = word0 + pixels;
+  if (x0 >= AQV_CENSUS_HALF_WIDTH && x0 + 16 + AQV_CENSUS_HALF_WIDTH <= w) {
+    const uchar16 centre = vload16(0, grey + (size_t)y * (size_t)w + (size_t)x0);
+    uint16 w0 = (uint16)0u, w1 = (uint16)0u;
+    int bit = 0;
+    for (int dy = -AQV_CENSUS_HALF_HEIGHT; dy <= AQV_CENSUS_HALF_HEIGHT; ++dy) {
+      global const uchar* row = grey + (size_t)clamp(y + dy, 0, h - 1) * (size_t)w + (size_t)x0;
+      for (int dx = -AQV_CENSUS_HALF_WIDTH; dx <= AQV_CENSUS_HALF_WIDTH; ++dx) {
+        if (dx == 0 && dy == 0) continue;
+        const uint16 darker = as_uint16(convert_int16(vload16(0, row + dx) < centre));  /* all ones where set */
+        if (bit < 32) w0 |= darker & (uint16)(1u << bit);
+        else w1 |= darker & (uint16)(1u << (bit - 32));
+        ++bit;
+      }
+    }
+    vstore16(w0, 0, word0);
+    vstore16(w1, 0, word1);
+  } else {
+    for (int k = 0; k < 16 && x0 + k < w; ++k) {
+      const uint2 c = census_at(grey, x0 + k, y, w, h);
+      word0[k] = c.x;
+      word1[k] = c.y;
+    }
+  }
+}
+
+/* popcount(a) + popcount(b) per lane in plain vector arithmetic (PoCL's vector popcount runs lane by
+ * lane): bit counts per byte of each word (at most 8), added (at most 16 per byte), then summed over the
+ * four bytes. */
+uint16 hamming16(uint16 a, uint16 b) {
+  a = a - ((a >> 1) & (uint16)0x55555555u);
+  b = b - ((b >> 1) & (uint16)0x55555555u);
+  a = (a & (uint16)0x33333333u) + ((a >> 2) & (uint16)0x33333333u);
+  b = (b & (uint16)0x33333333u) + ((b >> 2) & (uint16)0x33333333u);
+  const uint16 bytes = ((a + (a >> 4)) & (uint16)0x0f0f0f0fu) + ((b + (b >> 4)) & (uint16)0x0f0f0f0fu);
+  return (bytes * (uint16)0x01010101u) >> 24;
+}
+
+/* The costs of one left pixel: NDV bytes. A chunk of 16 disparities whose right pixels are all inside
+ * the row is one pair of vector loads of the right planes (x - md - d falls as d rises, so the lanes are
+ * reversed); a chunk at the image's left edge goes one disparity at a time. */
+void pixel_costs(global const uint* census, global uchar* costs, int x, int y, int w, int h, int md, uint outside_cost) {
   const size_t pixels = (size_t)w * (size_t)h, p = (size_t)y * (size_t)w + (size_t)x;
   const uint l0 = census[p], l1 = census[pixels + p];
   global const uint* r0 = census + 2 * pixels + (size_t)y * (size_t)w;
@@ -66,7 +105,7 @@ kernel void stereo_costs(global const uint* restrict census, global uchar* restr
     if (last >= 0 && d0 + 16 <= ND) {
       const uint16 rev = (uint16)(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
       const uint16 a = shuffle(vload16(0, r0 + last), rev), b = shuffle(vload16(0, r1 + last), rev);
-      vstore16(convert_uchar16(popcount(a ^ (uint16)l0) + popcount(b ^ (uint16)l1)), 0, c + d0);
+      vstore16(convert_uchar16(hamming16(a ^ (uint16)l0, b ^ (uint16)l1)), 0, c + d0);
     } else {
       for (int k = 0; k < 16; ++k) {
         const int d = d0 + k, xr = x - md - d;
@@ -76,6 +115,16 @@ kernel void stereo_costs(global const uint* restrict census, global uchar* restr
       }
     }
   }
+}
+
+/* One work-item per 16 left pixels of a row: their cost vectors. (A loop over the pixels inside the
+ * work-item keeps the vector code per pixel as written.) */
+kernel void stereo_costs(global const uint* restrict census, global uchar* restrict costs, int w, int h, int md,
+                         uint outside_cost) {
+  const int x0 = 16 * (int)get_global_id(0), y = (int)get_global_id(1);
+  if (x0 >= w || y >= h) return;
+  const int x_end = min(x0 + 16, w);
+  for (int x = x0; x < x_end; ++x) pixel_costs(census, costs, x, y, w, h, md, outside_cost);
 }
 
 ushort hmin16(ushort16 v) {

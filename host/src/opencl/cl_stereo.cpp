@@ -1,7 +1,7 @@
 // Semi-global matching on OpenCL (the stereo-matcher family): kernels/opencl/stereo.cl, built per
 // disparity count. Each enqueue runs, in order:
-//   stereo_census  both images' census planes, one work-item per pixel of either image
-//   stereo_costs   the u8 cost volume, one work-item per left pixel
+//   stereo_census  both images' census planes, one work-item per 16 pixels of a row of either image
+//   stereo_costs   the u8 cost volume, one work-item per 16 left pixels of a row
 //   stereo_paths   once per path direction, one work-item per path line walking it (the first direction
 //                  writes the 16-bit sums, the others add)
 //   stereo_select  winner, uniqueness, left-right check and sub-pixel into the s16 disparity image
@@ -30,7 +30,7 @@ class ClStereoMatcher final : public StereoMatcher {
   ClDevice& device_;
   KernelHandle census_, costs_, paths_, select_;
   MemHandle census_words_, cost_volume_, sums_;
-  std::size_t pixel_local_[2] = {1, 1};
+  std::size_t pixel_local_[2] = {1, 1}, segment_local_[2] = {1, 1};
   std::size_t path_local_ = 1;
 };
 
@@ -57,8 +57,11 @@ ClStereoMatcher::ClStereoMatcher(ClDevice& device, const Spec& spec) : StereoMat
 
   pixel_local_[0] = device.tuning().pixel_local[0];
   pixel_local_[1] = device.tuning().pixel_local[1];
-  fit_work_group(pixel_local_, std::min({device.max_work_group(census_.get()), device.max_work_group(costs_.get()),
-                                         device.max_work_group(select_.get())}));
+  fit_work_group(pixel_local_, device.max_work_group(select_.get()));
+  // Segments of 16 pixels: a row has few, so work-groups of one segment per row on CPU devices.
+  segment_local_[0] = device.info().software ? 1 : 16;
+  segment_local_[1] = device.tuning().pixel_local[1];
+  fit_work_group(segment_local_, std::min(device.max_work_group(census_.get()), device.max_work_group(costs_.get())));
   // A direction has only a few hundred lines: small work-groups on CPU devices keep every core busy.
   path_local_ = std::min<std::size_t>(device.info().software ? 4 : 64, device.max_work_group(paths_.get()));
 }
@@ -78,20 +81,26 @@ void ClStereoMatcher::record(Stream& stream, const DeviceImage& left, const Devi
   const cl_mem census = census_words_.get(), costs = cost_volume_.get(), sums = sums_.get();
   const reference::SgmParams& p = params();
   const cl_int w = input_desc().width, h = input_desc().height, md = p.min_disparity;
-  const std::size_t pixel_global[3] = {round_up(std::size_t(w), pixel_local_[0]), round_up(std::size_t(h), pixel_local_[1]), 2};
-  const std::size_t census_local[3] = {pixel_local_[0], pixel_local_[1], 1};
+  const std::size_t pixel_global[2] = {round_up(std::size_t(w), pixel_local_[0]), round_up(std::size_t(h), pixel_local_[1])};
+  // census and costs: one work-item per 16 pixels of a row (stereo.cl).
+  const std::size_t segments = (std::size_t(w) + 15) / 16;
+  const std::size_t segment_global[3] = {round_up(segments, segment_local_[0]), round_up(std::size_t(h), segment_local_[1]), 2};
+  const std::size_t segment_local[3] = {segment_local_[0], segment_local_[1], 1};
 
   set_args(census_.get(), "stereo_census", l, r, census, w, h);
-  s.dispatch("stereo_census", census_.get(), 3, pixel_global, census_local);
+  s.dispatch("stereo_census", census_.get(), 3, segment_global, segment_local);
   set_args(costs_.get(), "stereo_costs", census, costs, w, h, md, cl_uint(p.outside_cost));
-  s.dispatch("stereo_costs", costs_.get(), 2, pixel_global, pixel_local_);
+  s.dispatch("stereo_costs", costs_.get(), 2, segment_global, segment_local_);
   for (int i = 0; i < p.paths; ++i) {
     const reference::PathDirection dir = reference::path_direction(i);
     const cl_uint lines = cl_uint(dir.dy == 0 ? h : dir.dx == 0 ? w : w + h - 1);
     set_args(paths_.get(), "stereo_paths", costs, l, sums, w, h, cl_int(dir.dx), cl_int(dir.dy), lines, cl_uint(p.p1),
              cl_uint(p.p2), cl_uint(p.p2_gradient), cl_uint(i == 0 ? 0 : 1));
     const std::size_t global = round_up(lines, path_local_);
-    s.dispatch("stereo_paths", paths_.get(), 1, &global, &path_local_);
+    static const char* const names[8] = {"stereo_paths_right", "stereo_paths_left", "stereo_paths_down", "stereo_paths_up",
+                                         "stereo_paths_down_right", "stereo_paths_up_left", "stereo_paths_down_left",
+                                         "stereo_paths_up_right"};
+    s.dispatch(names[i], paths_.get(), 1, &global, &path_local_);
   }
   set_args(select_.get(), "stereo_select", sums, out, w, h, md, cl_uint(p.uniqueness), cl_int(p.lr_max_diff),
            cl_uint(p.subpixel ? 1 : 0));
