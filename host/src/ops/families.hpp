@@ -13,6 +13,7 @@
 #include "aquavis/ops/remap.hpp"
 #include "aquavis/ops/siam_features.hpp"
 #include "aquavis/ops/squeeze_excite.hpp"
+#include "aquavis/ops/stereo_matcher.hpp"
 
 #define AQUAVIS_OP_FAMILIES(X) \
   X(Msrcr)                     \
@@ -25,7 +26,8 @@
   X(Conv2d)                    \
   X(SqueezeExcite)             \
   X(Remap)                     \
-  X(Debayer)
+  X(Debayer)                   \
+  X(StereoMatcher)
 
 // Inside a backend's namespace: declares `std::unique_ptr<Op> make(DeviceType&, const Op::Spec&)` for
 // every family, and defines `const OpTable& op_table()` whose makers cast the Device to DeviceType.
