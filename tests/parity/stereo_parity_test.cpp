@@ -13,6 +13,7 @@
 #include "aquavis/error.hpp"
 #include "aquavis/ops/stereo_matcher.hpp"
 #include "aquavis/reference/stereo_sgm.hpp"
+#include "aquavis/stereo_depth.hpp"
 #include "stereo_constants.h"
 #include "support/backends.hpp"
 
@@ -180,6 +181,34 @@ TEST_P(StereoParity, BadSpecsAndImagesAreRejected) {
   auto out = device->create_image(matcher->output_desc());
   EXPECT_THROW(matcher->enqueue(*stream, *grey, *other, *out), Error);
   EXPECT_THROW(matcher->enqueue(*stream, *grey, *grey, *grey), Error);
+}
+
+TEST_P(StereoParity, RegionOfInterestEqualsTheReferenceOnItsReach) {
+  // StereoDepth with a region: inside, the reference run on the crop that reaches left of the region by
+  // the largest disparity; outside, no disparity.
+  AQV_OPEN_DEVICE_OR_SKIP(device, GetParam());
+  const int w = 80, h = 48, x0 = 30, y0 = 10, rw = 30, rh = 20;
+  const Pair pair = make_pair(w, h, 5, 4, 123);
+  SgmParams p = with(2, 14, 8, 32, 0, -1, true);
+  StereoDepth depth(*device, w, h, p, Box{double(x0), double(y0), double(rw), double(rh)});
+  const HostImage got = depth.disparity(pair.left.view(), pair.right.view());
+  const int reach = p.min_disparity + p.num_disparities - 1, cx0 = x0 - reach, cw = x0 + rw - cx0;
+  Pair crop{HostImage(ImageDesc{cw, rh, 1, PixelFormat::u8}), HostImage(ImageDesc{cw, rh, 1, PixelFormat::u8})};
+  for (int y = 0; y < rh; ++y) {
+    std::memcpy(crop.left.view().row(y), pair.left.view().row(y0 + y) + cx0, std::size_t(cw));
+    std::memcpy(crop.right.view().row(y), pair.right.view().row(y0 + y) + cx0, std::size_t(cw));
+  }
+  const HostImage want = reference_disparity(crop, p);
+  int mismatches = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const auto g = reinterpret_cast<const std::int16_t*>(got.view().row(y))[x];
+      const bool inside = x >= x0 && x < x0 + rw && y >= y0 && y < y0 + rh;
+      const std::int16_t e = inside ? reinterpret_cast<const std::int16_t*>(want.view().row(y - y0))[x - cx0] : std::int16_t(AQV_STEREO_INVALID);
+      mismatches += g != e;
+    }
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_THROW(StereoDepth(*device, w, h, p, Box{100, 0, 10, 10}), Error);  // a region that leaves no pixel
 }
 
 INSTANTIATE_TEST_SUITE_P(Devices, StereoParity, testing::ValuesIn(test::device_cases()), test::case_name);
