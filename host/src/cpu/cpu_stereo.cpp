@@ -29,7 +29,7 @@ constexpr std::uint16_t kPathPad = 0x7fff;
 
 #if defined(AQV_SGM_X86)
 #pragma GCC push_options
-#pragma GCC target("avx512f,avx512bw,avx512vl,avx512vpopcntdq,popcnt")
+#pragma GCC target("avx512f,avx512bw,avx512vl,avx512vpopcntdq,popcnt,prefer-vector-width=512")
 #define AQV_SGM_NS avx512
 #include "cpu_stereo_kernels.inc"
 #undef AQV_SGM_NS

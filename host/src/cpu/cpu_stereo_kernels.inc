@@ -99,13 +99,15 @@ inline void add_rows(const std::uint16_t* a, const std::uint16_t* b, std::size_t
 
 // The winner of one pixel's costs, the smallest d on ties, and whether some d with |d - best| > 1 has
 // s[d] * (100 - u) < s[best] * 100 (uniqueness u > 0), i.e. s[d] < t with t = ceil(100 s[best] /
-// (100 - u)) clamped to 0xffff (every sum is below it: at most 8 * 8062). Fixed-length loops in 16-bit
-// lanes: the minimum, the first index holding it, then the minimum away from it.
+// (100 - u)) clamped to 0xffff (every sum is below it: at most 8 * 8062). Fixed-length loops: the
+// winner, then the minimum away from it.
 inline int winner(const std::uint16_t* __restrict s, int nd, int uniqueness, bool& ambiguous) {
-  std::uint16_t least = 0xffff;
-  for (int d = 0; d < nd; ++d) least = std::min(least, s[d]);
-  std::uint16_t first = 0xffff;
-  for (int d = 0; d < nd; ++d) first = std::min(first, s[d] == least ? std::uint16_t(d) : std::uint16_t(0xffff));
+  // One min over (cost << 8 | d) in 32-bit lanes gives both; GCC does not vectorise the index search
+  // as a second 16-bit pass (the int induction variable narrowed to 16 bits), which cost 14 % of a frame.
+  std::uint32_t packed = 0xffffffffu;
+  for (int d = 0; d < nd; ++d) packed = std::min(packed, (std::uint32_t(s[d]) << 8) | std::uint32_t(d));
+  const int first = int(packed & 0xffu);
+  const std::uint16_t least = std::uint16_t(packed >> 8);
   ambiguous = false;
   if (uniqueness > 0) {
     const int best = first;
