@@ -22,8 +22,8 @@ import tempfile
 # left-right 1, outside cost 31, speckle 100 / 2) and ended on two edges of these lists (P1 20, outside
 # cost 16), which were then widened.
 CANDIDATES = {
-    "stereo.p1": ["20", "6", "8", "10", "12", "16", "24", "28", "32"],
-    "stereo.p2": ["120", "60", "80", "100", "150", "200", "300"],
+    "stereo.p1": ["24", "6", "8", "10", "12", "16", "20", "28", "32"],
+    "stereo.p2": ["150", "60", "80", "100", "120", "200", "300"],
     "stereo.p2_gradient": ["32", "0", "8", "16", "64"],
     "stereo.uniqueness": ["0", "2", "5", "10", "15"],
     "stereo.lr_max_diff": ["-1", "0", "1", "2", "3"],

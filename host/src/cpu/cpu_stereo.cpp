@@ -25,11 +25,21 @@ namespace {
 // enough that pad + P1 fits 16 bits (0x7fff + AQV_STEREO_MAX_P2 < 0x10000).
 constexpr std::uint16_t kPathPad = 0x7fff;
 
+// The disparity axis is padded to whole groups of 32 lanes: the path loop's narrowest type (the u8 costs)
+// makes GCC's vector step 32 disparities, and a count such as 16, 48 or 80 ran its last 16 one by one
+// (measured on a 450x375 pair: 32.7 / 35.6 / 37.8 ms a pair at 16 / 48 / 80 disparities against 16.2 /
+// 15.9 / 20.5 at 32 / 64 / 96). A padding lane's cost is raised by kPadPenalty, so its path costs (>= 0x7000:
+// above any real one, at most 62 + P2, and below 0x7000 + 62 + P2 + P2 < 0x10000) are never a minimum and
+// never win the d +- 1 term of the last real disparity (the real minimum is at most 62, so m + P2 is
+// smaller); their 16-bit sums may wrap and are never read.
+constexpr int kLaneGroup = 32;
+constexpr std::uint16_t kPadPenalty = 0x7000;
+
 }  // namespace
 
 #if defined(AQV_SGM_X86)
 #pragma GCC push_options
-#pragma GCC target("avx512f,avx512bw,avx512vl,avx512vpopcntdq,popcnt,prefer-vector-width=512")
+#pragma GCC target("avx512f,avx512bw,avx512vl,avx512vpopcntdq,popcnt")
 #define AQV_SGM_NS avx512
 #include "cpu_stereo_kernels.inc"
 #undef AQV_SGM_NS
@@ -51,13 +61,13 @@ namespace {
 
 struct SgmKernels {
   void (*census_row)(const std::uint8_t* const*, int, std::uint64_t*);
-  void (*cost_row)(const std::uint64_t*, const std::uint64_t*, int, int, int, std::uint8_t, std::uint8_t*);
+  void (*cost_row)(const std::uint64_t*, const std::uint64_t*, int, int, int, int, std::uint8_t, std::uint8_t*);
   using PathSteps = void (*)(const std::uint16_t* const*, const std::uint16_t*, const std::uint8_t*, int, std::uint16_t,
-                             const std::uint16_t*, std::uint16_t* const*, std::uint16_t*, std::uint16_t*);
+                             const std::uint16_t*, std::uint16_t* const*, std::uint16_t*, std::uint16_t*, const std::uint16_t*);
   PathSteps path_steps[2][2];  // [paths == 8][fresh]
   void (*add_rows)(const std::uint16_t*, const std::uint16_t*, std::size_t, std::uint16_t*);
   int (*winner)(const std::uint16_t*, int, int, bool&);
-  void (*right_winners)(const std::uint16_t*, int, int, int, std::uint16_t*, std::uint16_t*);
+  void (*right_winners)(const std::uint16_t*, int, int, int, int, std::uint16_t*, std::uint16_t*);
 };
 
 #define AQV_SGM_KERNELS(ns) \
@@ -90,13 +100,16 @@ constexpr std::size_t kTwoVolumeCells = std::size_t(1) << 25;
 class SgmRunner {
  public:
   SgmRunner(int width, int height, const reference::SgmParams& params)
-      : w_(width), h_(height), nd_(params.num_disparities), p_(params) {
-    const std::size_t cells = std::size_t(w_) * std::size_t(h_) * std::size_t(nd_);
+      : w_(width), h_(height), nd_(params.num_disparities), lanes_((params.num_disparities + kLaneGroup - 1) / kLaneGroup * kLaneGroup),
+        p_(params) {
+    const std::size_t cells = std::size_t(w_) * std::size_t(h_) * std::size_t(lanes_);
     census_[0].resize(std::size_t(w_) * std::size_t(h_));
     census_[1].resize(std::size_t(w_) * std::size_t(h_));
     costs_.resize(cells);
     sums_[0].resize(cells);
     if (cells <= kTwoVolumeCells) sums_[1].resize(cells);
+    lane_penalty_.assign(std::size_t(lanes_), 0);
+    std::fill(lane_penalty_.begin() + nd_, lane_penalty_.end(), kPadPenalty);
   }
 
   void run(Arena& arena, ConstImageView left, ConstImageView right, ImageView disparity) {
@@ -108,7 +121,7 @@ class SgmRunner {
       for (int y = h_ * task / cost_tasks; y < h_ * (task + 1) / cost_tasks; ++y) {
         const std::uint64_t* right_row = &census_[1][std::size_t(y) * std::size_t(w_)];
         std::reverse_copy(right_row, right_row + w_, reversed.begin());
-        k.cost_row(&census_[0][std::size_t(y) * std::size_t(w_)], reversed.data(), w_, p_.min_disparity, nd_,
+        k.cost_row(&census_[0][std::size_t(y) * std::size_t(w_)], reversed.data(), w_, p_.min_disparity, nd_, lanes_,
                    std::uint8_t(p_.outside_cost), &costs_[cell(0, y)]);
       }
     });
@@ -121,13 +134,13 @@ class SgmRunner {
     }
     const int select_tasks = std::min(h_, 4 * arena.threads());
     run_tasks(arena, select_tasks, [&](int task) {
-      SelectScratch scratch(w_, nd_);
+      SelectScratch scratch(w_, lanes_);
       for (int y = h_ * task / select_tasks; y < h_ * (task + 1) / select_tasks; ++y) select_row(k, y, two_volumes, scratch, disparity);
     });
   }
 
  private:
-  std::size_t cell(int x, int y) const { return (std::size_t(y) * std::size_t(w_) + std::size_t(x)) * std::size_t(nd_); }
+  std::size_t cell(int x, int y) const { return (std::size_t(y) * std::size_t(w_) + std::size_t(x)) * std::size_t(lanes_); }
 
   void census(const SgmKernels& k, ConstImageView grey, std::uint64_t* out) const {
     const int pad = AQV_CENSUS_HALF_WIDTH, rows = 2 * AQV_CENSUS_HALF_HEIGHT + 1;
@@ -151,7 +164,7 @@ class SgmRunner {
   // (sx, sy) and (-sx, sy), each with the previous row's costs in a buffer; an out-of-image neighbour is
   // the zero vector. `fresh`: this sweep writes the sums (else it adds to what is there).
   void sweep(const SgmKernels& k, ConstImageView grey, bool forward, std::uint16_t* sums, bool fresh) const {
-    const int sx = forward ? 1 : -1, sy = forward ? 1 : -1, stride = nd_ + 2;
+    const int sx = forward ? 1 : -1, sy = forward ? 1 : -1, stride = lanes_ + 2;
     const int paths = p_.paths == 8 ? 4 : 2;
     const int qdx[4] = {sx, 0, sx, -sx};  // q = (x - qdx, y - sy) for the paths k >= 1; (x - sx, y) for k = 0
     std::vector<std::uint16_t> rows[2][4], mins[2][4];
@@ -190,7 +203,8 @@ class SgmRunner {
           p2[v] = penalty(g[x], inside ? g_prev[qx] : g[x]);
           out[v] = &rows[cur][v][std::size_t(x) * std::size_t(stride) + 1];
         }
-        step(prev, prev_min, &costs_[cell(x, y)], nd_, p1, p2, out, s_row + std::size_t(x) * std::size_t(nd_), least);
+        step(prev, prev_min, &costs_[cell(x, y)], lanes_, p1, p2, out, s_row + std::size_t(x) * std::size_t(lanes_), least,
+             lane_penalty_.data());
         h_min = least[0];
         for (int v = 1; v < paths; ++v) mins[cur][v][std::size_t(x)] = least[v];
       }
@@ -211,17 +225,17 @@ class SgmRunner {
   };
 
   void select_row(const SgmKernels& k, int y, bool two_volumes, SelectScratch& scratch, ImageView disparity) const {
-    const std::size_t n = std::size_t(w_) * std::size_t(nd_);
+    const std::size_t n = std::size_t(w_) * std::size_t(lanes_);
     const std::uint16_t* row = &sums_[0][cell(0, y)];
     if (two_volumes) {
       k.add_rows(row, &sums_[1][cell(0, y)], n, scratch.sums.data());
       row = scratch.sums.data();
     }
     const int md = p_.min_disparity;
-    if (p_.lr_max_diff >= 0) k.right_winners(row, w_, md, nd_, scratch.right_cost.data(), scratch.right_d.data());
+    if (p_.lr_max_diff >= 0) k.right_winners(row, w_, md, nd_, lanes_, scratch.right_cost.data(), scratch.right_d.data());
     auto* out = reinterpret_cast<std::int16_t*>(disparity.row(y));
     for (int x = 0; x < w_; ++x) {
-      const std::uint16_t* s = row + std::size_t(x) * std::size_t(nd_);
+      const std::uint16_t* s = row + std::size_t(x) * std::size_t(lanes_);
       bool ambiguous = false;
       const int best = k.winner(s, nd_, p_.uniqueness, ambiguous);
       bool valid = !ambiguous;
@@ -244,6 +258,8 @@ class SgmRunner {
   }
 
   int w_, h_, nd_;
+  int lanes_;  // nd_ rounded up to kLaneGroup: the stride of the cost and sum volumes and the path loop's count
+  std::vector<std::uint16_t> lane_penalty_;  // 0 for the real disparities, kPadPenalty for the padding
   reference::SgmParams p_;
   std::vector<std::uint64_t> census_[2];
   std::vector<std::uint8_t> costs_;

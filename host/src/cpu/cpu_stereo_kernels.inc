@@ -23,15 +23,16 @@ inline void census_row(const std::uint8_t* const* rows, int w, std::uint64_t* ou
 // Costs of one row, [x][d]: the census distance to the right pixel x - (md + d), or `outside`.
 // `reversed` is the right row's census back to front (reversed[i] = right[w - 1 - i]), so that the d
 // loop reads forwards and vectorises (population count in 64-bit lanes).
-inline void cost_row(const std::uint64_t* left, const std::uint64_t* reversed, int w, int md, int nd, std::uint8_t outside,
+inline void cost_row(const std::uint64_t* left, const std::uint64_t* reversed, int w, int md, int nd, int lanes, std::uint8_t outside,
                      std::uint8_t* out) {
   for (int x = 0; x < w; ++x) {
-    std::uint8_t* __restrict c = out + std::size_t(x) * std::size_t(nd);
+    std::uint8_t* __restrict c = out + std::size_t(x) * std::size_t(lanes);
     const std::uint64_t l = left[x];
     const int inside = std::min(nd, std::max(0, x - md + 1));  // disparities whose right pixel exists
     const std::uint64_t* __restrict r = reversed + (w - 1 - x + md);  // r[d] = right[x - md - d]
     for (int d = 0; d < inside; ++d) c[d] = std::uint8_t(__builtin_popcountll(l ^ r[d]));
     for (int d = inside; d < nd; ++d) c[d] = outside;
+    for (int d = nd; d < lanes; ++d) c[d] = 0;  // padding: path_steps adds its penalty
   }
 }
 
@@ -44,7 +45,7 @@ inline void cost_row(const std::uint64_t* left, const std::uint64_t* reversed, i
 template <int N, bool kFresh>
 inline void path_steps(const std::uint16_t* const* prev, const std::uint16_t* prev_min, const std::uint8_t* __restrict cost, int nd,
                        std::uint16_t p1, const std::uint16_t* p2, std::uint16_t* const* out, std::uint16_t* __restrict sum,
-                       std::uint16_t* least) {
+                       std::uint16_t* least, const std::uint16_t* __restrict lane_penalty) {
   static_assert(N == 2 || N == 4);
   const std::uint16_t* __restrict q0 = prev[0];
   const std::uint16_t* __restrict q1 = prev[1];
@@ -62,7 +63,7 @@ inline void path_steps(const std::uint16_t* const* prev, const std::uint16_t* pr
   // versions the loop on run-time overlap checks and ran the scalar copy here (measured: 4x slower).
 #pragma GCC ivdep
   for (int d = 0; d < nd; ++d) {
-    const std::uint16_t c = cost[d];
+    const std::uint16_t c = std::uint16_t(cost[d] + lane_penalty[d]);
     const std::uint16_t v0 = std::uint16_t(c + std::min(std::min(q0[d], std::uint16_t(std::min(q0[d - 1], q0[d + 1]) + p1)), j0) - m0);
     const std::uint16_t v1 = std::uint16_t(c + std::min(std::min(q1[d], std::uint16_t(std::min(q1[d - 1], q1[d + 1]) + p1)), j1) - m1);
     o0[d] = v0, o1[d] = v1;
@@ -85,7 +86,7 @@ inline void path_steps(const std::uint16_t* const* prev, const std::uint16_t* pr
 #define AQV_SGM_INSTANTIATE(N, F)                                                                                       \
   template void path_steps<N, F>(const std::uint16_t* const*, const std::uint16_t*, const std::uint8_t* __restrict, int, \
                                  std::uint16_t, const std::uint16_t*, std::uint16_t* const*, std::uint16_t* __restrict,  \
-                                 std::uint16_t*);
+                                 std::uint16_t*, const std::uint16_t* __restrict);
 AQV_SGM_INSTANTIATE(2, false)
 AQV_SGM_INSTANTIATE(2, true)
 AQV_SGM_INSTANTIATE(4, false)
@@ -123,10 +124,10 @@ inline int winner(const std::uint16_t* __restrict s, int nd, int uniqueness, boo
 // The right image's winners on one row: for each right pixel xr, the d minimising S((xr + md + d), d),
 // the smallest d on ties. Visiting x in ascending order meets the d of one xr in ascending order, so a
 // strict comparison keeps the first (smallest) of equal costs.
-inline void right_winners(const std::uint16_t* row, int w, int md, int nd, std::uint16_t* best_cost, std::uint16_t* best_d) {
+inline void right_winners(const std::uint16_t* row, int w, int md, int nd, int lanes, std::uint16_t* best_cost, std::uint16_t* best_d) {
   for (int xr = 0; xr < w; ++xr) best_cost[xr] = 0xffff, best_d[xr] = 0;
   for (int x = md; x < w; ++x) {
-    const std::uint16_t* s = row + std::size_t(x) * std::size_t(nd);
+    const std::uint16_t* s = row + std::size_t(x) * std::size_t(lanes);
     const int count = std::min(nd, x - md + 1);
     const int base = x - md;  // xr for d = 0
     for (int d = 0; d < count; ++d) {

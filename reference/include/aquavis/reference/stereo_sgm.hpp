@@ -13,14 +13,14 @@ namespace aquavis::reference {
 // The defaults were chosen on the tuning split of the shared Middlebury scenes alone (bench/
 // stereo-tuning.py; docs/benchmarks.md, "Stereo: tuning and validation"), where a missing disparity counts
 // as an error: from OpenCV-like checks (P1 10, P2 120, uniqueness 10, left-right 1, speckle 100 / 2:
-// tuning bad-2.0 18.4 %) to these (8.7 %; validation 10.1 % against StereoSGBM 3WAY's 22.1 %). Every pixel
+// tuning bad-2.0 18.4 %) to these (8.5 %; validation 9.8 % against StereoSGBM 3WAY's 22.1 %). Every pixel
 // then gets a disparity; the checks stay one key away for maps that must leave doubtful pixels empty.
 struct SgmParams {
   int min_disparity = 0;     // >= 0: the smallest disparity searched
   int num_disparities = 64;  // 1 .. AQV_STEREO_MAX_DISPARITIES: disparities min .. min + num - 1
   int paths = 8;             // 4 (left/right, up/down) or 8 (and the four diagonals)
-  int p1 = 20;               // penalty of a one-disparity step between neighbours along a path
-  int p2 = 120;              // penalty of a larger step; p1 <= p2 <= AQV_STEREO_MAX_P2
+  int p1 = 24;               // penalty of a one-disparity step between neighbours along a path
+  int p2 = 150;              // penalty of a larger step; p1 <= p2 <= AQV_STEREO_MAX_P2
   // When > 0, P2 shrinks at intensity edges: P2 * g / (g + |I(p) - I(p - r)|) (integer division), never
   // below p1; 0 keeps P2 constant.
   int p2_gradient = 32;
