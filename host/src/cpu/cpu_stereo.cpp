@@ -6,6 +6,7 @@
 // into its own sum volume, so the two run at once on two threads, and the selection adds them per row.
 // The inner loops run along the disparity axis in 16-bit lanes (cpu_stereo_kernels.inc).
 #include <algorithm>
+#include <array>
 #include <cstring>
 #include <vector>
 
@@ -35,6 +36,27 @@ constexpr std::uint16_t kPathPad = 0x7fff;
 constexpr int kLaneGroup = 32;
 constexpr std::uint16_t kPadPenalty = 0x7000;
 
+// One row of one sweep for sweep_row (cpu_stereo_kernels.inc): k = 0 is the horizontal path, k >= 1 the
+// vertical and diagonal ones, whose previous pixel is (x - qdx[k], y - sy) in the previous row's buffer.
+struct RowJob {
+  int w, lanes, stride, sx, x_first;
+  bool first_row;
+  const std::uint8_t* costs;  // this row's [x][lane]
+  std::uint16_t* sums;        // this row's [x][lane]
+  const std::uint8_t* grey;   // this row
+  const std::uint8_t* grey_prev;  // the previous row of the sweep (null on its first)
+  const std::uint16_t* rows_prev[4];  // previous row's path costs [x][stride], k >= 1
+  std::uint16_t* rows_cur[4];
+  const std::uint16_t* mins_prev[4];
+  std::uint16_t* mins_cur[4];
+  int qdx[4];
+  std::uint16_t* horizontal[2];  // two vectors of `stride`, alternating
+  const std::uint16_t* zero;     // the zero vector of `stride`, pads kPathPad
+  const std::uint16_t* lane_penalty;
+  const std::uint16_t* p2_of_step;  // P2 by |intensity step|, 256 entries
+  std::uint16_t p1;
+};
+
 }  // namespace
 
 #if defined(AQV_SGM_X86)
@@ -62,9 +84,8 @@ namespace {
 struct SgmKernels {
   void (*census_row)(const std::uint8_t* const*, int, std::uint64_t*);
   void (*cost_row)(const std::uint64_t*, const std::uint64_t*, int, int, int, int, std::uint8_t, std::uint8_t*);
-  using PathSteps = void (*)(const std::uint16_t* const*, const std::uint16_t*, const std::uint8_t*, int, std::uint16_t,
-                             const std::uint16_t*, std::uint16_t* const*, std::uint16_t*, std::uint16_t*, const std::uint16_t*);
-  PathSteps path_steps[2][2];  // [paths == 8][fresh]
+  using SweepRow = void (*)(const RowJob&);
+  SweepRow sweep_row[2][2];  // [paths == 8][fresh]
   void (*add_rows)(const std::uint16_t*, const std::uint16_t*, std::size_t, std::uint16_t*);
   int (*winner)(const std::uint16_t*, int, int, bool&);
   void (*right_winners)(const std::uint16_t*, int, int, int, int, std::uint16_t*, std::uint16_t*);
@@ -73,7 +94,7 @@ struct SgmKernels {
 #define AQV_SGM_KERNELS(ns) \
   SgmKernels {                                                                                                          \
     ns::census_row, ns::cost_row,                                                                                       \
-        {{ns::path_steps<2, false>, ns::path_steps<2, true>}, {ns::path_steps<4, false>, ns::path_steps<4, true>}},   \
+        {{ns::sweep_row<2, false>, ns::sweep_row<2, true>}, {ns::sweep_row<4, false>, ns::sweep_row<4, true>}},       \
         ns::add_rows, ns::winner, ns::right_winners                                                      \
   }
 
@@ -108,6 +129,9 @@ class SgmRunner {
     costs_.resize(cells);
     sums_[0].resize(cells);
     if (cells <= kTwoVolumeCells) sums_[1].resize(cells);
+    for (int step = 0; step < 256; ++step)
+      p2_of_step_[std::size_t(step)] = std::uint16_t(
+          p_.p2_gradient > 0 ? std::max(p_.p1, p_.p2 * p_.p2_gradient / (p_.p2_gradient + step)) : p_.p2);
     lane_penalty_.assign(std::size_t(lanes_), 0);
     std::fill(lane_penalty_.begin() + nd_, lane_penalty_.end(), kPadPenalty);
   }
@@ -143,18 +167,20 @@ class SgmRunner {
   std::size_t cell(int x, int y) const { return (std::size_t(y) * std::size_t(w_) + std::size_t(x)) * std::size_t(lanes_); }
 
   void census(const SgmKernels& k, ConstImageView grey, std::uint64_t* out) const {
-    const int pad = AQV_CENSUS_HALF_WIDTH, rows = 2 * AQV_CENSUS_HALF_HEIGHT + 1;
-    std::vector<std::uint8_t> padded(std::size_t(rows) * std::size_t(w_ + 2 * pad));
+    // Each row once, padded by replicated edge pixels; the window's rows are then clamped row pointers.
+    const int pad = AQV_CENSUS_HALF_WIDTH, rows = 2 * AQV_CENSUS_HALF_HEIGHT + 1, stride = w_ + 2 * pad;
+    std::vector<std::uint8_t> padded(std::size_t(h_) * std::size_t(stride));
+    for (int y = 0; y < h_; ++y) {
+      const std::uint8_t* src = grey.row(y);
+      std::uint8_t* dst = &padded[std::size_t(y) * std::size_t(stride)];
+      std::memset(dst, src[0], std::size_t(pad));
+      std::memcpy(dst + pad, src, std::size_t(w_));
+      std::memset(dst + pad + w_, src[w_ - 1], std::size_t(pad));
+    }
     const std::uint8_t* row_ptrs[2 * AQV_CENSUS_HALF_HEIGHT + 1];
     for (int y = 0; y < h_; ++y) {
-      for (int i = 0; i < rows; ++i) {
-        const std::uint8_t* src = grey.row(std::clamp(y + i - AQV_CENSUS_HALF_HEIGHT, 0, h_ - 1));
-        std::uint8_t* dst = &padded[std::size_t(i) * std::size_t(w_ + 2 * pad)];
-        std::memset(dst, src[0], std::size_t(pad));
-        std::memcpy(dst + pad, src, std::size_t(w_));
-        std::memset(dst + pad + w_, src[w_ - 1], std::size_t(pad));
-        row_ptrs[i] = dst;
-      }
+      for (int i = 0; i < rows; ++i)
+        row_ptrs[i] = &padded[std::size_t(std::clamp(y + i - AQV_CENSUS_HALF_HEIGHT, 0, h_ - 1)) * std::size_t(stride)];
       k.census_row(row_ptrs, w_, out + std::size_t(y) * std::size_t(w_));
     }
   }
@@ -176,47 +202,30 @@ class SgmRunner {
     std::vector<std::uint16_t> zero(std::size_t(stride), 0), horizontal[2];
     zero.front() = zero.back() = kPathPad;
     horizontal[0] = horizontal[1] = zero;
-    const SgmKernels::PathSteps step = k.path_steps[paths == 4][fresh];
-    const std::uint16_t p1 = std::uint16_t(p_.p1);
-    const int y_first = forward ? 0 : h_ - 1, x_first = forward ? 0 : w_ - 1;
-    const std::uint16_t* prev[4];
-    std::uint16_t* out[4];
-    std::uint16_t prev_min[4], p2[4], least[4];
+    const SgmKernels::SweepRow row_kernel = k.sweep_row[paths == 4][fresh];
+    RowJob job{};
+    job.w = w_, job.lanes = lanes_, job.stride = stride, job.sx = sx, job.x_first = forward ? 0 : w_ - 1;
+    job.zero = zero.data(), job.lane_penalty = lane_penalty_.data(), job.p2_of_step = p2_of_step_.data();
+    job.p1 = std::uint16_t(p_.p1);
+    job.horizontal[0] = horizontal[0].data(), job.horizontal[1] = horizontal[1].data();
+    for (int v = 0; v < 4; ++v) job.qdx[v] = qdx[v];
+    const int y_first = forward ? 0 : h_ - 1;
     for (int n = 0; n < h_; ++n) {
       const int y = y_first + sy * n;
       const int cur = n & 1, before = cur ^ 1;
-      const std::uint8_t* g = grey.row(y);
-      const std::uint8_t* g_prev = n > 0 ? grey.row(y - sy) : nullptr;
-      std::uint16_t* s_row = sums + cell(0, y);
-      std::uint16_t h_min = 0;
-      for (int m = 0; m < w_; ++m) {
-        const int x = x_first + sx * m;
-        prev[0] = m > 0 ? horizontal[(m - 1) & 1].data() + 1 : zero.data() + 1;
-        prev_min[0] = m > 0 ? h_min : 0;
-        p2[0] = penalty(g[x], m > 0 ? g[x - sx] : g[x]);
-        out[0] = horizontal[m & 1].data() + 1;
-        for (int v = 1; v < paths; ++v) {
-          const int qx = x - qdx[v];
-          const bool inside = n > 0 && qx >= 0 && qx < w_;
-          prev[v] = inside ? &rows[before][v][std::size_t(qx) * std::size_t(stride) + 1] : zero.data() + 1;
-          prev_min[v] = inside ? mins[before][v][std::size_t(qx)] : 0;
-          p2[v] = penalty(g[x], inside ? g_prev[qx] : g[x]);
-          out[v] = &rows[cur][v][std::size_t(x) * std::size_t(stride) + 1];
-        }
-        step(prev, prev_min, &costs_[cell(x, y)], lanes_, p1, p2, out, s_row + std::size_t(x) * std::size_t(lanes_), least,
-             lane_penalty_.data());
-        h_min = least[0];
-        for (int v = 1; v < paths; ++v) mins[cur][v][std::size_t(x)] = least[v];
+      job.first_row = n == 0;
+      job.costs = &costs_[cell(0, y)];
+      job.sums = sums + cell(0, y);
+      job.grey = grey.row(y);
+      job.grey_prev = n > 0 ? grey.row(y - sy) : nullptr;
+      for (int v = 1; v < paths; ++v) {
+        job.rows_prev[v] = rows[before][v].data(), job.rows_cur[v] = rows[cur][v].data();
+        job.mins_prev[v] = mins[before][v].data(), job.mins_cur[v] = mins[cur][v].data();
       }
+      row_kernel(job);
     }
   }
 
-  // P2 for the step from intensity `from` to `at` (reference::path_costs).
-  std::uint16_t penalty(int at, int from) const {
-    if (p_.p2_gradient <= 0) return std::uint16_t(p_.p2);
-    const int step = at > from ? at - from : from - at;
-    return std::uint16_t(std::max(p_.p1, p_.p2 * p_.p2_gradient / (p_.p2_gradient + step)));
-  }
 
   struct SelectScratch {
     SelectScratch(int w, int nd)
@@ -260,6 +269,9 @@ class SgmRunner {
   int w_, h_, nd_;
   int lanes_;  // nd_ rounded up to kLaneGroup: the stride of the cost and sum volumes and the path loop's count
   std::vector<std::uint16_t> lane_penalty_;  // 0 for the real disparities, kPadPenalty for the padding
+  // P2 by |intensity step| (reference::path_costs): a table, since the division per path and pixel was a
+  // third of a sweep's time.
+  std::array<std::uint16_t, 256> p2_of_step_{};
   reference::SgmParams p_;
   std::vector<std::uint64_t> census_[2];
   std::vector<std::uint8_t> costs_;

@@ -81,6 +81,40 @@ inline void path_steps(const std::uint16_t* const* prev, const std::uint16_t* pr
   least[0] = l0, least[1] = l1;
   if constexpr (N == 4) least[2] = l2, least[3] = l3;
 }
+// One row of a sweep: every pixel in the sweep's column order, each path's previous pixel from the row
+// buffers (or the zero vector outside the image), P2 per path from the intensity step's table.
+template <int N, bool kFresh>
+inline void sweep_row(const RowJob& j) {
+  const std::uint16_t* prev[4];
+  std::uint16_t* out[4];
+  std::uint16_t prev_min[4], p2[4], least[4];
+  std::uint16_t h_min = 0;
+  const std::uint16_t* zero = j.zero + 1;
+  for (int m = 0; m < j.w; ++m) {
+    const int x = j.x_first + j.sx * m;
+    const int at = j.grey[x];
+    const int left = m > 0 ? j.grey[x - j.sx] : at;
+    prev[0] = m > 0 ? j.horizontal[(m - 1) & 1] + 1 : zero;
+    prev_min[0] = m > 0 ? h_min : 0;
+    p2[0] = j.p2_of_step[at > left ? at - left : left - at];
+    out[0] = j.horizontal[m & 1] + 1;
+    for (int v = 1; v < N; ++v) {
+      const int qx = x - j.qdx[v];
+      const bool inside = !j.first_row && qx >= 0 && qx < j.w;
+      const std::size_t q = std::size_t(inside ? qx : 0);
+      prev[v] = inside ? j.rows_prev[v] + q * std::size_t(j.stride) + 1 : zero;
+      prev_min[v] = inside ? j.mins_prev[v][q] : 0;
+      const int from = inside ? j.grey_prev[qx] : at;
+      p2[v] = j.p2_of_step[at > from ? at - from : from - at];
+      out[v] = j.rows_cur[v] + std::size_t(x) * std::size_t(j.stride) + 1;
+    }
+    path_steps<N, kFresh>(prev, prev_min, j.costs + std::size_t(x) * std::size_t(j.lanes), j.lanes, j.p1, p2, out,
+                          j.sums + std::size_t(x) * std::size_t(j.lanes), least, j.lane_penalty);
+    h_min = least[0];
+    for (int v = 1; v < N; ++v) j.mins_cur[v][x] = least[v];
+  }
+}
+
 // Instantiated here, inside the includer's `#pragma GCC target` region: an instantiation made later,
 // where the table takes their addresses, would be compiled for the baseline target.
 #define AQV_SGM_INSTANTIATE(N, F)                                                                                       \
@@ -92,6 +126,10 @@ AQV_SGM_INSTANTIATE(2, true)
 AQV_SGM_INSTANTIATE(4, false)
 AQV_SGM_INSTANTIATE(4, true)
 #undef AQV_SGM_INSTANTIATE
+template void sweep_row<2, false>(const RowJob&);
+template void sweep_row<2, true>(const RowJob&);
+template void sweep_row<4, false>(const RowJob&);
+template void sweep_row<4, true>(const RowJob&);
 
 // sum = a + b over n values.
 inline void add_rows(const std::uint16_t* a, const std::uint16_t* b, std::size_t n, std::uint16_t* sum) {
