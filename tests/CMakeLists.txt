@@ -117,12 +117,13 @@ target_compile_definitions(data_eval_detect_test PRIVATE AQUAVIS_EXE="$<TARGET_F
 target_link_libraries(data_eval_detect_test PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(data_eval_detect_test aquavis_cli)
 
-# The OpenCL kernels' GPU code path (one column per work-item, tiled transpose, global atomics), forced on
-# PoCL so that CI checks it bit for bit too (the default on CPU devices is the vectorised path).
+# The OpenCL kernels' GPU code path (one column per work-item, tiled transpose, global atomics, one
+# work-item per stereo path line), forced on PoCL so that CI checks it bit for bit too (the default on CPU
+# devices is the vectorised path, and the stereo paths in two row-by-row sweeps).
 if(AQUAVIS_WITH_OPENCL)
-  foreach(family msrcr background regions fct siam remap debayer)
+  foreach(family msrcr background regions fct siam remap debayer stereo)
     add_test(NAME ${family}_parity_opencl_gpu_path COMMAND ${family}_parity_test --gtest_filter=*opencl*)
     set_tests_properties(${family}_parity_opencl_gpu_path PROPERTIES LABELS parity
-      ENVIRONMENT "${AQUAVIS_TEST_ENV};AQUAVIS_OPENCL_TUNING=vec=1,unroll=1,fused=0,parts=0")
+      ENVIRONMENT "${AQUAVIS_TEST_ENV};AQUAVIS_OPENCL_TUNING=vec=1,unroll=1,fused=0,parts=0,sweeps=0")
   endforeach()
 endif()

@@ -253,3 +253,172 @@ kernel void stereo_select(global const ushort* restrict sums, global short* rest
   }
   disparity[p] = result;
 }
+
+/* ---- CPU devices (PoCL): the paths in two sweeps, as host/src/cpu/cpu_stereo.cpp walks them ----
+ * The per-line kernel above gives a CPU device only w + h - 1 lines per direction and reads and writes
+ * the whole 16-bit sum volume once per direction (8 passes over 21.6 MB at 450x375 / 64): measured on
+ * PoCL 3.1 (2 cores) 9-19 ms per direction, 124 ms in all. Here one work-item per sweep walks the image
+ * row by row: the forward sweep (rows down, pixels left to right) carries the paths (1,0), (0,1), (1,1)
+ * and (-1,1); the backward sweep the mirrored four. Only the previous row's path costs are kept, every
+ * path of a sweep is updated in one pass over the disparities (the costs loaded once, the sum stored
+ * once), and each sweep writes a sum volume of its own, so the two work-groups run on two cores at once
+ * and the selection adds the two volumes. With AQV_SGM_PATHS 4 a sweep carries only its horizontal and
+ * vertical path. Unsigned 16-bit sums in any order are the reference's sums (they never wrap). */
+#ifndef AQV_SGM_PATHS
+#define AQV_SGM_PATHS 8
+#endif
+#if AQV_SGM_PATHS == 8
+#define VPATHS 3 /* (0, s), (s, s), (-s, s): the paths that come from the previous row */
+#else
+#define VPATHS 1
+#endif
+/* A stored path-cost vector: [PAD, L(0) .. L(NDV - 1), PAD, min over d of L, unused to a 16-byte end]. */
+#define RS (NDV + 8)
+#define SWEEP_SLOTS(w) ((size_t)(3 + 2 * VPATHS * (w)))
+
+/* One step of a path at one pixel, chunk k: L(p) from the previous pixel's stored vector q (RS layout). */
+ushort16 path_chunk(global const ushort* q, int k, ushort16 c, ushort16 p1v, ushort16 mv, ushort16 jump) {
+  const ushort16 below = vload16(0, q + 16 * k), here = vload16(0, q + 16 * k + 1), above = vload16(0, q + 16 * k + 2);
+  ushort16 v = c + min(min(here, min(below, above) + p1v), jump) - mv;
+#if ND % 16 != 0
+  if (k == CHUNKS - 1) v = select(v, (ushort16)PAD, (LANES + (ushort16)(NDV - 16)) >= (ushort16)ND);
+#endif
+  return v;
+}
+
+/* Global size 2 (the sweeps), one work-item per work-group. `scratch`: SWEEP_SLOTS(w) vectors of RS
+ * ushorts per sweep: a first-pixel vector (zeros between PADs, min 0: L = C + min(0, PAD + P1, P2) - 0 = C),
+ * two for the horizontal path (this pixel, the previous one) and two rows of VPATHS x w for the paths
+ * from the previous row (this row, the previous one). */
+kernel void stereo_sweeps(global const uchar* restrict costs, global const uchar* restrict grey, global ushort* restrict forward_sums,
+                          global ushort* restrict backward_sums, global ushort* restrict scratch, int w, int h, uint p1, uint p2,
+                          uint p2_gradient) {
+  const int sweep = (int)get_global_id(0);
+  if (sweep > 1) return;
+  const int s = sweep == 0 ? 1 : -1;
+  global ushort* sums = sweep == 0 ? forward_sums : backward_sums;
+  global ushort* slots = scratch + (size_t)sweep * SWEEP_SLOTS(w) * RS;
+  for (size_t i = 0; i < SWEEP_SLOTS(w); ++i) {
+    global ushort* v = slots + i * RS;
+    v[0] = PAD;
+    v[NDV + 1] = PAD;
+    v[NDV + 2] = 0;
+  }
+  global ushort* zero = slots;
+  for (int d = 0; d < NDV; ++d) zero[1 + d] = 0;
+  global ushort* horizontal = slots + RS;
+  global ushort* rows = slots + 3 * RS; /* rows[b][v][x] at ((b * VPATHS + v) * w + x) * RS */
+  /* P2 by intensity step (reference::path_costs): a table, not a division per path and pixel. */
+  ushort penalty[256];
+  for (uint step = 0; step < 256; ++step)
+    penalty[step] = (ushort)(p2_gradient > 0u ? max(p1, p2 * p2_gradient / (p2_gradient + step)) : p2);
+  const ushort16 p1v = (ushort16)(ushort)p1;
+  const int qdx[3] = {0, s, -s}; /* q = (x - qdx, y - s) */
+  for (int n = 0; n < h; ++n) {
+    const int y = sweep == 0 ? n : h - 1 - n;
+    const int cur = n & 1, before = cur ^ 1;
+    global const uchar* g = grey + (size_t)y * (size_t)w;
+    global const uchar* g_prev = grey + (size_t)(n > 0 ? y - s : y) * (size_t)w;
+    for (int m = 0; m < w; ++m) {
+      const int x = sweep == 0 ? m : w - 1 - m;
+      const size_t p = (size_t)y * (size_t)w + (size_t)x;
+      const int centre = g[x];
+      global const ushort* q[1 + VPATHS];
+      global ushort* o[1 + VPATHS];
+      ushort16 mv[1 + VPATHS], jump[1 + VPATHS], least[1 + VPATHS];
+      q[0] = m > 0 ? horizontal + (size_t)((m - 1) & 1) * RS : zero;
+      o[0] = horizontal + (size_t)(m & 1) * RS;
+      {
+        const ushort qm = q[0][NDV + 2];
+        mv[0] = (ushort16)qm;
+        jump[0] = (ushort16)(ushort)(qm + (m > 0 ? penalty[abs(centre - (int)g[x - s])] : (ushort)0));
+      }
+      for (int v = 0; v < VPATHS; ++v) {
+        const int qx = x - qdx[v];
+        const bool inside = n > 0 && qx >= 0 && qx < w;
+        q[1 + v] = inside ? rows + ((size_t)(before * VPATHS + v) * (size_t)w + (size_t)qx) * RS : zero;
+        o[1 + v] = rows + ((size_t)(cur * VPATHS + v) * (size_t)w + (size_t)x) * RS;
+        const ushort qm = q[1 + v][NDV + 2];
+        mv[1 + v] = (ushort16)qm;
+        jump[1 + v] = (ushort16)(ushort)(qm + (inside ? penalty[abs(centre - (int)g_prev[qx])] : (ushort)0));
+      }
+      for (int v = 0; v <= VPATHS; ++v) least[v] = (ushort16)0xffff;
+      global const uchar* c = costs + p * NDV;
+      global ushort* sum = sums + p * NDV;
+      for (int k = 0; k < CHUNKS; ++k) {
+        const ushort16 ck = convert_ushort16(vload16(k, c));
+        ushort16 total = (ushort16)0;
+        for (int v = 0; v <= VPATHS; ++v) {
+          const ushort16 l = path_chunk(q[v], k, ck, p1v, mv[v], jump[v]);
+          vstore16(l, 0, o[v] + 1 + 16 * k);
+          least[v] = min(least[v], l);
+          total += l;
+        }
+        vstore16(total, k, sum);
+      }
+      for (int v = 0; v <= VPATHS; ++v) o[v][NDV + 2] = hmin16(least[v]);
+    }
+  }
+}
+
+/* S(i) of the two sweeps' volumes. */
+uint sum_at(global const ushort* a, global const ushort* b, size_t i) { return (uint)(ushort)(a[i] + b[i]); }
+
+/* The selection after stereo_sweeps, one work-item per row (work-groups of one on a CPU device): as
+ * stereo_select, from the sum of the two volumes, in ushort16 vectors along d: the minimum, the first d
+ * holding it (= the smallest d of equal costs), the minimum away from d* -+ 1 for the uniqueness test. */
+kernel void stereo_select_rows(global const ushort* restrict forward_sums, global const ushort* restrict backward_sums,
+                               global short* restrict disparity, int w, int h, int md, uint uniqueness, int lr_max_diff,
+                               uint subpixel) {
+  const int y = (int)get_global_id(0);
+  if (y >= h) return;
+  const short16 phantom = (LANES + (ushort16)(NDV - 16)) >= (ushort16)ND; /* lanes of the last chunk past ND */
+  for (int x = 0; x < w; ++x) {
+    const size_t p = (size_t)y * (size_t)w + (size_t)x;
+    global const ushort* a = forward_sums + p * NDV;
+    global const ushort* b = backward_sums + p * NDV;
+    ushort16 sv[CHUNKS];
+    ushort16 least = (ushort16)0xffff;
+    for (int k = 0; k < CHUNKS; ++k) {
+      ushort16 v = vload16(k, a) + vload16(k, b);
+      if (k == CHUNKS - 1) v = select(v, (ushort16)0xffff, phantom);
+      sv[k] = v;
+      least = min(least, v);
+    }
+    const ushort smin = hmin16(least);
+    ushort16 first = (ushort16)0xffff;
+    for (int k = 0; k < CHUNKS; ++k) first = min(first, select((ushort16)0xffff, LANES + (ushort16)(ushort)(16 * k), sv[k] == (ushort16)smin));
+    const int best = hmin16(first);
+    short result = (short)AQV_STEREO_INVALID;
+    bool valid = true;
+    if (uniqueness > 0u) {
+      ushort16 far = (ushort16)0xffff;
+      for (int k = 0; k < CHUNKS; ++k) {
+        const short16 d = convert_short16(LANES) + (short16)(short)(16 * k);
+        far = min(far, select(sv[k], (ushort16)0xffff, (d >= (short16)(short)(best - 1)) & (d <= (short16)(short)(best + 1))));
+      }
+      const ushort f = hmin16(far); /* 0xffff: no such d (every sum is below it: 8 x 8062 at most) */
+      valid = f == (ushort)0xffff || (uint)f * (100u - uniqueness) >= (uint)smin * 100u;
+    }
+    if (valid && lr_max_diff >= 0) {
+      const int xr = x - (md + best);
+      if (xr >= 0) {
+        const size_t row = (size_t)y * (size_t)w * NDV;
+        const int count = min(ND, w - xr - md); /* the d whose left pixel xr + md + d is inside */
+        uint right = 0xffffffffu;
+        for (int d = 0; d < count; ++d) right = min(right, (sum_at(forward_sums, backward_sums, row + (size_t)(xr + md + d) * NDV + (size_t)d) << 8) | (uint)d);
+        if ((int)abs(best - (int)(right & 0xffu)) > lr_max_diff) valid = false;
+      }
+    }
+    if (valid) {
+      int offset = 0;
+      if (subpixel && best > 0 && best + 1 < ND) {
+        const int sa = (int)sum_at(a, b, (size_t)(best - 1)), sb = (int)sum_at(a, b, (size_t)(best + 1));
+        const int e = max(sa + sb - 2 * (int)smin, 1);
+        offset = (int)((uint)(16 * (sa - sb) + e + 32 * e) / (uint)(2 * e)) - 16; /* as stereo_select */
+      }
+      result = (short)(AQV_STEREO_SUBPIXEL_SCALE * (md + best) + offset);
+    }
+    disparity[p] = result;
+  }
+}

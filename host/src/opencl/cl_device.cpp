@@ -170,6 +170,7 @@ Tuning choose_tuning(cl_device_id device, const DeviceInfo& info, const std::str
     t.box_local = 1;
     t.pixel_local[0] = 8;
     t.pixel_local[1] = 8;
+    t.sgm_sweeps = true;
   } else {
     t.vec = 1;
     t.unroll = 1;
@@ -180,7 +181,7 @@ Tuning choose_tuning(cl_device_id device, const DeviceInfo& info, const std::str
     t.pixel_local[1] = 4;
   }
   // Developer override for measurements (DeviceOptions::opencl_tuning, AQUAVIS_OPENCL_TUNING):
-  // "vec=8,unroll=2,fused=0,parts=0,box=4,px=16,py=4".
+  // "vec=8,unroll=2,fused=0,parts=0,box=4,px=16,py=4,sweeps=0".
   if (!overrides.empty()) {
     std::stringstream in(overrides);
     for (std::string item; std::getline(in, item, ',');) {
@@ -198,6 +199,7 @@ Tuning choose_tuning(cl_device_id device, const DeviceInfo& info, const std::str
       else if (key == "py" && value > 0) t.pixel_local[1] = std::size_t(value);
       else if (key == "tile" && value > 0) t.tile = int(value);
       else if (key == "bounds" && value > 0) t.bounds_wg = int(floor_pow2(std::size_t(value)));
+      else if (key == "sweeps") t.sgm_sweeps = value != 0;
     }
   }
   t.box_local = std::min(t.box_local, max_wg);

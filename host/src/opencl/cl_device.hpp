@@ -8,7 +8,7 @@
 // floats (the vectorised xcorr kernels read up to a block past a plane's end); uploads are staged like
 // images, downloads read straight into the caller's floats. Options: DeviceOptions::cache_dir (program
 // binaries, see cl_program_cache.hpp); DeviceOptions::opencl_tuning overrides the per-device work shapes for
-// measurements and tests, e.g. "vec=1,unroll=1,fused=0,parts=0" runs the GPU code path on a CPU device.
+// measurements and tests, e.g. "vec=1,unroll=1,fused=0,parts=0,sweeps=0" runs the GPU code path on a CPU device.
 #pragma once
 #include <chrono>
 #include <condition_variable>
@@ -41,6 +41,8 @@ struct Tuning {
   std::size_t pixel_local[2] = {64, 4};  // work-group of the per-pixel kernels (lane groups x rows)
   int tile = 16;                     // transpose tile side; xcorr output tile side (GPU path)
   int bounds_wg = 256;               // bounds kernel work-group size (power of two)
+  bool sgm_sweeps = false;           // stereo paths as two row-by-row sweeps (CPU devices) instead of one
+                                     // work-item per path line (cl_stereo.cpp)
 };
 
 class ClImage final : public DeviceImage {

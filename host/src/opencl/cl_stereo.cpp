@@ -5,6 +5,10 @@
 //   stereo_paths   once per path direction, one work-item per path line walking it (the first direction
 //                  writes the 16-bit sums, the others add)
 //   stereo_select  winner, uniqueness, left-right check and sub-pixel into the s16 disparity image
+// On CPU devices (Tuning::sgm_sweeps) the last two are instead
+//   stereo_sweeps       two work-items, the forward and the backward sweep, each walking the image row by
+//                       row with all of its paths and writing a sum volume of its own
+//   stereo_select_rows  the selection from the two volumes' sum, one work-item per row
 // The census, cost and sum buffers are the op's scratch; each enqueue writes every value before it reads
 // it, so nothing is cleared between frames.
 #include <algorithm>
@@ -28,13 +32,15 @@ class ClStereoMatcher final : public StereoMatcher {
   MemHandle buffer(std::size_t bytes) const;
 
   ClDevice& device_;
+  bool sweeps_;
   KernelHandle census_, costs_, paths_, select_;
-  MemHandle census_words_, cost_volume_, sums_;
+  MemHandle census_words_, cost_volume_, sums_, backward_sums_, sweep_scratch_;
   std::size_t pixel_local_[2] = {1, 1}, segment_local_[2] = {1, 1};
   std::size_t path_local_ = 1;
 };
 
-ClStereoMatcher::ClStereoMatcher(ClDevice& device, const Spec& spec) : StereoMatcher(spec), device_(device) {
+ClStereoMatcher::ClStereoMatcher(ClDevice& device, const Spec& spec)
+    : StereoMatcher(spec), device_(device), sweeps_(device.tuning().sgm_sweeps) {
   const int nd = spec.params.num_disparities;
   const std::size_t stride = round_up(std::size_t(nd), 16);  // NDV of stereo.cl
   const std::size_t pixels = std::size_t(spec.width) * std::size_t(spec.height);
@@ -46,14 +52,22 @@ ClStereoMatcher::ClStereoMatcher(ClDevice& device, const Spec& spec) : StereoMat
                                                  " bytes of aggregated costs, more than the largest allocation of '" +
                                                  device.info().name + "' (" + std::to_string(device.max_allocation()) +
                                                  "); use a smaller image or fewer disparities");
-  const cl_program program = device.program("stereo", "-DAQV_SGM_ND=" + std::to_string(nd));
+  const cl_program program =
+      device.program("stereo", "-DAQV_SGM_ND=" + std::to_string(nd) + " -DAQV_SGM_PATHS=" + std::to_string(spec.params.paths));
   census_ = device.create_kernel(program, "stereo_census");
   costs_ = device.create_kernel(program, "stereo_costs");
-  paths_ = device.create_kernel(program, "stereo_paths");
-  select_ = device.create_kernel(program, "stereo_select");
+  paths_ = device.create_kernel(program, sweeps_ ? "stereo_sweeps" : "stereo_paths");
+  select_ = device.create_kernel(program, sweeps_ ? "stereo_select_rows" : "stereo_select");
   census_words_ = buffer(census_bytes);
   cost_volume_ = buffer(costs_bytes);
   sums_ = buffer(sums_bytes);
+  if (sweeps_) {
+    // SWEEP_SLOTS(w) vectors of RS = NDV + 8 ushorts per sweep (stereo.cl).
+    const std::size_t vpaths = spec.params.paths == 8 ? 3 : 1;
+    const std::size_t slots = 3 + 2 * vpaths * std::size_t(spec.width);
+    backward_sums_ = buffer(sums_bytes);
+    sweep_scratch_ = buffer(2 * slots * (stride + 8) * sizeof(cl_ushort));
+  }
 
   pixel_local_[0] = device.tuning().pixel_local[0];
   pixel_local_[1] = device.tuning().pixel_local[1];
@@ -91,6 +105,18 @@ void ClStereoMatcher::record(Stream& stream, const DeviceImage& left, const Devi
   s.dispatch("stereo_census", census_.get(), 3, segment_global, segment_local);
   set_args(costs_.get(), "stereo_costs", census, costs, w, h, md, cl_uint(p.outside_cost));
   s.dispatch("stereo_costs", costs_.get(), 2, segment_global, segment_local_);
+  if (sweeps_) {
+    const cl_mem backward = backward_sums_.get();
+    set_args(paths_.get(), "stereo_sweeps", costs, l, sums, backward, sweep_scratch_.get(), w, h, cl_uint(p.p1), cl_uint(p.p2),
+             cl_uint(p.p2_gradient));
+    const std::size_t sweeps = 2, one = 1;
+    s.dispatch("stereo_sweeps", paths_.get(), 1, &sweeps, &one);
+    set_args(select_.get(), "stereo_select_rows", sums, backward, out, w, h, md, cl_uint(p.uniqueness), cl_int(p.lr_max_diff),
+             cl_uint(p.subpixel ? 1 : 0));
+    const std::size_t rows = std::size_t(h);
+    s.dispatch("stereo_select_rows", select_.get(), 1, &rows, &one);
+    return;
+  }
   for (int i = 0; i < p.paths; ++i) {
     const reference::PathDirection dir = reference::path_direction(i);
     const cl_uint lines = cl_uint(dir.dy == 0 ? h : dir.dx == 0 ? w : w + h - 1);
