@@ -25,6 +25,28 @@
  * is above every real path cost (<= AQV_CENSUS_BITS + AQV_STEREO_MAX_P2), so it never is the minimum. */
 #define PAD ((ushort)0x7fff)
 #define LANES ((ushort16)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15))
+/* Unaligned vector loads and stores of global memory. PoCL 3.1 builds vload16 / vstore16 of uchar and
+ * ushort from one element at a time (the kernels' machine code showed vpinsrw / vpextrd / byte stores
+ * instead of one vmovdqu); a dereference of an element-aligned vector type is one instruction. Clang (PoCL
+ * and most OpenCL compilers) takes the typedef's smaller alignment; anything else gets vload / vstore. */
+#if defined(__clang__)
+typedef uchar16 __attribute__((aligned(1))) aqv_uchar16_u;
+typedef ushort16 __attribute__((aligned(2))) aqv_ushort16_u;
+typedef uint16 __attribute__((aligned(4))) aqv_uint16_u;
+#define LOAD_UC16(p) (*(global const aqv_uchar16_u*)(p))
+#define LOAD_US16(p) (*(global const aqv_ushort16_u*)(p))
+#define LOAD_UI16(p) (*(global const aqv_uint16_u*)(p))
+#define STORE_UC16(v, p) (*(global aqv_uchar16_u*)(p) = (v))
+#define STORE_US16(v, p) (*(global aqv_ushort16_u*)(p) = (v))
+#define STORE_UI16(v, p) (*(global aqv_uint16_u*)(p) = (v))
+#else
+#define LOAD_UC16(p) vload16(0, (global const uchar*)(p))
+#define LOAD_US16(p) vload16(0, (global const ushort*)(p))
+#define LOAD_UI16(p) vload16(0, (global const uint*)(p))
+#define STORE_UC16(v, p) vstore16((v), 0, (global uchar*)(p))
+#define STORE_US16(v, p) vstore16((v), 0, (global ushort*)(p))
+#define STORE_UI16(v, p) vstore16((v), 0, (global uint*)(p))
+#endif
 
 /* The census of pixel (x, y) of `grey`, the 9x7 window clamped to the image, one pixel at a time. */
 uint2 census_at(global const uchar* grey, int x, int y, int w, int h) {
@@ -55,21 +77,21 @@ kernel void stereo_census(global const uchar* restrict left, global const uchar*
   global uint* word0 = census + (size_t)(2 * image) * pixels + p;
   global uint* word1 = word0 + pixels;
   if (x0 >= AQV_CENSUS_HALF_WIDTH && x0 + 16 + AQV_CENSUS_HALF_WIDTH <= w) {
-    const uchar16 centre = vload16(0, grey + (size_t)y * (size_t)w + (size_t)x0);
+    const uchar16 centre = LOAD_UC16(grey + (size_t)y * (size_t)w + (size_t)x0);
     uint16 w0 = (uint16)0u, w1 = (uint16)0u;
     int bit = 0;
     for (int dy = -AQV_CENSUS_HALF_HEIGHT; dy <= AQV_CENSUS_HALF_HEIGHT; ++dy) {
       global const uchar* row = grey + (size_t)clamp(y + dy, 0, h - 1) * (size_t)w + (size_t)x0;
       for (int dx = -AQV_CENSUS_HALF_WIDTH; dx <= AQV_CENSUS_HALF_WIDTH; ++dx) {
         if (dx == 0 && dy == 0) continue;
-        const uint16 darker = as_uint16(convert_int16(vload16(0, row + dx) < centre));  /* all ones where set */
+        const uint16 darker = as_uint16(convert_int16(LOAD_UC16(row + dx) < centre));  /* all ones where set */
         if (bit < 32) w0 |= darker & (uint16)(1u << bit);
         else w1 |= darker & (uint16)(1u << (bit - 32));
         ++bit;
       }
     }
-    vstore16(w0, 0, word0);
-    vstore16(w1, 0, word1);
+    STORE_UI16(w0, word0);
+    STORE_UI16(w1, word1);
   } else {
     for (int k = 0; k < 16 && x0 + k < w; ++k) {
       const uint2 c = census_at(grey, x0 + k, y, w, h);
@@ -104,9 +126,14 @@ void pixel_costs(global const uint* census, global uchar* costs, int x, int y, i
     const int last = x - md - d0 - 15;  /* the right pixel of lane 15 */
     if (last >= 0 && d0 + 16 <= ND) {
       const uint16 rev = (uint16)(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
-      const uint16 a = shuffle(vload16(0, r0 + last), rev), b = shuffle(vload16(0, r1 + last), rev);
-      vstore16(convert_uchar16(hamming16(a ^ (uint16)l0, b ^ (uint16)l1)), 0, c + d0);
+      const uint16 a = shuffle(LOAD_UI16(r0 + last), rev), b = shuffle(LOAD_UI16(r1 + last), rev);
+      STORE_UC16(convert_uchar16(hamming16(a ^ (uint16)l0, b ^ (uint16)l1)), c + d0);
     } else {
+      /* Scalar: vectorised, this loop became masked vector loads, which ran at a fraction of the speed
+       * of the plain ones on the EPYC (perf: 60 % of the cost kernel's time on the image's left edge). */
+#if defined(__clang__)
+#pragma clang loop vectorize(disable)
+#endif
       for (int k = 0; k < 16; ++k) {
         const int d = d0 + k, xr = x - md - d;
         uint cost = d < ND ? outside_cost : 0u;
@@ -278,7 +305,7 @@ kernel void stereo_select(global const ushort* restrict sums, global short* rest
 
 /* One step of a path at one pixel, chunk k: L(p) from the previous pixel's stored vector q (RS layout). */
 ushort16 path_chunk(global const ushort* q, int k, ushort16 c, ushort16 p1v, ushort16 mv, ushort16 jump) {
-  const ushort16 below = vload16(0, q + 16 * k), here = vload16(0, q + 16 * k + 1), above = vload16(0, q + 16 * k + 2);
+  const ushort16 below = LOAD_US16(q + 16 * k), here = LOAD_US16(q + 16 * k + 1), above = LOAD_US16(q + 16 * k + 2);
   ushort16 v = c + min(min(here, min(below, above) + p1v), jump) - mv;
 #if ND % 16 != 0
   if (k == CHUNKS - 1) v = select(v, (ushort16)PAD, (LANES + (ushort16)(NDV - 16)) >= (ushort16)ND);
@@ -346,19 +373,27 @@ kernel void stereo_sweeps(global const uchar* restrict costs, global const uchar
       global const uchar* c = costs + p * NDV;
       global ushort* sum = sums + p * NDV;
       for (int k = 0; k < CHUNKS; ++k) {
-        const ushort16 ck = convert_ushort16(vload16(k, c));
+        const ushort16 ck = convert_ushort16(LOAD_UC16(c + 16 * k));
         ushort16 total = (ushort16)0;
         for (int v = 0; v <= VPATHS; ++v) {
           const ushort16 l = path_chunk(q[v], k, ck, p1v, mv[v], jump[v]);
-          vstore16(l, 0, o[v] + 1 + 16 * k);
+          STORE_US16(l, o[v] + 1 + 16 * k);
           least[v] = min(least[v], l);
           total += l;
         }
-        vstore16(total, k, sum);
+        STORE_US16(total, sum + 16 * k);
       }
       for (int v = 0; v <= VPATHS; ++v) o[v][NDV + 2] = hmin16(least[v]);
     }
   }
+}
+
+/* The cost volume for stereo_sweeps, one work-item per row (work-groups of one on a CPU device). */
+kernel void stereo_costs_rows(global const uint* restrict census, global uchar* restrict costs, int w, int h, int md,
+                              uint outside_cost) {
+  const int y = (int)get_global_id(0);
+  if (y >= h) return;
+  for (int x = 0; x < w; ++x) pixel_costs(census, costs, x, y, w, h, md, outside_cost);
 }
 
 /* S(i) of the two sweeps' volumes. */
@@ -380,7 +415,7 @@ kernel void stereo_select_rows(global const ushort* restrict forward_sums, globa
     ushort16 sv[CHUNKS];
     ushort16 least = (ushort16)0xffff;
     for (int k = 0; k < CHUNKS; ++k) {
-      ushort16 v = vload16(k, a) + vload16(k, b);
+      ushort16 v = LOAD_US16(a + 16 * k) + LOAD_US16(b + 16 * k);
       if (k == CHUNKS - 1) v = select(v, (ushort16)0xffff, phantom);
       sv[k] = v;
       least = min(least, v);

@@ -55,7 +55,7 @@ ClStereoMatcher::ClStereoMatcher(ClDevice& device, const Spec& spec)
   const cl_program program =
       device.program("stereo", "-DAQV_SGM_ND=" + std::to_string(nd) + " -DAQV_SGM_PATHS=" + std::to_string(spec.params.paths));
   census_ = device.create_kernel(program, "stereo_census");
-  costs_ = device.create_kernel(program, "stereo_costs");
+  costs_ = device.create_kernel(program, sweeps_ ? "stereo_costs_rows" : "stereo_costs");
   paths_ = device.create_kernel(program, sweeps_ ? "stereo_sweeps" : "stereo_paths");
   select_ = device.create_kernel(program, sweeps_ ? "stereo_select_rows" : "stereo_select");
   census_words_ = buffer(census_bytes);
@@ -104,7 +104,12 @@ void ClStereoMatcher::record(Stream& stream, const DeviceImage& left, const Devi
   set_args(census_.get(), "stereo_census", l, r, census, w, h);
   s.dispatch("stereo_census", census_.get(), 3, segment_global, segment_local);
   set_args(costs_.get(), "stereo_costs", census, costs, w, h, md, cl_uint(p.outside_cost));
-  s.dispatch("stereo_costs", costs_.get(), 2, segment_global, segment_local_);
+  if (sweeps_) {
+    const std::size_t rows = std::size_t(h), one = 1;
+    s.dispatch("stereo_costs_rows", costs_.get(), 1, &rows, &one);
+  } else {
+    s.dispatch("stereo_costs", costs_.get(), 2, segment_global, segment_local_);
+  }
   if (sweeps_) {
     const cl_mem backward = backward_sums_.get();
     set_args(paths_.get(), "stereo_sweeps", costs, l, sums, backward, sweep_scratch_.get(), w, h, cl_uint(p.p1), cl_uint(p.p2),
