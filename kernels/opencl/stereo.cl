@@ -34,6 +34,7 @@ typedef uchar16 __attribute__((aligned(1))) aqv_uchar16_u;
 typedef ushort16 __attribute__((aligned(2))) aqv_ushort16_u;
 typedef uint16 __attribute__((aligned(4))) aqv_uint16_u;
 #define LOAD_UC16(p) (*(global const aqv_uchar16_u*)(p))
+#define LOAD_PRIVATE_UC16(p) (*(private const aqv_uchar16_u*)(p))
 #define LOAD_US16(p) (*(global const aqv_ushort16_u*)(p))
 #define LOAD_UI16(p) (*(global const aqv_uint16_u*)(p))
 #define STORE_UC16(v, p) (*(global aqv_uchar16_u*)(p) = (v))
@@ -41,6 +42,7 @@ typedef uint16 __attribute__((aligned(4))) aqv_uint16_u;
 #define STORE_UI16(v, p) (*(global aqv_uint16_u*)(p) = (v))
 #else
 #define LOAD_UC16(p) vload16(0, (global const uchar*)(p))
+#define LOAD_PRIVATE_UC16(p) vload16(0, (private const uchar*)(p))
 #define LOAD_US16(p) vload16(0, (global const ushort*)(p))
 #define LOAD_UI16(p) vload16(0, (global const uint*)(p))
 #define STORE_UC16(v, p) vstore16((v), 0, (global uchar*)(p))
@@ -48,26 +50,27 @@ typedef uint16 __attribute__((aligned(4))) aqv_uint16_u;
 #define STORE_UI16(v, p) vstore16((v), 0, (global uint*)(p))
 #endif
 
-/* The census of pixel (x, y) of `grey`, the 9x7 window clamped to the image, one pixel at a time. */
-uint2 census_at(global const uchar* grey, int x, int y, int w, int h) {
-  const uint centre = grey[y * w + x];
-  uint words[2] = {0u, 0u};
-  int bit = 0;
-  for (int dy = -AQV_CENSUS_HALF_HEIGHT; dy <= AQV_CENSUS_HALF_HEIGHT; ++dy) {
-    global const uchar* row = grey + clamp(y + dy, 0, h - 1) * w;
-    for (int dx = -AQV_CENSUS_HALF_WIDTH; dx <= AQV_CENSUS_HALF_WIDTH; ++dx) {
-      if (dx == 0 && dy == 0) continue;
-      if (row[clamp(x + dx, 0, w - 1)] < centre) words[bit >> 5] |= 1u << (bit & 31);
-      ++bit;
-    }
-  }
-  return (uint2)(words[0], words[1]);
-}
+/* The census words w0, w1 of 16 pixels: ROW(dy) points at the pixels' row dy (-3 .. 3), x - 4 .. x + 19
+ * readable, and LOAD loads 16 bytes. */
+#define AQV_CENSUS16(ROW, LOAD, w0, w1)                                                            \
+  do {                                                                                             \
+    const uchar16 centre = LOAD(ROW(0));                                                           \
+    int bit = 0;                                                                                   \
+    for (int dy = -AQV_CENSUS_HALF_HEIGHT; dy <= AQV_CENSUS_HALF_HEIGHT; ++dy)                     \
+      for (int dx = -AQV_CENSUS_HALF_WIDTH; dx <= AQV_CENSUS_HALF_WIDTH; ++dx) {                   \
+        if (dx == 0 && dy == 0) continue;                                                          \
+        const uint16 darker = as_uint16(convert_int16(LOAD(ROW(dy) + dx) < centre)); /* all ones */ \
+        if (bit < 32) w0 |= darker & (uint16)(1u << bit);                                          \
+        else w1 |= darker & (uint16)(1u << (bit - 32));                                            \
+        ++bit;                                                                                     \
+      }                                                                                            \
+  } while (0)
 
 /* One work-item per 16 pixels of a row of either image (the left image's first): the 62 neighbour
- * comparisons of the 9x7 window into the pixels' two census planes. Away from the left and right edges
- * the 16 pixels are one vector per neighbour (rows are clamped either way); at the edges, or in a short
- * last segment, one pixel at a time. */
+ * comparisons of the 9x7 window into the pixels' two census planes, one vector per neighbour. Away from
+ * the left and right edges straight from the image (rows are clamped); at the edges, or in a short last
+ * segment, from a copy of the window with its columns clamped (one pixel at a time, the edge segments took
+ * most of PoCL's census time: 3 of 29 segments at 450 px). */
 kernel void stereo_census(global const uchar* restrict left, global const uchar* restrict right, global uint* restrict census,
                           int w, int h) {
   const int x0 = 16 * (int)get_global_id(0), y = (int)get_global_id(1), image = (int)get_global_id(2);
@@ -76,27 +79,30 @@ kernel void stereo_census(global const uchar* restrict left, global const uchar*
   const size_t pixels = (size_t)w * (size_t)h, p = (size_t)y * (size_t)w + (size_t)x0;
   global uint* word0 = census + (size_t)(2 * image) * pixels + p;
   global uint* word1 = word0 + pixels;
+  uint16 w0 = (uint16)0u, w1 = (uint16)0u;
   if (x0 >= AQV_CENSUS_HALF_WIDTH && x0 + 16 + AQV_CENSUS_HALF_WIDTH <= w) {
-    const uchar16 centre = LOAD_UC16(grey + (size_t)y * (size_t)w + (size_t)x0);
-    uint16 w0 = (uint16)0u, w1 = (uint16)0u;
-    int bit = 0;
-    for (int dy = -AQV_CENSUS_HALF_HEIGHT; dy <= AQV_CENSUS_HALF_HEIGHT; ++dy) {
-      global const uchar* row = grey + (size_t)clamp(y + dy, 0, h - 1) * (size_t)w + (size_t)x0;
-      for (int dx = -AQV_CENSUS_HALF_WIDTH; dx <= AQV_CENSUS_HALF_WIDTH; ++dx) {
-        if (dx == 0 && dy == 0) continue;
-        const uint16 darker = as_uint16(convert_int16(LOAD_UC16(row + dx) < centre));  /* all ones where set */
-        if (bit < 32) w0 |= darker & (uint16)(1u << bit);
-        else w1 |= darker & (uint16)(1u << (bit - 32));
-        ++bit;
-      }
-    }
+#define AQV_IMAGE_ROW(dy) (grey + (size_t)clamp(y + (dy), 0, h - 1) * (size_t)w + (size_t)x0)
+    AQV_CENSUS16(AQV_IMAGE_ROW, LOAD_UC16, w0, w1);
+#undef AQV_IMAGE_ROW
     STORE_UI16(w0, word0);
     STORE_UI16(w1, word1);
   } else {
+#define AQV_SPAN (16 + 2 * AQV_CENSUS_HALF_WIDTH)
+    uchar window[(2 * AQV_CENSUS_HALF_HEIGHT + 1) * AQV_SPAN];
+    for (int r = 0; r <= 2 * AQV_CENSUS_HALF_HEIGHT; ++r) {
+      global const uchar* row = grey + (size_t)clamp(y + r - AQV_CENSUS_HALF_HEIGHT, 0, h - 1) * (size_t)w;
+      for (int i = 0; i < AQV_SPAN; ++i) window[r * AQV_SPAN + i] = row[clamp(x0 - AQV_CENSUS_HALF_WIDTH + i, 0, w - 1)];
+    }
+#define AQV_WINDOW_ROW(dy) (window + ((dy) + AQV_CENSUS_HALF_HEIGHT) * AQV_SPAN + AQV_CENSUS_HALF_WIDTH)
+    AQV_CENSUS16(AQV_WINDOW_ROW, LOAD_PRIVATE_UC16, w0, w1);
+#undef AQV_WINDOW_ROW
+#undef AQV_SPAN
+    uint words0[16], words1[16];
+    vstore16(w0, 0, words0);
+    vstore16(w1, 0, words1);
     for (int k = 0; k < 16 && x0 + k < w; ++k) {
-      const uint2 c = census_at(grey, x0 + k, y, w, h);
-      word0[k] = c.x;
-      word1[k] = c.y;
+      word0[k] = words0[k];
+      word1[k] = words1[k];
     }
   }
 }
@@ -341,6 +347,8 @@ kernel void stereo_sweeps(global const uchar* restrict costs, global const uchar
     penalty[step] = (ushort)(p2_gradient > 0u ? max(p1, p2 * p2_gradient / (p2_gradient + step)) : p2);
   const ushort16 p1v = (ushort16)(ushort)p1;
   const int qdx[3] = {0, s, -s}; /* q = (x - qdx, y - s) */
+  /* The loops over paths and chunks are unrolled so that the per-path vectors stay in registers (rolled,
+   * they lived on the stack: PoCL sweeps, best of 20, 13.3 -> 9.9 ms). */
   for (int n = 0; n < h; ++n) {
     const int y = sweep == 0 ? n : h - 1 - n;
     const int cur = n & 1, before = cur ^ 1;
@@ -360,6 +368,7 @@ kernel void stereo_sweeps(global const uchar* restrict costs, global const uchar
         mv[0] = (ushort16)qm;
         jump[0] = (ushort16)(ushort)(qm + (m > 0 ? penalty[abs(centre - (int)g[x - s])] : (ushort)0));
       }
+      #pragma unroll
       for (int v = 0; v < VPATHS; ++v) {
         const int qx = x - qdx[v];
         const bool inside = n > 0 && qx >= 0 && qx < w;
@@ -369,12 +378,15 @@ kernel void stereo_sweeps(global const uchar* restrict costs, global const uchar
         mv[1 + v] = (ushort16)qm;
         jump[1 + v] = (ushort16)(ushort)(qm + (inside ? penalty[abs(centre - (int)g_prev[qx])] : (ushort)0));
       }
+      #pragma unroll
       for (int v = 0; v <= VPATHS; ++v) least[v] = (ushort16)0xffff;
       global const uchar* c = costs + p * NDV;
       global ushort* sum = sums + p * NDV;
+      #pragma unroll
       for (int k = 0; k < CHUNKS; ++k) {
         const ushort16 ck = convert_ushort16(LOAD_UC16(c + 16 * k));
         ushort16 total = (ushort16)0;
+        #pragma unroll
         for (int v = 0; v <= VPATHS; ++v) {
           const ushort16 l = path_chunk(q[v], k, ck, p1v, mv[v], jump[v]);
           STORE_US16(l, o[v] + 1 + 16 * k);
@@ -383,6 +395,7 @@ kernel void stereo_sweeps(global const uchar* restrict costs, global const uchar
         }
         STORE_US16(total, sum + 16 * k);
       }
+      #pragma unroll
       for (int v = 0; v <= VPATHS; ++v) o[v][NDV + 2] = hmin16(least[v]);
     }
   }
