@@ -295,8 +295,10 @@ kernel void stereo_select(global const ushort* restrict sums, global short* rest
  * and (-1,1); the backward sweep the mirrored four. Only the previous row's path costs are kept, every
  * path of a sweep is updated in one pass over the disparities (the costs loaded once, the sum stored
  * once), and each sweep writes a sum volume of its own, so the two work-groups run on two cores at once
- * and the selection adds the two volumes. With AQV_SGM_PATHS 4 a sweep carries only its horizontal and
- * vertical path. Unsigned 16-bit sums in any order are the reference's sums (they never wrap). */
+ * and the selection adds the two volumes: 5.6-7.5 ms for all 8 paths on the same PoCL (best and median of
+ * 20). Two work-items would starve a GPU, which keeps stereo_paths. With AQV_SGM_PATHS 4 a sweep carries
+ * only its horizontal and vertical path. Unsigned 16-bit sums in any order are the reference's sums (they
+ * never wrap). */
 #ifndef AQV_SGM_PATHS
 #define AQV_SGM_PATHS 8
 #endif

@@ -5,10 +5,13 @@
 //   stereo_paths   once per path direction, one work-item per path line walking it (the first direction
 //                  writes the 16-bit sums, the others add)
 //   stereo_select  winner, uniqueness, left-right check and sub-pixel into the s16 disparity image
-// On CPU devices (Tuning::sgm_sweeps) the last two are instead
+// On CPU devices (Tuning::sgm_sweeps) the costs run one work-item per row and the last two are instead
 //   stereo_sweeps       two work-items, the forward and the backward sweep, each walking the image row by
 //                       row with all of its paths and writing a sum volume of its own
 //   stereo_select_rows  the selection from the two volumes' sum, one work-item per row
+// PoCL 3.1 on 2 cores at 450x375 / 64: the per-line paths took 73 ms (8 dispatches), the sweeps 6-8 ms. A
+// GPU would get two threads from the sweeps, so it keeps the per-line kernels ("sweeps=0" in
+// AQUAVIS_OPENCL_TUNING runs those on PoCL, as the stereo_parity_opencl_gpu_path test does).
 // The census, cost and sum buffers are the op's scratch; each enqueue writes every value before it reads
 // it, so nothing is cleared between frames.
 #include <algorithm>
