@@ -82,7 +82,7 @@ struct RowJob {
 namespace {
 
 struct SgmKernels {
-  void (*census_row)(const std::uint8_t* const*, int, std::uint64_t*);
+  void (*census_row)(const std::uint8_t* const*, int, std::uint64_t*, std::uint8_t*);
   void (*cost_row)(const std::uint64_t*, const std::uint64_t*, int, int, int, int, std::uint8_t, std::uint8_t*);
   using SweepRow = void (*)(const RowJob&);
   SweepRow sweep_row[2][2];  // [paths == 8][fresh]
@@ -178,10 +178,11 @@ class SgmRunner {
       std::memset(dst + pad + w_, src[w_ - 1], std::size_t(pad));
     }
     const std::uint8_t* row_ptrs[2 * AQV_CENSUS_HALF_HEIGHT + 1];
+    std::vector<std::uint8_t> bytes(8 * std::size_t(w_));
     for (int y = 0; y < h_; ++y) {
       for (int i = 0; i < rows; ++i)
         row_ptrs[i] = &padded[std::size_t(std::clamp(y + i - AQV_CENSUS_HALF_HEIGHT, 0, h_ - 1)) * std::size_t(stride)];
-      k.census_row(row_ptrs, w_, out + std::size_t(y) * std::size_t(w_));
+      k.census_row(row_ptrs, w_, out + std::size_t(y) * std::size_t(w_), bytes.data());
     }
   }
 

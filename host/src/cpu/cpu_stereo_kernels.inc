@@ -6,18 +6,26 @@ namespace AQV_SGM_NS {
 
 // One census row: 62 neighbour comparisons per pixel into one 64-bit word (word 0 in the low half, as
 // the reference's two words). `rows` are the 7 clamped source rows, each padded by AQV_CENSUS_HALF_WIDTH
-// replicated pixels on both sides.
-inline void census_row(const std::uint8_t* const* rows, int w, std::uint64_t* out) {
-  const std::uint8_t* centre = rows[AQV_CENSUS_HALF_HEIGHT] + AQV_CENSUS_HALF_WIDTH;
-  for (int x = 0; x < w; ++x) out[x] = 0;
+// replicated pixels on both sides. The comparisons fill one byte per pixel for each 8 neighbours, in
+// 8-bit lanes, and the 8 bytes then make the word: 64-bit lanes for every comparison took 5.7 % of a pair.
+inline void census_row(const std::uint8_t* const* rows, int w, std::uint64_t* out, std::uint8_t* bytes) {
+  const std::uint8_t* __restrict centre = rows[AQV_CENSUS_HALF_HEIGHT] + AQV_CENSUS_HALF_WIDTH;
+  for (int i = 0; i < 8 * w; ++i) bytes[i] = 0;
   int bit = 0;
   for (int dy = 0; dy < 2 * AQV_CENSUS_HALF_HEIGHT + 1; ++dy)
     for (int dx = 0; dx < 2 * AQV_CENSUS_HALF_WIDTH + 1; ++dx) {
       if (dy == AQV_CENSUS_HALF_HEIGHT && dx == AQV_CENSUS_HALF_WIDTH) continue;
-      const std::uint8_t* n = rows[dy] + dx;
-      for (int x = 0; x < w; ++x) out[x] |= std::uint64_t(n[x] < centre[x]) << bit;
+      const std::uint8_t* __restrict n = rows[dy] + dx;
+      std::uint8_t* __restrict b = bytes + std::size_t(bit / 8) * std::size_t(w);
+      const int shift = bit % 8;
+      for (int x = 0; x < w; ++x) b[x] = std::uint8_t(b[x] | (std::uint8_t(n[x] < centre[x]) << shift));
       ++bit;
     }
+  for (int x = 0; x < w; ++x) {
+    std::uint64_t word = 0;
+    for (int k = 0; k < 8; ++k) word |= std::uint64_t(bytes[std::size_t(k) * std::size_t(w) + std::size_t(x)]) << (8 * k);
+    out[x] = word;
+  }
 }
 
 // Costs of one row, [x][d]: the census distance to the right pixel x - (md + d), or `outside`.
