@@ -82,7 +82,8 @@ DeviceJobMaker device_job(const Shape& s) {
     params.num_disparities = s.disparities;
     auto depth = std::make_shared<StereoDepth>(device, s.width, s.height, params);
     auto pair = std::make_shared<Pair>(make_pair(s));
-    return lambda_job([depth, pair] { depth->disparity(view_of(pair->left), view_of(pair->right)); });
+    return lambda_job([depth, pair] { depth->disparity(view_of(pair->left), view_of(pair->right)); },
+                      [depth] { return depth->last_timings(); });
   };
 }
 

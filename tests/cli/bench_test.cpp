@@ -156,7 +156,12 @@ TEST_F(Bench, EveryStageOnEveryBackendBesideItsAnchorsWithTheMachineRecord) {
       }
     }
   EXPECT_EQ(j.at("targets").size(), 13u);  // bench/targets.cpp
-  for (const auto& t : j.at("targets")) EXPECT_TRUE(t.at("met").is_null()) << "no target is at 160x120";
+  // The stereo stage's sizes are fixed (450x375, 640x480), so its targets are always measured; no other
+  // target is at 160x120.
+  for (const auto& t : j.at("targets")) {
+    const bool stereo = t.dump().find("stereo") != std::string::npos;
+    EXPECT_EQ(t.at("met").is_null(), !stereo) << t.dump();
+  }
   EXPECT_TRUE(j.at("setup").empty());
 
   std::ifstream md(dir / "b.md");

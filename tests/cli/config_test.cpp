@@ -65,7 +65,7 @@ TEST(Config, EveryKeyHasACommentWithItsRangeAbove) {
 // For each key, the first candidate value that the key accepts, that changes the parameters and that
 // keeps them valid as a whole.
 std::optional<PipelineParams> changed(const ConfigKeyInfo& key) {
-  std::vector<std::string> candidates{"3", "4", "0.5", "2", "7", "0.25", "1", "0", "150", "-0.5", "0.9", "true", "false", "ede", "7,9"};
+  std::vector<std::string> candidates{"3", "4", "0.5", "2", "7", "0.25", "1", "0", "150", "300", "-0.5", "0.9", "true", "false", "ede", "7,9"};
   for (const auto& c : config_choices(key.path)) candidates.push_back(c);
   const PipelineParams defaults;
   for (const auto& c : candidates) {

@@ -4,6 +4,7 @@
 #pragma once
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include "aquavis/box.hpp"
 #include "aquavis/device.hpp"
@@ -28,6 +29,9 @@ class StereoDepth {
   // (reference::disparity_desc; negative = none).
   HostImage disparity(ConstImageView left, ConstImageView right);
 
+  // Device time of the last disparity()'s steps: its uploads, the matcher's kernels and the download
+  // (empty on the CPU backend).
+  std::vector<DispatchTiming> last_timings() const { return stream_->timings(); }
   const reference::SgmParams& params() const { return params_; }
   int width() const { return width_; }
   int height() const { return height_; }
