@@ -65,7 +65,8 @@ TEST(Config, EveryKeyHasACommentWithItsRangeAbove) {
 // For each key, the first candidate value that the key accepts, that changes the parameters and that
 // keeps them valid as a whole.
 std::optional<PipelineParams> changed(const ConfigKeyInfo& key) {
-  std::vector<std::string> candidates{"3", "4", "0.5", "2", "7", "0.25", "1", "0", "150", "-0.5", "0.9", "true", "false", "ede", "7,9"};
+  std::vector<std::string> candidates{"3",    "4",     "0.5",   "2",   "7",   "0.25", "1", "0", "150", "-0.5", "0.9",
+                                      "true", "false", "ede",   "7,9", "0,0.5,1,0.5"};
   for (const auto& c : config_choices(key.path)) candidates.push_back(c);
   const PipelineParams defaults;
   for (const auto& c : candidates) {
@@ -234,6 +235,8 @@ const std::map<std::string, Field>& number_fields() {
       {"track.state.max_predicted", AQV_TEST_FIELD(track.max_predicted)},
       {"guidance.size_setpoint", AQV_TEST_FIELD(guidance.size_setpoint)},
       {"guidance.dead_band", AQV_TEST_FIELD(guidance.dead_band)},
+      {"guidance.range_setpoint", AQV_TEST_FIELD(guidance.range_setpoint)},
+      {"stereo.every", AQV_TEST_FIELD(stereo_every)},
   };
   return fields;
 }
@@ -381,6 +384,12 @@ TEST(Config, BadValuesNameTheKeyAndWhatIsWrong) {
       {"wake:\n  frames: 2\n  frames: 3\n", "wake.frames: set twice"},
       {"- 1\n- 2\n", "b.yaml: expected a map of keys"},
       {"track: [1\n", "b.yaml:2:1: not valid YAML"},
+      {"stereo:\n  altimeter_region: [0.25, 0.75, 0.5]\n", "stereo.altimeter_region: takes 4 values, got 3"},
+      {"stereo:\n  altimeter_region: [0.25, 0.75, 0.5, 1.5]\n", "stereo.altimeter_region: 1.5 is out of range (must be in [0, 1])"},
+      {"stereo:\n  altimeter_region: [0.5, 0.75, 0.75, 0.25]\n", "b.yaml: pipeline: altimeter_region (x, y, w, h) must have w, h > 0 and lie inside"},
+      {"stereo:\n  altimeter_region: [0.5, 0.75, 0, 0.25]\n", "must have w, h > 0"},
+      {"stereo:\n  every: 0\n", "stereo.every: 0 is out of range (must be >= 1)"},
+      {"guidance:\n  range_setpoint: -1\n", "guidance.range_setpoint: -1 is out of range (must be >= 0)"},
   };
   for (const auto& c : cases) {
     const std::string m = error_of([&] { parse_config(c.yaml, "b.yaml"); });

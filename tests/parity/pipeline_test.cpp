@@ -97,6 +97,28 @@ TEST(Guidance, TurnsClimbsAndClosesInWithADeadBand) {
   EXPECT_THROW(guidance_for(Box{0, 0, 1, 1}, 10, 10, bad), Error);
 }
 
+TEST(Guidance, HoldsARangeSetPointWhenTheRangeIsKnown) {
+  GuidanceParams p;  // size set-point 0.25, dead band 0.1
+  p.range_setpoint = 2.0;
+  const Box small{150, 112, 20, 15};  // by its size: too far, forward
+  Guidance g = guidance_for(small, 320, 240, p, 2.1);  // 5 % farther than wanted: inside the dead band
+  EXPECT_EQ(g.by, GuidanceBasis::range);
+  ASSERT_TRUE(g.range_ratio);
+  EXPECT_DOUBLE_EQ(*g.range_ratio, 1.05);
+  EXPECT_EQ(g.command, Command::hold);
+  EXPECT_EQ(guidance_for(small, 320, 240, p, 3.0).command, Command::forward);  // farther by 50 %
+  EXPECT_EQ(guidance_for(small, 320, 240, p, 1.5).command, Command::back);     // nearer by 25 %, small box or not
+  g = guidance_for(small, 320, 240, p);  // no range this frame: the box size
+  EXPECT_EQ(g.by, GuidanceBasis::size);
+  EXPECT_FALSE(g.range_ratio);
+  EXPECT_EQ(g.command, Command::forward);
+  p.range_setpoint = 0;  // off: the range is ignored
+  EXPECT_EQ(guidance_for(small, 320, 240, p, 1.5).by, GuidanceBasis::size);
+  EXPECT_THROW(guidance_for(small, 320, 240, p, -1.0), Error);
+  p.range_setpoint = -1;
+  EXPECT_THROW(guidance_for(small, 320, 240, p), Error);
+}
+
 TEST(Pipeline, BadParametersAreClearErrors) {
   auto cpu = open_device(Backend::cpu, 0);
   PipelineParams p;

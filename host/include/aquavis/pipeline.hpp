@@ -5,11 +5,16 @@
 // the detector and the tracker read that device image. The enhanced frame comes back only when asked
 // (last_enhanced()) or when the tracker reads host pixels (the siam tracker, in track mode: downloaded
 // in the enhancer's submission).
+// With a stereo source (set_stereo, then process(left, right, t)) the left frame runs through the same
+// stages, and a disparity map of the rectified pair gives each region's and the track box's range and
+// the altitude (docs/pipeline.md, "Stereo source: range and altitude").
 #pragma once
+#include <array>
 #include <memory>
 #include <optional>
 #include <vector>
 
+#include "aquavis/depth.hpp"
 #include "aquavis/detector.hpp"
 #include "aquavis/enhancer.hpp"
 #include "aquavis/guidance.hpp"
@@ -17,6 +22,8 @@
 #include "aquavis/tracker.hpp"
 
 namespace aquavis {
+
+class StereoDepth;
 
 // The tracker of the track mode. Add a kind here, its name in config.cpp's table, and its factory in
 // make_tracker(); the command line's --tracker and the YAML key track.tracker take the names from there.
@@ -56,6 +63,10 @@ struct PipelineParams {
   NanoParams nano;
   // The stereo matcher of a stereo source (aquavis/stereo_depth.hpp): range to the target, altitude.
   reference::SgmParams stereo;
+  int stereo_every = 1;  // a stereo source: match every n-th frame (the others report no range)
+  // The visual altimeter's region, x, y, w, h as fractions of the frame: the bottom-centre, where a
+  // forward-looking camera tilted down sees the seabed (param_ranges.cpp says why).
+  std::array<double, 4> altimeter_region{0.25, 0.75, 0.5, 0.25};
 
   bool operator==(const PipelineParams&) const = default;
 
@@ -90,8 +101,18 @@ struct PipelineFrame {
   std::optional<TrackResult> track;          // track mode (the frame that wakes the tracker included)
   std::string tracker;                       // with a track: Tracker::describe() of the tracker that ran
   std::optional<Guidance> guidance;          // from the track box, unless the track is lost
-  double enhance_ms = 0, detect_ms = 0, track_ms = 0, total_ms = 0;
+  // A stereo source, on the frames the matcher ran on (stereo = true): depth statistics of each region
+  // (in the order of `regions`), of the track box (unless the track is lost) and of the altimeter
+  // region; nullopt where a box holds no valid disparity.
+  bool stereo = false;
+  std::vector<std::optional<DepthStats>> region_ranges;
+  std::optional<DepthStats> track_range;
+  std::optional<DepthStats> altitude;
+  double enhance_ms = 0, detect_ms = 0, track_ms = 0, stereo_ms = 0, total_ms = 0;
 };
+
+// The altimeter region of `params` in pixels of a width x height frame.
+Box altimeter_box(const PipelineParams& params, int width, int height);
 
 class Pipeline {
  public:
@@ -99,6 +120,16 @@ class Pipeline {
   ~Pipeline();
   // Throws Error(invalid_argument) when a frame's size or channels differ from the first frame's.
   PipelineFrame process(ConstImageView frame, double t);
+  // A stereo source: pairs rectified for a rig whose disparity-to-depth matrix is `q` (4 x 4, row-major,
+  // [X Y Z W] = Q [x y d 1], as cv::stereoRectify gives it). Enables process(left, right, t).
+  void set_stereo(const std::array<double, 16>& q);
+  bool has_stereo() const { return stereo_q_.has_value(); }
+  // One rectified pair: the stages run on `left`; on every params.stereo_every-th pair the disparity
+  // (StereoDepth, on this pipeline's device) gives the ranges and the altitude. With
+  // guidance.range_setpoint > 0, forward/back hold the track box's range: this frame's, or on the frames
+  // between two matched ones the last matched frame's while the same track goes on. Throws
+  // Error(invalid_argument) without set_stereo, or when `right` differs from `left` in size or channels.
+  PipelineFrame process(ConstImageView left, ConstImageView right, double t);
   PipelineMode mode() const { return mode_; }
   // Tracker::describe() of the tracker the pipeline wakes: "nano (OpenCV DNN on the CPU)", "fct", ...
   const std::string& tracker_name() const { return tracker_name_; }
@@ -115,6 +146,9 @@ class Pipeline {
   const std::vector<DispatchTiming>& last_timings() const { return timings_; }
 
  private:
+  PipelineFrame process_frame(ConstImageView frame, const ConstImageView* right, double t);
+  // The disparity of the pair and the depth statistics of every box in `out`.
+  void measure_depth(ConstImageView left, ConstImageView right, PipelineFrame& out);
   // The frame on the device, once: enhanced, or with enhancement off uploaded as it is (one submission).
   TrackerFrame upload(ConstImageView frame, PipelineFrame& out);
   void keep_timings(const std::vector<DispatchTiming>& timings);
@@ -134,6 +168,12 @@ class Pipeline {
   Detection detection_;
   PipelineMode mode_ = PipelineMode::detect;
   int index_ = 0, streak_ = 0, detect_count_ = 0, unconfirmed_ = 0;
+  std::optional<std::array<double, 16>> stereo_q_;
+  std::unique_ptr<StereoDepth> stereo_depth_;
+  int stereo_count_ = 0;
+  // The track box's range on the last matched frame, for guidance on the frames until the next one;
+  // forgotten when the track ends.
+  std::optional<double> held_range_;
 };
 
 }  // namespace aquavis

@@ -55,6 +55,18 @@ HostImage annotate(const HostImage& frame, const PipelineFrame& r, int frame_num
                   r.guidance->offset_x, r.guidance->offset_y, r.guidance->size_ratio);
     label(img, text, {4, 2 * line}, scale, {255, 255, 255});
   }
+  if (r.stereo) {  // a stereo source's matched frame: the target's range and the altitude (the rig's units)
+    std::string depth;
+    if (r.track_range) {
+      std::snprintf(text, sizeof text, "range %.2f  ", r.track_range->median);
+      depth += text;
+    }
+    if (r.altitude) {
+      std::snprintf(text, sizeof text, "altitude %.2f", r.altitude->median);
+      depth += text;
+    }
+    if (!depth.empty()) label(img, depth, {4, 3 * line}, scale, {255, 255, 255});
+  }
   HostImage out(ImageDesc{img.cols, img.rows, 3, PixelFormat::u8});
   for (int y = 0; y < img.rows; ++y)
     std::copy_n(img.ptr<std::uint8_t>(y), out.desc.row_bytes(), out.bytes.data() + out.desc.row_bytes() * std::size_t(y));

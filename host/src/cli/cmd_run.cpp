@@ -2,12 +2,15 @@
 // INPUT is a video, an image sequence, a V4L2 camera or a network stream; with none it runs on the
 // built-in synthetic underwater scene and scores itself against the scene's known fish box. The
 // configuration is the defaults, then --config FILE.yaml, then the options. JSON lines are flushed per
-// frame; a summary ends every run, also one stopped by Ctrl-C, a lost input or an error.
+// frame; a summary ends every run, also one stopped by Ctrl-C, a lost input or an error. With a stereo
+// source (--right or --side-by-side) the pipeline runs on the (rectified) left frames and the JSON lines
+// add each box's range and the altitude.
 #include <spdlog/spdlog.h>
 
 #include <chrono>
 #include <iostream>
 #include <optional>
+#include <tuple>
 
 #include "aquavis/config.hpp"
 #include "aquavis/error.hpp"
@@ -20,6 +23,7 @@
 #include "frame_loop.hpp"
 #include "key_options.hpp"
 #include "run_outputs.hpp"
+#include "run_stereo.hpp"
 #include "run_summary.hpp"
 #include "track_options.hpp"
 
@@ -77,6 +81,7 @@ struct RunCommand {
   TrackOptions track;
   KeyOptions pipeline_keys;
   DeviceOptions device;
+  StereoOptions stereo;
 
   // The defaults, then the file, then the options (in the order enhance, detect, track, pipeline, --set).
   PipelineParams params() const {
@@ -96,7 +101,16 @@ struct RunCommand {
   }
 
   std::unique_ptr<io::FrameSource> open_input() const {
-    if (input.empty()) {
+    auto source = open_one(input);
+    if (!stereo.enabled()) return source;
+    std::unique_ptr<io::FrameSource> right;
+    if (!stereo.right.empty()) right = open_one(stereo.right);
+    spdlog::info("stereo source: {}", stereo.describe(input));
+    return std::make_unique<StereoPairSource>(std::move(source), std::move(right), stereo.right);
+  }
+
+  std::unique_ptr<io::FrameSource> open_one(const std::string& path) const {
+    if (path.empty()) {
       SyntheticSceneParams sp;
       if (frames > 0) sp.frames = frames;
       spdlog::info("input: built-in synthetic underwater scene, {}x{}, {} frames", sp.width, sp.height, sp.frames);
@@ -109,16 +123,21 @@ struct RunCommand {
     so.reconnect_attempts = reconnect_attempts;
     so.reconnect_delay = std::chrono::milliseconds(std::llround(reconnect_delay_s * 1000));
     so.allow_size_change = true;  // handled here: the pipeline restarts at the new size
-    auto source = io::open_source(input, so);
-    spdlog::info("input: {} {}{}", io::to_string(source->kind()), input,
+    auto source = io::open_source(path, so);
+    spdlog::info("input: {} {}{}", io::to_string(source->kind()), path,
                  source->frame_count() ? ", " + std::to_string(*source->frame_count()) + " frames" : std::string());
     return source;
   }
 
   void run() const {
     const PipelineParams pp = params();  // a bad configuration fails before anything is opened
+    stereo.check(!input.empty());
+    if (pp.guidance.range_setpoint > 0 && !stereo.enabled())
+      spdlog::warn("guidance.range_setpoint is {} but the input is not a stereo source: guidance holds the box size", pp.guidance.range_setpoint);
+    const auto geometry = stereo.enabled() ? std::make_unique<StereoGeometry>(stereo) : nullptr;  // reads the rig
     auto source = open_input();
     auto* scene = dynamic_cast<SceneSource*>(source.get());
+    auto* pairs = dynamic_cast<StereoPairSource*>(source.get());
     const double out_fps = source->fps() > 0 ? source->fps() : sequence_fps;
     RunOutputs out(outputs, out_fps);
     auto dev = device.open();
@@ -148,20 +167,39 @@ struct RunCommand {
         pipeline = start_pipeline();
       }
       size = frame.image.desc;
-      const PipelineFrame r = pipeline->process(frame.image.view(), frame.t);
+      if (!pairs) {
+        const PipelineFrame r = pipeline->process(frame.image.view(), frame.t);
+        stats.add(r, pipeline->mode(), pp.enhance);
+        if (scene) score.add(r, scene->scene().target_box(frame.index));
+        out.write(slot.number, frame, r, *pipeline);
+        return;
+      }
+      // The rectified left frame is what the stages, the disparity and the outputs see, so that every
+      // box and its range are in the same pixels.
+      io::Frame rectified;
+      ConstImageView right = pairs->right_image().view();
+      HostImage right_rectified;
+      if (geometry->rectifies()) {
+        rectified = io::Frame{HostImage{}, frame.name, frame.index, frame.t};
+        std::tie(rectified.image, right_rectified) = geometry->rectify(*dev, frame.image.view(), right);
+        right = right_rectified.view();
+      }
+      const io::Frame& left = geometry->rectifies() ? rectified : frame;
+      if (!pipeline->has_stereo()) pipeline->set_stereo(geometry->q(left.image.desc.width, left.image.desc.height));
+      const PipelineFrame r = pipeline->process(left.image.view(), right, frame.t);
       stats.add(r, pipeline->mode(), pp.enhance);
-      if (scene) score.add(r, scene->scene().target_box(frame.index));
-      out.write(slot.number, frame, r, *pipeline);
+      out.write(slot.number, left, r, *pipeline);
     };
     handlers.status = [&] { return std::string(pipeline->mode() == PipelineMode::track ? "mode track" : "mode detect"); };
     handlers.close = [&] { out.close(); };
     handlers.report = [&](const LoopResult& result) {
       stats.corrupt = result.corrupt_note();
-      RunEnd end{describe(dev->info()), "", result.reason(), 0};
+      RunEnd end{describe(dev->info()), "", result.reason(), 0, ""};
       end.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
       end.input = (scene ? std::string("the synthetic scene") : std::string(io::to_string(source->kind())) + " " + input) + ", t from " +
                   std::string(io::to_string(source->time_base())) +
                   (source->reconnects() ? ", reconnected " + std::to_string(source->reconnects()) + " times" : std::string());
+      if (pairs) end.stereo = stereo.describe(input);
       stats.print(std::cout, end);
       if (scene)
         std::cout << "run: accuracy on the synthetic scene: the fish among the regions on " << score.found << " of "
@@ -187,7 +225,9 @@ void add_run_command(CLI::App& app) {
                   "video file, image folder, CDnet (input/) or OTB/VOT (img/) sequence, camera (/dev/videoN or N), or stream URL "
                   "(rtsp://, http://, udp://, ...); default: the synthetic scene");
   cmd->add_option("--config", state->config, "YAML configuration (see `aquavis config --dump`)");
-  cmd->add_option("--json", state->outputs.json, "JSON lines, one per frame, flushed as written: frame, t, mode, regions, track, guidance, ms");
+  cmd->add_option("--json", state->outputs.json,
+                  "JSON lines, one per frame, flushed as written: frame, t, mode, regions, track, guidance, ms (a stereo source: "
+                  "range of each box, altitude)");
   cmd->add_option("--video", state->outputs.video, "annotated output: a video file (.avi, .mp4, ...) or else a folder of PNG frames");
   cmd->add_option("--masks", state->outputs.masks, "folder for the foreground mask of each detection frame (PNG, 255 = foreground)");
   cmd->add_option("-o,--output", state->outputs.enhanced, "folder for the enhanced frames, as the stages saw them");
@@ -214,6 +254,7 @@ void add_run_command(CLI::App& app) {
   state->enhance.add_to(*cmd, defaults);
   state->detect.add_to(*cmd, defaults, "--bg-learning-rate");
   state->track.add_to(*cmd, defaults, "--fct-learning-rate");
+  state->stereo.add_to(*cmd);
   state->device.add_to(*cmd);
   cmd->callback([state] { state->run(); });
 }

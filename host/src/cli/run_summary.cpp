@@ -14,6 +14,11 @@ void RunStats::add(const PipelineFrame& r, PipelineMode mode_after, bool enhance
   if (enhanced) enhance_ms_.push_back(r.enhance_ms);
   if (r.detected) detect_ms_.push_back(r.detect_ms);
   if (r.track) track_ms_.push_back(r.track_ms);
+  if (r.stereo) {
+    stereo_ms_.push_back(r.stereo_ms);
+    altitude_frames_ += r.altitude.has_value();
+    ranged_tracks_ += r.track_range.has_value();
+  }
   total_ms_.push_back(r.total_ms);
   track_frames_ += r.mode == PipelineMode::track;
   mode_changes_ += mode_after != last_mode_;
@@ -28,6 +33,12 @@ void RunStats::print(std::ostream& out, const RunEnd& end) const {
                                 std::pair{"total", &total_ms_}})
     out << "run: " << name << " ms p50 " << percentile(*v, 0.5) << " p95 " << percentile(*v, 0.95) << " p99 " << percentile(*v, 0.99)
         << " (" << v->size() << " frames)\n";
+  if (!end.stereo.empty()) {
+    double mean = 0;
+    for (const double ms : stereo_ms_) mean += ms / double(stereo_ms_.size());
+    out << "run: stereo source: " << end.stereo << "; matched " << stereo_ms_.size() << " pairs, mean stereo " << mean << " ms (p95 "
+        << percentile(stereo_ms_, 0.95) << "); the altitude on " << altitude_frames_ << " of them, the track's range on " << ranged_tracks_ << "\n";
+  }
   out << "run: input " << end.input << "; ended: " << end.reason << "\n";
   if (!corrupt.empty()) out << "run: " << corrupt << "\n";
   if (size_changes > 0) out << "run: " << size_changes << " frame size change(s): the pipeline restarted in detect mode\n";

@@ -14,6 +14,7 @@ struct RunEnd {
   std::string input;   // "video file in.avi, t from the stream's timestamps"
   std::string reason;  // "end of input", "interrupted by SIGINT (Ctrl-C)", "input lost", "stopped by an error"
   double seconds = 0;  // wall time of the frame loop
+  std::string stereo;  // a stereo source: StereoOptions::describe(); empty: none
 };
 
 class RunStats {
@@ -27,7 +28,8 @@ class RunStats {
   int size_changes = 0;    // pipeline restarts at a new frame size
 
  private:
-  std::vector<double> enhance_ms_, detect_ms_, track_ms_, total_ms_;
+  std::vector<double> enhance_ms_, detect_ms_, track_ms_, stereo_ms_, total_ms_;
+  int altitude_frames_ = 0, ranged_tracks_ = 0;  // stereo frames with an altitude, with a track box's range
   int mode_changes_ = 0, track_frames_ = 0;
   PipelineMode last_mode_ = PipelineMode::detect;
 };

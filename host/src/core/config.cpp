@@ -7,6 +7,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -180,19 +181,32 @@ Key text(std::string path, Get get, void (*check)(std::string_view)) {
   return k;
 }
 
+template <class T>
+struct FixedSize : std::false_type {};
+template <class T, std::size_t N>
+struct FixedSize<std::array<T, N>> : std::true_type {};
+
+// A list key: a std::vector field takes 1 to the spec's max_items values, a std::array field exactly its size.
 template <class Get>
 Key number_list(std::string path, Get get) {
-  using T = typename FieldOf<Get>::value_type;
+  using Field = FieldOf<Get>;
+  using T = typename Field::value_type;
   const ParamSpec& spec = param_spec(path);
   const ParamRange item = param_range(path);
   const std::size_t max_items = spec.max_items;
-  Key k{path, spec.help, "1 to " + std::to_string(max_items) + " values, each " + item.text(), {}, true, nullptr, nullptr};
-  k.set = [get, item, max_items](PipelineParams& p, const Value& v) {
-    if (v.items.empty() || v.items.size() > max_items)
-      throw BadValue{"takes 1 to " + std::to_string(max_items) + " values, got " + std::to_string(v.items.size())};
+  const std::size_t min_items = FixedSize<Field>::value ? max_items : 1;
+  const std::string count = min_items == max_items ? std::to_string(max_items) : "1 to " + std::to_string(max_items);
+  Key k{path, spec.help, count + " values, each " + item.text(), {}, true, nullptr, nullptr};
+  k.set = [get, item, min_items, max_items, count](PipelineParams& p, const Value& v) {
+    if (v.items.size() < min_items || v.items.size() > max_items)
+      throw BadValue{"takes " + count + " values, got " + std::to_string(v.items.size())};
     std::vector<T> out;
     for (const auto& s : v.items) out.push_back(parse_number<T>(s, item));
-    get(p) = out;
+    if constexpr (FixedSize<Field>::value) {
+      std::copy(out.begin(), out.end(), get(p).begin());
+    } else {
+      get(p) = out;
+    }
   };
   k.get = [get](const PipelineParams& p) {
     std::string out = "[";
@@ -318,6 +332,7 @@ const std::vector<Key>& table() {
       section("guidance"),
       number("guidance.size_setpoint", AQV_FIELD(guidance.size_setpoint)),
       number("guidance.dead_band", AQV_FIELD(guidance.dead_band)),
+      number("guidance.range_setpoint", AQV_FIELD(guidance.range_setpoint)),
 
       section("stereo"),
       number("stereo.min_disparity", AQV_FIELD(stereo.min_disparity)),
@@ -332,6 +347,8 @@ const std::vector<Key>& table() {
       flag("stereo.subpixel", AQV_FIELD(stereo.subpixel)),
       number("stereo.speckle_size", AQV_FIELD(stereo.speckle_size)),
       number("stereo.speckle_range", AQV_FIELD(stereo.speckle_range)),
+      number("stereo.every", AQV_FIELD(stereo_every)),
+      number_list("stereo.altimeter_region", AQV_FIELD(altimeter_region)),
   };
   return keys;
 }

@@ -229,7 +229,12 @@ const std::vector<ParamSpec>& param_specs() {
       section("guidance", "Steering from the track box, as the small AUV does it."),
       number("guidance.size_setpoint", open_closed(0, 1),
              "Wanted box size: sqrt(box area / frame area); forward below it, back above."),
-      number("guidance.dead_band", half_open(0, 1), "|offset| and |size ratio - 1| within this: no command on that axis (hold)."),
+      number("guidance.dead_band", half_open(0, 1),
+             "|offset| and |size ratio - 1| (or |range ratio - 1|) within this: no command on that axis (hold)."),
+      number("guidance.range_setpoint", at_least(0),
+             "Stereo source: wanted range to the target (median depth in its box, the rig's units, e.g. m); forward when "
+             "farther by more than the dead band (as a fraction), back when nearer. Frames whose range is unknown hold "
+             "the box size. 0: off, always the box size."),
 
       section("stereo", "Dense disparity by semi-global matching (census 9x7 costs), for a stereo source and `aquavis stereo`."),
       number("stereo.min_disparity", at_least(0), "Smallest disparity searched (px)."),
@@ -244,6 +249,13 @@ const std::vector<ParamSpec>& param_specs() {
       other("stereo.subpixel", "Parabola fit of the costs around the winner (1/16 px)."),
       number("stereo.speckle_size", at_least(0), "Regions of similar disparity with at most this many pixels are removed; 0: off."),
       number("stereo.speckle_range", closed(0, AQV_STEREO_MAX_DISPARITIES), "Largest disparity step inside one such region (px)."),
+      number("stereo.every", at_least(1),
+             "aquavis run with a stereo source: match every n-th frame (ranges and altitude on those lines only)."),
+      list("stereo.altimeter_region", closed(0, 1), 4,
+           "aquavis run with a stereo source: the visual altimeter's region, x, y, w, h as fractions of the frame; its "
+           "median depth is the altitude. The default, the bottom-centre quarter, is where a forward-looking camera "
+           "tilted down sees the seabed, clear of the target that usually sits near the centre and of the left "
+           "border, which has no match in the right image; for a down-looking camera use the centre."),
   };
   return specs;
 }

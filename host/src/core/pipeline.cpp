@@ -1,6 +1,7 @@
 #include "aquavis/pipeline.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <string>
 
 #include "aquavis/error.hpp"
@@ -30,6 +31,17 @@ void validate(const PipelineParams& p) {
   check_param_range("pipeline", double(p.verify_frames), "track.verify_frames", "verify_frames");
   guidance_for(Box{0, 0, 1, 1}, 1, 1, p.guidance);  // throws on a bad set-point or dead band
   validate(p.stereo);
+  check_param_range("pipeline", double(p.stereo_every), "stereo.every", "stereo_every");
+  for (const double v : p.altimeter_region) check_param_range("pipeline", v, "stereo.altimeter_region", "altimeter_region");
+  const auto [x, y, w, h] = p.altimeter_region;
+  if (!(w > 0 && h > 0 && x + w <= 1 && y + h <= 1))
+    throw Error(ErrorKind::invalid_argument, "pipeline: altimeter_region (x, y, w, h) must have w, h > 0 and lie inside the frame "
+                                             "(x + w <= 1, y + h <= 1)");
+}
+
+Box altimeter_box(const PipelineParams& p, int width, int height) {
+  const auto [x, y, w, h] = p.altimeter_region;
+  return Box{x * width, y * height, w * width, h * height};
 }
 
 std::string_view to_string(PipelineMode mode) { return mode == PipelineMode::detect ? "detect" : "track"; }
@@ -113,7 +125,37 @@ const HostImage& Pipeline::last_enhanced() const {
   return enhanced_;
 }
 
-PipelineFrame Pipeline::process(ConstImageView frame, double t) {
+void Pipeline::set_stereo(const std::array<double, 16>& q) {
+  for (const double v : q)
+    if (!std::isfinite(v)) throw Error(ErrorKind::invalid_argument, "pipeline: the stereo reprojection matrix Q is not finite");
+  stereo_q_ = q;
+}
+
+PipelineFrame Pipeline::process(ConstImageView frame, double t) { return process_frame(frame, nullptr, t); }
+
+PipelineFrame Pipeline::process(ConstImageView left, ConstImageView right, double t) {
+  if (!stereo_q_) throw Error(ErrorKind::invalid_argument, "pipeline: a stereo pair needs set_stereo(Q) first");
+  check_view(right, "right frame");
+  if (!(right.desc == left.desc))
+    throw Error(ErrorKind::invalid_argument, "the right frame is " + to_string(right.desc) + " but the left is " + to_string(left.desc));
+  return process_frame(left, &right, t);
+}
+
+void Pipeline::measure_depth(ConstImageView left, ConstImageView right, PipelineFrame& out) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int w = left.desc.width, h = left.desc.height;
+  if (!stereo_depth_ || stereo_depth_->width() != w || stereo_depth_->height() != h)
+    stereo_depth_ = std::make_unique<StereoDepth>(device_, w, h, params_.stereo);
+  const HostImage disparity = stereo_depth_->disparity(left, right);
+  const std::array<double, 16>& q = *stereo_q_;
+  out.stereo = true;
+  for (const auto& reg : out.regions) out.region_ranges.push_back(depth_in_box(disparity.view(), q, reg.box));
+  if (out.track && out.track->state != TrackState::lost) out.track_range = depth_in_box(disparity.view(), q, out.track->box);
+  out.altitude = depth_in_box(disparity.view(), q, altimeter_box(params_, w, h));
+  out.stereo_ms = ms_since(t0);
+}
+
+PipelineFrame Pipeline::process_frame(ConstImageView frame, const ConstImageView* right, double t) {
   const auto start = std::chrono::steady_clock::now();
   PipelineFrame out;
   out.index = index_++;
@@ -167,8 +209,15 @@ PipelineFrame Pipeline::process(ConstImageView frame, double t) {
       detector_->model().restart_learning();
     }
   }
+  if (right && stereo_count_++ % params_.stereo_every == 0) {
+    measure_depth(frame, *right, out);
+    held_range_.reset();
+    // A median of zero or less is a point at or behind the camera (a wrong Q): no range to steer by.
+    if (out.track_range && out.track_range->median > 0) held_range_ = out.track_range->median;
+  }
   if (out.track && out.track->state != TrackState::lost)
-    out.guidance = guidance_for(out.track->box, frame.desc.width, frame.desc.height, params_.guidance);
+    out.guidance = guidance_for(out.track->box, frame.desc.width, frame.desc.height, params_.guidance, held_range_);
+  if (mode_ == PipelineMode::detect) held_range_.reset();  // the track ended (or none began): its range goes with it
   out.total_ms = ms_since(start);
   return out;
 }
