@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/core/persistence.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -171,6 +172,38 @@ TEST_F(RunStereo, GuidanceHoldsTheRangeSetPointAndMatchingCanBeSparse) {
     }
   }
   EXPECT_GT(by_range, 2) << "tracked frames steer by the range, also between two matched frames";
+}
+
+// A rig file (OpenCV's keys) of two identical cameras already side by side: its rectification changes
+// no pixel, so the depth is f B / d with the rig's own baseline.
+void write_aligned_rig(const fs::path& path, double f, double b, int w, int h) {
+  const double cx = (w - 1) / 2.0, cy = (h - 1) / 2.0;
+  const cv::Mat k = (cv::Mat_<double>(3, 3) << f, 0, cx, 0, f, cy, 0, 0, 1);
+  const cv::Mat eye = cv::Mat::eye(3, 3, CV_64F), no_distortion = cv::Mat::zeros(1, 5, CV_64F);
+  cv::FileStorage fs(path.string(), cv::FileStorage::WRITE);
+  fs << "image_width" << w << "image_height" << h;
+  fs << "M1" << k << "D1" << no_distortion << "M2" << k << "D2" << no_distortion;
+  fs << "R" << eye << "T" << (cv::Mat_<double>(3, 1) << -b, 0, 0) << "R1" << eye << "R2" << eye;
+  fs << "P1" << (cv::Mat_<double>(3, 4) << f, 0, cx, 0, 0, f, cy, 0, 0, 0, 1, 0);
+  fs << "P2" << (cv::Mat_<double>(3, 4) << f, 0, cx, -f * b, 0, f, cy, 0, 0, 0, 1, 0);
+  fs << "Q" << (cv::Mat_<double>(4, 4) << 1, 0, 0, -cx, 0, 1, 0, -cy, 0, 0, 0, f, 0, 0, 1 / b, 0);
+}
+
+TEST_F(RunStereo, ARigRectifiesThePairsAndGivesQ) {
+  const fs::path rig = dir / "rig.yaml", json = dir / "run.jsonl";
+  write_aligned_rig(rig, focal, 2 * baseline, width, height);  // twice the baseline: twice as far
+  auto r = run_aquavis("run " + left.string() + " --right " + right.string() + " --rig " + rig.string() +
+                       " --frames 3 --tracker fct -q --backend cpu --json " + json.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, ", rectified by " + rig.string())) << r.output;
+  const auto lines = json_lines(json);
+  ASSERT_EQ(lines.size(), 3u);
+  for (const auto& l : lines) EXPECT_NEAR(l["altitude"]["median"].get<double>(), 2 * plane_depth, 0.02 * 2 * plane_depth) << l;
+  // A rig calibrated at another size does not fit the frames.
+  write_aligned_rig(rig, focal, baseline, 2 * width, 2 * height);
+  r = run_aquavis("run " + left.string() + " --right " + right.string() + " --rig " + rig.string() + " -q --backend cpu");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_TRUE(contains(r.output, "320")) << r.output;
 }
 
 TEST_F(RunStereo, BadStereoOptionsAreClearErrorsThatWriteNothing) {

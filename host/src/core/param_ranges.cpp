@@ -253,7 +253,7 @@ const std::vector<ParamSpec>& param_specs() {
              "aquavis run with a stereo source: match every n-th frame (ranges and altitude on those lines only)."),
       list("stereo.altimeter_region", closed(0, 1), 4,
            "aquavis run with a stereo source: the visual altimeter's region, x, y, w, h as fractions of the frame; its "
-           "median depth is the altitude. The default, the bottom-centre quarter, is where a forward-looking camera "
+           "median depth is the altitude. The default, the central half of the bottom quarter, is where a forward-looking camera "
            "tilted down sees the seabed, clear of the target that usually sits near the centre and of the left "
            "border, which has no match in the right image; for a down-looking camera use the centre."),
   };
