@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "command.hpp"
+#include "support/backends.hpp"
 
 namespace fs = std::filesystem;
 
@@ -172,6 +173,27 @@ TEST_F(RunStereo, GuidanceHoldsTheRangeSetPointAndMatchingCanBeSparse) {
     }
   }
   EXPECT_GT(by_range, 2) << "tracked frames steer by the range, also between two matched frames";
+}
+
+TEST_F(RunStereo, TheAltitudeIsTheSameOnEveryBackend) {
+  std::vector<nlohmann::json> altitudes;  // of the first 3 frames, per backend
+  for (const auto& c : aquavis::test::device_cases()) {
+    if (c.index != 0) continue;
+    const std::string backend(to_string(c.backend));
+    const fs::path json = dir / (backend + ".jsonl");
+    const auto r = run_aquavis("run " + left.string() + " --right " + right.string() + geometry() + " --frames 3 --tracker fct -q --backend " +
+                               backend + " --json " + json.string());
+    if (r.code == 4 && !aquavis::test::backend_required(c.backend)) continue;  // this machine lacks the backend
+    ASSERT_EQ(r.code, 0) << backend << ": " << r.output;
+    nlohmann::json a = nlohmann::json::array();
+    for (const auto& l : json_lines(json)) a.push_back(l["altitude"]);
+    ASSERT_EQ(a.size(), 3u) << backend;
+    expect_plane_depth(a[0], backend);
+    altitudes.push_back(a);
+  }
+  ASSERT_FALSE(altitudes.empty());
+  // The matcher's disparities are bit-identical across backends, so are their statistics.
+  for (std::size_t i = 1; i < altitudes.size(); ++i) EXPECT_EQ(altitudes[i], altitudes[0]) << "backend " << i;
 }
 
 // A rig file (OpenCV's keys) of two identical cameras already side by side: its rectification changes

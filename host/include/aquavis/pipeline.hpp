@@ -142,7 +142,8 @@ class Pipeline {
   // it back; frames whose caller does not ask are never downloaded.
   const HostImage& last_enhanced() const;
   // Device time of every submission the last process() made, in order (enhance or the raw frame's
-  // upload, track, detect); empty on the CPU backend. A later last_enhanced() download is not in it.
+  // upload, track, detect); empty on the CPU backend. A later last_enhanced() download is not in it, nor
+  // the stereo matcher's submissions (PipelineFrame::stereo_ms is their wall time).
   const std::vector<DispatchTiming>& last_timings() const { return timings_; }
 
  private:
