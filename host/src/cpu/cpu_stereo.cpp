@@ -114,9 +114,10 @@ const SgmKernels& kernels() {
   return k;
 }
 
-// Two sum volumes let the sweeps run at once; past this many cost cells (64 MiB per volume) the
-// backward sweep adds into the forward sweep's volume after it instead, halving the memory.
-constexpr std::size_t kTwoVolumeCells = std::size_t(1) << 25;
+// Two sum volumes let the sweeps run at once; past this many cost cells (128 MiB per volume) the
+// backward sweep adds into the forward sweep's volume after it instead, halving the memory. 2^26: at
+// 2^25, 640x480 with 128 disparities (39 M cells) ran its sweeps in turn, 0.58x StereoSGBM 3WAY's speed.
+constexpr std::size_t kTwoVolumeCells = std::size_t(1) << 26;
 
 class SgmRunner {
  public:
