@@ -156,11 +156,13 @@ TEST_F(Bench, EveryStageOnEveryBackendBesideItsAnchorsWithTheMachineRecord) {
       }
     }
   EXPECT_EQ(j.at("targets").size(), 13u);  // bench/targets.cpp
-  // The stereo stage's sizes are fixed (450x375, 640x480), so its targets are always measured; no other
-  // target is at 160x120.
+  // The stereo stage's sizes are fixed (450x375, 640x480), so its targets are measured wherever their
+  // backends are built; no other target is at 160x120.
+  const bool opencl_built = std::count(backends.begin(), backends.end(), "opencl") > 0;
   for (const auto& t : j.at("targets")) {
-    const bool stereo = t.dump().find("stereo") != std::string::npos;
-    EXPECT_EQ(t.at("met").is_null(), !stereo) << t.dump();
+    const std::string text = t.dump();
+    const bool measured = text.find("stereo") != std::string::npos && (opencl_built || text.find("OpenCL") == std::string::npos);
+    EXPECT_EQ(t.at("met").is_null(), !measured) << text;
   }
   EXPECT_TRUE(j.at("setup").empty());
 
