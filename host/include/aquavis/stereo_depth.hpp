@@ -52,7 +52,4 @@ class StereoDepth {
 // aquavis/param_ranges.hpp) or naming the rule two parameters break (p1 <= p2, paths 4 or 8).
 void validate(const reference::SgmParams& params);
 
-// The grey u8 image of a grey or B,G,R u8 view (reference::gray_of_bgr), as a tightly packed copy.
-HostImage grey_of(ConstImageView image);
-
 }  // namespace aquavis

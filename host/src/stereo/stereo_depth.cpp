@@ -53,15 +53,6 @@ void validate(const reference::SgmParams& p) {
   reference::check_sgm_params(p);  // the rules between fields: paths 4 or 8, p1 <= p2
 }
 
-HostImage grey_of(ConstImageView image) {
-  check_view(image, "image");
-  if (image.desc.format != PixelFormat::u8 || (image.desc.channels != 1 && image.desc.channels != 3))
-    throw Error(ErrorKind::invalid_argument, "grey conversion takes grey or BGR u8, got " + to_string(image.desc));
-  HostImage out(ImageDesc{image.desc.width, image.desc.height, 1, PixelFormat::u8});
-  grey_crop(image, 0, 0, out);
-  return out;
-}
-
 StereoDepth::StereoDepth(Device& device, int width, int height, const reference::SgmParams& params, std::optional<Box> roi)
     : device_(device), width_(width), height_(height), params_(params) {
   validate(params);
