@@ -19,6 +19,7 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(GNUInstallDirs)
 include(AquavisWarnings)
+include(AquavisSanitize)
 include(AquavisEmbed)
 
 # Optional parts, each ON by default. A part that is ON and whose dependency is missing stops the

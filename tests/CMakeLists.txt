@@ -107,7 +107,7 @@ aquavis_test(data_enhancement_test data data/enhancement_data_test.cpp)
 # The exported package: install into a scratch prefix, then build the examples against it on their own.
 add_test(NAME package_consumer
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
-                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/package/consume.cmake)
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_consumer -DSANITIZE=${AQUAVIS_SANITIZE} -P ${CMAKE_CURRENT_SOURCE_DIR}/package/consume.cmake)
 set_tests_properties(package_consumer PROPERTIES LABELS package TIMEOUT 600)
 
 aquavis_test(data_detection_test data data/detection_data_test.cpp)
