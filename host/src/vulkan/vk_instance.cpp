@@ -210,8 +210,10 @@ std::shared_ptr<Instance> Instance::create(const DeviceOptions& options) {
                   "Vulkan validation was asked for (AQUAVIS_VULKAN_VALIDATION=1) but the layer VK_LAYER_KHRONOS_validation is not installed "
                   "(Debian: apt install vulkan-validationlayers)");
     layers.push_back("VK_LAYER_KHRONOS_validation");
-    // The layer itself provides VK_EXT_debug_utils even when the loader's list lacks it.
+    // The layer itself provides VK_EXT_debug_utils and VK_EXT_validation_features even when the loader's
+    // list lacks them.
     extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+    extensions.push_back(VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME);
   }
 
   VkApplicationInfo app{};
@@ -223,9 +225,18 @@ std::shared_ptr<Instance> Instance::create(const DeviceOptions& options) {
   self->api_version_ = loader_version >= VK_API_VERSION_1_2 ? VK_API_VERSION_1_2 : VK_API_VERSION_1_1;
   app.apiVersion = self->api_version_;
 
+  // With validation on, synchronization validation too: it reports missing or wrong barriers between
+  // dispatches and copies (read-after-write hazards), which the core checks do not see.
+  const VkValidationFeatureEnableEXT enables[] = {VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT};
+  VkValidationFeaturesEXT features{};
+  features.sType = VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT;
+  features.pNext = &messenger;  // the messenger also reports problems of instance creation itself
+  features.enabledValidationFeatureCount = 1;
+  features.pEnabledValidationFeatures = enables;
+
   VkInstanceCreateInfo info{};
   info.sType = VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO;
-  info.pNext = self->validation_ ? &messenger : nullptr;  // also reports problems of instance creation itself
+  info.pNext = self->validation_ ? &features : nullptr;
   info.flags = flags;
   info.pApplicationInfo = &app;
   info.enabledLayerCount = std::uint32_t(layers.size());
