@@ -87,6 +87,9 @@ class OpTable;
 // families (aquavis/ops/*.hpp) are made by free make_<family>(Device&, ...) functions from the table of
 // op makers its backend registers (op_table.hpp). The public calls check their arguments once, here, then
 // call the backend's protected hook.
+// Thread-safe: any number of threads may create and use objects on one device at once. The objects it
+// makes (streams, images, tensors, ops) are thread-compatible: one thread at a time each
+// (docs/architecture.md, "Threads").
 class Device {
  public:
   virtual ~Device() = default;

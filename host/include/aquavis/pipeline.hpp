@@ -114,6 +114,8 @@ struct PipelineFrame {
 // The altimeter region of `params` in pixels of a width x height frame.
 Box altimeter_box(const PipelineParams& params, int width, int height);
 
+// Thread-compatible: one thread at a time per pipeline; pipelines on one device may run on several
+// threads at once (tests/parity/concurrency_test.cpp).
 class Pipeline {
  public:
   Pipeline(Device& device, PipelineParams params);

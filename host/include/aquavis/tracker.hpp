@@ -37,6 +37,8 @@ struct TrackerFrame {
   ConstImageView host;  // data == nullptr: none
 };
 
+// Thread-compatible: one thread at a time per tracker; trackers on one device may run on several
+// threads at once (tests/parity/concurrency_test.cpp).
 class Tracker {
  public:
   virtual ~Tracker() = default;
