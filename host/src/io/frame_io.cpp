@@ -288,12 +288,17 @@ std::unique_ptr<FrameSource> open_stream(const std::string& url, const SourceOpt
 std::unique_ptr<FrameSource> open_video(const fs::path& p, const SourceOptions& o) {
   auto cap = std::make_unique<cv::VideoCapture>();
   bool opened = false;
-  try {
-    opened = cap->open(p.string());
-  } catch (const cv::Exception&) {
-    opened = false;
+  // FFmpeg, else GStreamer, by name: with no backend named OpenCV also tries libgphoto2, which scans the
+  // USB buses for cameras (seconds, and a leak LeakSanitizer reports) before it gives up on a file.
+  for (const int backend : {int(cv::CAP_FFMPEG), int(cv::CAP_GSTREAMER)}) {
+    try {
+      opened = cap->open(p.string(), backend) && cap->isOpened();
+    } catch (const cv::Exception&) {
+      opened = false;
+    }
+    if (opened) break;
   }
-  if (!opened || !cap->isOpened()) throw io_error(p, "cannot open the video (unsupported or corrupt)");
+  if (!opened) throw io_error(p, "cannot open the video (unsupported or corrupt)");
   return std::make_unique<CaptureSource>(p.string(), MediaKind::video, std::move(cap), o);
 }
 
