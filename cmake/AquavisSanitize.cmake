@@ -10,7 +10,9 @@ endif()
 if(NOT AQUAVIS_SANITIZE MATCHES "^(address|undefined|address,undefined|undefined,address|thread)$")
   message(FATAL_ERROR "AQUAVIS_SANITIZE='${AQUAVIS_SANITIZE}': use 'address,undefined', 'address', 'undefined' or 'thread'")
 endif()
-set(aquavis_sanitize_flags -fsanitize=${AQUAVIS_SANITIZE} -fno-omit-frame-pointer -g)
+# -O1 -g1 after the build type's flags: the optimisation the sanitizers' manuals advise, line tables for
+# the reports' file:line, and about half the compile time of -O2 -g on the 2-core CI machine.
+set(aquavis_sanitize_flags -fsanitize=${AQUAVIS_SANITIZE} -fno-omit-frame-pointer -O1 -g1)
 if(AQUAVIS_SANITIZE MATCHES "undefined")
   # float-divide-by-zero is defined in IEEE 754 and used on purpose nowhere; checking it costs nothing.
   list(APPEND aquavis_sanitize_flags -fno-sanitize-recover=all -fsanitize=float-divide-by-zero)
