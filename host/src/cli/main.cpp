@@ -2,6 +2,7 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <cstdio>
 #include <iostream>
 
 #include "aquavis/error.hpp"
@@ -23,9 +24,18 @@ int exit_code_for(ErrorKind kind) {
   return cli::exit_failure;
 }
 
-}  // namespace
+// stdout is an output like any other: a summary, a report or `config --dump` lost to a full disk (or a
+// closed pipe) is an error, not a success. Buffered text shows its failure only when flushed, so this
+// flushes and checks once at the end; an earlier failure keeps its own exit code.
+int check_standard_output(int code) {
+  std::cout.flush();
+  const bool failed = std::fflush(stdout) != 0 || std::ferror(stdout) != 0 || !std::cout;
+  if (!failed) return code;
+  spdlog::error("cannot write standard output (disk full?)");
+  return code == cli::exit_ok ? cli::exit_io : code;
+}
 
-int main(int argc, char** argv) {
+int run_command(int argc, char** argv) {
   spdlog::set_default_logger(spdlog::stderr_color_mt("aquavis"));
   spdlog::set_pattern("aquavis: %^%l%$: %v");
   CLI::App app{"aquavis: a portable vision pipeline for small underwater robots (Vulkan, OpenCL, CPU)"};
@@ -70,3 +80,7 @@ int main(int argc, char** argv) {
   }
   return cli::exit_ok;
 }
+
+}  // namespace
+
+int main(int argc, char** argv) { return check_standard_output(run_command(argc, argv)); }
