@@ -2,13 +2,16 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
 
 #include "aquavis/error.hpp"
+#include "stop_signals.hpp"
 
 namespace aquavis::cli {
 
@@ -23,23 +26,29 @@ void check_output_folder(const std::string& path, const char* option) {
 void write_text_file(const std::string& path, const std::string& text, const char* option) {
   check_output_folder(path, option);
   const std::filesystem::path target(path);
-  const std::filesystem::path partial = target.parent_path() / ("." + target.filename().string() + ".partial");
+  const std::string name = std::string(option) + " " + path;
+  std::error_code ec;
+  // A device or a pipe (/dev/stdout, /dev/full) has no whole file to replace: it is written in place,
+  // never renamed over. A file goes to a hidden temporary beside it first.
+  const bool in_place = std::filesystem::exists(target, ec) && !std::filesystem::is_regular_file(target, ec);
+  const std::filesystem::path file = in_place ? target : target.parent_path() / ("." + target.filename().string() + ".partial");
+  auto fail = [&](const std::string& why) {
+    if (!in_place) std::filesystem::remove(file, ec);
+    return Error(ErrorKind::io, name + ": cannot write" + why);
+  };
+  const HoldStopSignals whole_file;  // a second Ctrl-C lands after the rename
   {
-    std::ofstream out(partial, std::ios::binary | std::ios::trunc);
+    errno = 0;
+    std::ofstream out(file, in_place ? std::ios::binary : std::ios::binary | std::ios::trunc);
+    if (!out.is_open()) throw fail(": cannot create " + file.string() + (errno ? std::string(": ") + std::strerror(errno) : ""));
     out << text;
     out.flush();
-    if (!out) {
-      std::error_code ec;
-      std::filesystem::remove(partial, ec);
-      throw Error(ErrorKind::io, std::string(option) + " " + path + ": cannot write (disk full?)");
-    }
+    out.close();  // the last bytes may fail only here
+    if (!out) throw fail(" (disk full?)");
   }
-  std::error_code ec;
-  std::filesystem::rename(partial, target, ec);
-  if (ec) {
-    std::filesystem::remove(partial, ec);
-    throw Error(ErrorKind::io, std::string(option) + " " + path + ": cannot write: " + ec.message());
-  }
+  if (in_place) return;
+  std::filesystem::rename(file, target, ec);
+  if (ec) throw fail(": " + ec.message());
 }
 
 void DeviceOptions::add_to(CLI::App& app) {

@@ -15,8 +15,10 @@ namespace aquavis::cli {
 // command will write at its end does not exist: a long run finds that out before, not after it.
 void check_output_folder(const std::string& path, const char* option);
 
-// Writes `text` to `path` through a temporary file in the same folder and a rename, so that a failure
-// (a full disk) leaves any earlier file whole. Throws Error(io) "OPTION PATH: cannot write ...".
+// Writes `text` to `path` through a hidden temporary file in the same folder and a rename, so that a
+// failure (a full disk) leaves any earlier file whole and no temporary behind; a device or a pipe
+// (/dev/stdout) is written in place. Every write and the close are checked. Throws Error(io)
+// "OPTION PATH: cannot write ...".
 void write_text_file(const std::string& path, const std::string& text, const char* option);
 
 // Documented in README.md and docs/cli.md.

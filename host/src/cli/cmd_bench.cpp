@@ -2,7 +2,6 @@
 #include <spdlog/spdlog.h>
 
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <sstream>
 
@@ -68,13 +67,14 @@ struct BenchCommand {
     const auto results = bench::run(o, [](const std::string& line) { spdlog::info("bench: {}", line); });
     const auto machine = bench::describe_machine();
     bench::print_table(std::cout, machine, results, o);
-    auto write = [](const std::string& path, const std::string& text) {
-      std::ofstream f(path);
-      if (!(f << text)) throw Error(ErrorKind::io, path + ": cannot write");
-      spdlog::info("wrote {}", path);
-    };
-    if (!json.empty()) write(json, bench::to_json(machine, results, o).dump(2) + "\n");
-    if (!markdown.empty()) write(markdown, bench::to_markdown(machine, results, o));
+    if (!json.empty()) {
+      write_text_file(json, bench::to_json(machine, results, o).dump(2) + "\n", "--json");
+      spdlog::info("wrote {}", json);
+    }
+    if (!markdown.empty()) {
+      write_text_file(markdown, bench::to_markdown(machine, results, o), "--markdown");
+      spdlog::info("wrote {}", markdown);
+    }
     if (!plot.empty()) {
       bench::write_plot(plot, machine, results.rows);
       spdlog::info("wrote {}", plot);

@@ -5,7 +5,6 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
-#include <fstream>
 #include <opencv2/bgsegm.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/video/background_segm.hpp>
@@ -17,6 +16,7 @@
 #include "cli_common.hpp"
 #include "detect_options.hpp"
 #include "detection_report.hpp"
+#include "stop_signals.hpp"
 
 namespace aquavis::cli {
 namespace {
@@ -79,7 +79,8 @@ struct EvalDetectCommand {
     return p.detect;
   }
 
-  SequenceScores score(const cdnet::Sequence& seq, Device& dev, const DetectorParams& params) const {
+  // Throws Interrupted when a stop signal came.
+  SequenceScores score(const cdnet::Sequence& seq, Device& dev, const DetectorParams& params, const StopSignals& stop) const {
     SequenceScores out{seq.name, cdnet::category_of(seq.name), cdnet::split_of(seq.name), int(seq.frames.size()), seq.scored_frames(), {}, 0xcbf29ce484222325ull};
     Detector detector(dev, params);
     detect.apply_roi(detector);
@@ -90,6 +91,8 @@ struct EvalDetectCommand {
     std::vector<double> seconds(out.methods.size(), 0.0);
     Progress progress(int(seq.frames.size()), !quiet);
     for (const cdnet::Frame& f : seq.frames) {
+      if (stop.received()) progress.done();
+      stop.throw_if_received();
       const cv::Mat frame = read(f.input, grey ? cv::IMREAD_GRAYSCALE : cv::IMREAD_COLOR);
       const HostImage img = to_host(frame);
       auto t0 = Clock::now();
@@ -138,23 +141,38 @@ struct EvalDetectCommand {
     }
     if (sequences.empty()) throw Error(ErrorKind::invalid_argument, "no sequence of the " + split + " split among the folders given");
     // Every output is checked writable before the first frame: a bad path fails now, not after the run.
-    for (const auto* out : {&json, &markdown_file})
-      if (!out->empty() && !std::ofstream(*out, std::ios::app)) throw Error(ErrorKind::io, *out + ": cannot write");
+    check_output_folder(json, "--json");
+    check_output_folder(markdown_file, "--markdown");
     auto dev = device.open();
     DetectionReport report;
     report.methods.push_back("aquavis " + std::string(p.background.method == BackgroundMethod::gbm ? "gbm" : "gmm"));
     if (anchors)
       for (const auto& a : kAnchors) report.methods.push_back(a.name);
     report.setup = fmt::format("{}, {} backend; aquavis {}", grey ? "grey" : "colour", to_string(dev->info().backend), describe(p));
-    for (const auto& seq : sequences) report.sequences.push_back(score(seq, *dev, p));
+    const StopSignals stop;  // Ctrl-C: the sequences finished so far are reported, no report file written
+    int interrupted = 0;
+    for (const auto& seq : sequences) {
+      try {
+        report.sequences.push_back(score(seq, *dev, p, stop));
+      } catch (const Interrupted& e) {
+        interrupted = e.signal;
+        break;
+      }
+    }
+    if (interrupted) {
+      spdlog::warn("{}: stopping after {} of {} sequences; the report below covers those, no --json, --markdown or --plot is written",
+                   StopSignals::name(interrupted), report.sequences.size(), sequences.size());
+      if (!report.sequences.empty()) print_report(report);
+      throw ExitStatus{128 + interrupted};
+    }
     print_report(report);
     std::fflush(stdout);  // the report before the log lines on stderr
     if (!json.empty()) {
-      std::ofstream(json) << to_json(report).dump(2) << "\n";
+      write_text_file(json, to_json(report).dump(2) + "\n", "--json");
       spdlog::info("scores written to {}", json);
     }
     if (!markdown_file.empty()) {
-      std::ofstream(markdown_file) << markdown(report);
+      write_text_file(markdown_file, markdown(report), "--markdown");
       spdlog::info("markdown written to {}", markdown_file);
     }
     if (!plot.empty()) {

@@ -37,6 +37,15 @@ void write_scene(SceneOptions& o) {
   const std::filesystem::path truth = root / "groundtruth_rect.txt", partial = root / "groundtruth_rect.txt.partial";
   std::ofstream rows(partial);
   if (!rows) throw Error(ErrorKind::io, "cannot write " + partial.string());
+  // A failure below leaves no temporary truth behind (the frames written stay: each is whole).
+  struct RemoveUnlessRenamed {
+    const std::filesystem::path& path;
+    bool renamed = false;
+    ~RemoveUnlessRenamed() {
+      std::error_code ignored;
+      if (!renamed) std::filesystem::remove(path, ignored);
+    }
+  } cleanup{partial};
   for (int i = 0; i < o.scene.frames; ++i) {
     sink->write(io::Frame{scene.frame(i), fmt::format("{:04d}.png", i + 1), i, i / o.scene.fps});
     const Box b = scene.target_box(i);
@@ -44,9 +53,10 @@ void write_scene(SceneOptions& o) {
   }
   sink->close();
   rows.close();
-  if (!rows) throw Error(ErrorKind::io, "cannot write " + partial.string());
+  if (!rows) throw Error(ErrorKind::io, "cannot write " + partial.string() + " (disk full?)");
   std::filesystem::rename(partial, truth, ec);
   if (ec) throw Error(ErrorKind::io, "cannot rename " + partial.string() + " to " + truth.string() + ": " + ec.message());
+  cleanup.renamed = true;
   spdlog::info("scene: {} frames of {}x{} (seed {}, speed {}, path {}) in {}", o.scene.frames, o.scene.width, o.scene.height,
                o.scene.seed, o.scene.speed, o.path, root.string());
 }

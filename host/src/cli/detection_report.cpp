@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "aquavis/error.hpp"
+#include "cli_common.hpp"
 
 namespace aquavis::cli {
 namespace {
@@ -180,7 +181,9 @@ void write_f_plot(const std::filesystem::path& png, const DetectionReport& r) {
   }
   std::error_code ec;
   if (png.has_parent_path()) std::filesystem::create_directories(png.parent_path(), ec);
-  if (!cv::imwrite(png.string(), canvas)) throw Error(ErrorKind::io, png.string() + ": cannot write the plot");
+  std::vector<std::uint8_t> bytes;
+  if (!cv::imencode(".png", canvas, bytes)) throw Error(ErrorKind::io, png.string() + ": cannot encode the plot");
+  write_text_file(png.string(), std::string(bytes.begin(), bytes.end()), "--plot");
 }
 
 }  // namespace aquavis::cli

@@ -3,6 +3,8 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <optional>
 
 #include "aquavis/error.hpp"
@@ -108,12 +110,15 @@ void run_frame_loop(io::FrameSource& source, const FrameLoopOptions& options, co
 }
 
 LineFile::LineFile(const std::string& path, const std::string& what) : path_(path) {
+  errno = 0;
   out_.open(path, std::ios::out | std::ios::trunc);
-  if (!out_) throw Error(ErrorKind::io, path + ": cannot write" + (what.empty() ? "" : " " + what));
+  if (!out_)
+    throw Error(ErrorKind::io, path + ": cannot write" + (what.empty() ? "" : " " + what) + (errno ? std::string(": ") + std::strerror(errno) : ""));
 }
 
 void LineFile::write(const std::string& line) {
   // One write and a flush per line: a run that stops in any way leaves complete lines only.
+  const HoldStopSignals whole_line;
   out_ << line + "\n" << std::flush;
   check();
   ++lines_;

@@ -150,7 +150,27 @@ void write_plots(const fs::path& png, const std::string& title, const std::vecto
              false);
   std::error_code ec;
   if (png.has_parent_path()) fs::create_directories(png.parent_path(), ec);
-  if (!cv::imwrite(png.string(), canvas)) throw Error(ErrorKind::io, png.string() + ": cannot write the plot");
+  std::vector<std::uint8_t> bytes;
+  if (!cv::imencode(".png", canvas, bytes)) throw Error(ErrorKind::io, png.string() + ": cannot encode the plot");
+  // Through a hidden temporary and a rename: a full disk leaves no half plot and no temporary.
+  std::string hidden = png.filename().string();  // ".NAME.partial", built in place (GCC 12's -Wrestrict misreads "." + name)
+  hidden.insert(hidden.begin(), '.');
+  hidden.append(".partial");
+  const fs::path partial = png.parent_path() / hidden;
+  {
+    std::ofstream out(partial, std::ios::binary | std::ios::trunc);
+    out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+    out.close();
+    if (!out) {
+      fs::remove(partial, ec);
+      throw Error(ErrorKind::io, png.string() + ": cannot write the plot (disk full, or the folder is not writable?)");
+    }
+  }
+  fs::rename(partial, png, ec);
+  if (ec) {
+    fs::remove(partial, ec);
+    throw Error(ErrorKind::io, png.string() + ": cannot write the plot: " + ec.message());
+  }
 }
 
 }  // namespace aquavis::otb

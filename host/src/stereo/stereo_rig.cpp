@@ -225,7 +225,11 @@ void write_rig(const std::string& path, const StereoRig& rig) {
     if (!out) throw Error(ErrorKind::io, "cannot write rig file " + partial);
     out << text;
     out.close();
-    if (!out) throw Error(ErrorKind::io, "cannot write rig file " + partial + " (disk full?)");
+    if (!out) {
+      std::error_code ignored;
+      std::filesystem::remove(partial, ignored);  // no half-written temporary left behind
+      throw Error(ErrorKind::io, "cannot write rig file " + partial + " (disk full?)");
+    }
   }
   std::error_code ec;
   std::filesystem::rename(partial, target, ec);
