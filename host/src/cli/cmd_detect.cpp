@@ -10,6 +10,7 @@
 #include "cli_common.hpp"
 #include "detect_options.hpp"
 #include "frame_loop.hpp"
+#include "stop_signals.hpp"
 
 namespace aquavis::cli {
 namespace {
@@ -50,7 +51,9 @@ struct DetectCommand {
         // in000123.jpg -> in000123.png; video frames -> frame000123.png (1-based)
         std::string name = source->kind() == io::MediaKind::video ? "frame" + std::string(6 - std::min<std::size_t>(6, std::to_string(n).size()), '0') + std::to_string(n)
                                                                   : std::filesystem::path(frame.name).stem().string();
-        mask_sink->write(io::Frame{d.scale == 1 ? d.mask : full_frame_mask(d, frame.image.desc), name + ".png", n});
+        const io::Frame mask{d.scale == 1 ? d.mask : full_frame_mask(d, frame.image.desc), name + ".png", n};
+        const HoldStopSignals whole_file;  // a second Ctrl-C lands once the mask is renamed into place
+        mask_sink->write(mask);
       }
       if (boxes_out.is_open()) {
         nlohmann::json line{{"frame", n},

@@ -7,6 +7,7 @@
 #include "cli_common.hpp"
 #include "enhance_options.hpp"
 #include "frame_loop.hpp"
+#include "stop_signals.hpp"
 
 namespace aquavis::cli {
 namespace {
@@ -32,7 +33,9 @@ struct EnhanceCommand {
         dev = device.open();
         enhancer = std::make_unique<FrameEnhancer>(*dev, params);
       }
-      sink->write(io::Frame{enhancer->enhance(slot.frame->image.view()), slot.frame->name, slot.frame->index});
+      io::Frame enhanced{enhancer->enhance(slot.frame->image.view()), slot.frame->name, slot.frame->index};
+      const HoldStopSignals whole_file;  // a second Ctrl-C lands once the image is renamed into place
+      sink->write(enhanced);
     };
     handlers.close = [&] {
       if (sink) sink->close();

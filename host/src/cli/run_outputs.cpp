@@ -6,6 +6,7 @@
 #include "annotate.hpp"
 #include "aquavis/error.hpp"
 #include "run_json.hpp"
+#include "stop_signals.hpp"
 
 namespace aquavis::cli {
 namespace {
@@ -42,6 +43,7 @@ RunOutputs::~RunOutputs() {
 }
 
 void RunOutputs::write(int frame_number, const io::Frame& frame, const PipelineFrame& r, const Pipeline& pipeline) {
+  const HoldStopSignals whole_files;  // a second Ctrl-C lands once this frame's files are whole
   if (json_.is_open()) json_.write(frame_json(frame_number, frame.t, r).dump());
   if (video_) {
     HostImage img = annotate(frame.image, r, frame_number);
