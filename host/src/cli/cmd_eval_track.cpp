@@ -9,7 +9,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <fstream>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <opencv2/tracking.hpp>
@@ -22,6 +21,7 @@
 #include "aquavis/tracking_split.hpp"
 #include "aquavis/vot.hpp"
 #include "cli_common.hpp"
+#include "stop_signals.hpp"
 #include "track_options.hpp"
 
 namespace aquavis::cli {
@@ -48,16 +48,30 @@ struct Driven {
   std::function<std::optional<Box>(std::size_t)> update;
 };
 
-std::vector<HostImage> read_frames(const otb::Sequence& seq) {
+std::vector<HostImage> read_frames(const otb::Sequence& seq, const StopSignals& stop) {
   auto source = io::open_source(seq.root);
   std::vector<HostImage> frames;
-  while (auto f = source->next()) frames.push_back(std::move(f->image));
+  while (auto f = source->next()) {
+    frames.push_back(std::move(f->image));
+    stop.throw_if_received();
+  }
   if (frames.empty()) throw Error(ErrorKind::io, seq.root.string() + ": no frames");
   return frames;
 }
 
 // OTB: one pass, started on frame 0, timed over frames 1..n-1. VOT: the reset-based protocol over frames
 // 0..n-1, timed whole (re-initialisations included).
+// The frames and the ground-truth rows of a sequence should be as many. When they are not, only the
+// shorter of the two is scored, and the report says which frames that was.
+std::string coverage_warning(const otb::Sequence& seq, std::size_t frames) {
+  const std::size_t rows = seq.truth.size();
+  if (rows == frames) return {};
+  if (rows < frames)
+    return fmt::format("{}: {} frames but {} ground-truth rows: only frames 1..{} are tracked and scored", seq.name, frames, rows, rows);
+  return fmt::format("{}: {} ground-truth rows but {} frames: frames 1..{} are scored, rows {}..{} have no frame and are ignored", seq.name,
+                     rows, frames, frames, frames + 1, rows);
+}
+
 Run run_tracker(const std::string& name, const otb::Sequence& seq, std::size_t n, const Driven& tracker, Protocol protocol) {
   Run run{name, {}, 0, {}, {}};
   if (protocol == Protocol::vot) {
@@ -194,12 +208,16 @@ struct EvalTrackCommand {
                        over, (*all[0])[0].tracker, sum / double(n), lowest, highest, higher, int(n) - higher - lower, lower);
   }
 
-  std::vector<Run> evaluate(const otb::Sequence& full, Device& dev) const {
+  // The runs on one sequence; `coverage` gets the warning when its frames and ground-truth rows differ
+  // in number. Throws Interrupted when a stop signal came.
+  std::vector<Run> evaluate(const otb::Sequence& full, Device& dev, const StopSignals& stop, std::string& coverage) const {
     // --frame-step N: every N-th frame and its truth, as a robot running at 1/N of the frame rate sees it.
     otb::Sequence seq = full;
     std::vector<HostImage> frames;
     {
-      std::vector<HostImage> all = read_frames(full);
+      std::vector<HostImage> all = read_frames(full, stop);
+      coverage = coverage_warning(full, all.size());
+      if (!coverage.empty()) spdlog::warn("{}", coverage);
       seq.truth.clear();
       for (std::size_t i = 0; i < all.size() && i < full.truth.size(); i += std::size_t(frame_step)) {
         frames.push_back(std::move(all[i]));
@@ -219,6 +237,7 @@ struct EvalTrackCommand {
         p.track.seed = base.track.seed + std::uint32_t(k);
         auto tracker = make_tracker(dev, p);
         const Driven driven{[&](std::size_t i, const Box& b) { tracker->init(frames[i].view(), b); }, [&](std::size_t i) {
+                              stop.throw_if_received();
                               const TrackResult r = tracker->update(frames[i].view());
                               return r.state == TrackState::lost ? std::nullopt : std::optional<Box>(r.box);
                             }};
@@ -249,6 +268,7 @@ struct EvalTrackCommand {
         runs.push_back(run_tracker(name, seq, n,
                                    {start,
                                    [&](std::size_t i) {
+                                     stop.throw_if_received();
                                      cv::Rect r;
                                      // OpenCV's trackers may throw on a box that drifted off the frame
                                      // (seen with KCF on Dog1): that frame is a failure, like update() = false.
@@ -325,13 +345,14 @@ struct EvalTrackCommand {
   }
 
   nlohmann::json to_json(const std::vector<otb::Sequence>& sequences, const std::vector<std::vector<Run>>& all,
-                         const std::vector<SetSummary>& summaries) const {
+                         const std::vector<SetSummary>& summaries, const std::vector<std::string>& coverage) const {
     nlohmann::json j{{"seeds", seeds}, {"first_seed", first_seed()}, {"frame_step", frame_step}, {"split", split},
                      {"protocol", protocol_name}, {"sequences", nlohmann::json::array()}, {"sets", nlohmann::json::array()}};
     for (std::size_t s = 0; s < sequences.size(); ++s) {
       nlohmann::json runs = nlohmann::json::array();
       for (const Run& r : all[s]) runs.push_back(scores_json(r));
       j["sequences"].push_back({{"name", sequences[s].name}, {"set", set_of(sequences[s])}, {"runs", runs}});
+      if (!coverage[s].empty()) j["sequences"].back()["warning"] = coverage[s];
     }
     for (const SetSummary& m : summaries) {
       nlohmann::json trackers = nlohmann::json::array();
@@ -355,11 +376,13 @@ struct EvalTrackCommand {
   }
 
   std::string to_markdown(const std::vector<otb::Sequence>& sequences, const std::vector<std::vector<Run>>& all,
-                          const std::vector<SetSummary>& summaries) const {
+                          const std::vector<SetSummary>& summaries, const std::vector<std::string>& coverage) const {
     std::string md = seeds > 1 ? fmt::format("aquavis rows: the mean of {} runs, seeds {}..{}.\n\n", seeds, first_seed(),
                                              first_seed() + std::uint32_t(seeds - 1))
                                : std::string();
-    if (protocol() == Protocol::vot) return vot_markdown(sequences, all, summaries);
+    for (const std::string& warning : coverage)
+      if (!warning.empty()) md += "**Warning:** " + warning + ".\n\n";
+    if (protocol() == Protocol::vot) return md + vot_markdown(sequences, all, summaries);
     for (const SetSummary& m : summaries) {
       md += fmt::format("### {} ({} sequences: {})\n\n", m.set, m.sequences.size(), fmt::join(m.sequences, ", "));
       md += "| tracker | mean AUC | AUC min | AUC max | AUC sd | SR > 0.5 | P @ 20 px | CLE px | fps (median) |\n";
@@ -415,12 +438,6 @@ struct EvalTrackCommand {
     return md;
   }
 
-  static void write(const std::string& path, const std::string& text) {
-    std::ofstream out(path, std::ios::binary);
-    out << text;
-    if (!out) throw Error(ErrorKind::io, path + ": cannot write");
-  }
-
   void run() const {
     const PipelineParams p = params();
     if (seeds > 1 && p.tracker != TrackerKind::fct)
@@ -447,7 +464,10 @@ struct EvalTrackCommand {
       throw Error(ErrorKind::invalid_argument, fmt::format("--split {}: none of the sequences is in it (it holds {})", split,
                                                            fmt::join(otb::split_sequences(*chosen), ", ")));
     auto dev = device.open();
+    const StopSignals stop;  // Ctrl-C: the sequences finished so far are summarised, no report file written
+    int interrupted = 0;
     std::vector<std::vector<Run>> all;
+    std::vector<std::string> coverage;  // per sequence: the frames/rows warning, or ""
     if (!has_motion_model())
       std::printf("aquavis %s has no motion model: one run, no \"(no prediction)\" ablation row (--kalman and --models do not apply)\n",
                   config_value(p, "track.tracker").c_str());
@@ -461,7 +481,14 @@ struct EvalTrackCommand {
     else
       std::printf("%-13s %-11s %-36s %7s %7s %7s %8s %9s\n", "sequence", "set", "tracker", "SR>0.5", "AUC", "P@20", "CLE px", "fps");
     for (const auto& seq : sequences) {
-      all.push_back(evaluate(seq, *dev));
+      try {
+        coverage.emplace_back();
+        all.push_back(evaluate(seq, *dev, stop, coverage.back()));
+      } catch (const Interrupted& e) {
+        interrupted = e.signal;
+        coverage.pop_back();
+        break;
+      }
       for (const auto& r : all.back()) {
         if (by_vot) {
           const vot::Scores v = vot::score(r.vot);
@@ -477,6 +504,12 @@ struct EvalTrackCommand {
         for (const auto& r : all.back()) curves.push_back({r.tracker, r.scores});
         otb::write_plots(std::filesystem::path(plots) / (seq.name + ".png"), seq.name, curves);
       }
+    }
+    if (interrupted) {
+      spdlog::warn("{}: stopping after {} of {} sequences; the summary below covers those, no --json, --markdown or overall plot is written",
+                   StopSignals::name(interrupted), all.size(), sequences.size());
+      sequences.resize(all.size());
+      if (sequences.empty()) throw ExitStatus{128 + interrupted};
     }
     // Per set (tuning, validation, other), then all of them when there is more than one set; each sequence
     // weighs the same (as the anchors in shared/data were taken), and the spread says how far one
@@ -505,8 +538,11 @@ struct EvalTrackCommand {
       }
       if (!m.ablation.empty()) std::printf("%s\n", m.ablation.c_str());
     }
-    if (!json.empty()) write(json, to_json(sequences, all, summaries).dump(2) + "\n");
-    if (!markdown.empty()) write(markdown, to_markdown(sequences, all, summaries));
+    for (const std::string& warning : coverage)
+      if (!warning.empty()) std::printf("warning: %s\n", warning.c_str());
+    if (interrupted) throw ExitStatus{128 + interrupted};
+    if (!json.empty()) write_text_file(json, to_json(sequences, all, summaries, coverage).dump(2) + "\n", "--json");
+    if (!markdown.empty()) write_text_file(markdown, to_markdown(sequences, all, summaries, coverage), "--markdown");
     if (!plots.empty()) {
       std::vector<otb::Curve> mean;
       for (const Run& r : summaries.back().mean) mean.push_back({r.tracker, r.scores});
