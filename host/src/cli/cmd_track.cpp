@@ -72,8 +72,8 @@ struct TrackCommand {
         return;
       }
       const bool first = !last;
-      TrackResult r = first ? tracker->init(slot.frame->image.view(), initial) : tracker->update(slot.frame->image.view());
-      if (first) r.box = initial;  // the first row is the initial box as given
+      const TrackResult r = first ? tracker->init(slot.frame->image.view(), initial) : tracker->update(slot.frame->image.view());
+      // The first row is the initial box as the tracker took it: clipped to the frame (docs/cli.md).
       lost_frames += r.state == TrackState::lost;
       write(slot.number, r, false);
       last = r;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <string>
 
 #include "aquavis/error.hpp"
@@ -9,7 +10,9 @@
 namespace aquavis {
 
 std::string describe(const Box& b) {
-  return std::to_string(b.x) + "," + std::to_string(b.y) + "," + std::to_string(b.w) + "," + std::to_string(b.h);
+  std::ostringstream out;  // shortest readable form: the user's own numbers back, not 1000000000.000000
+  out << b.x << "," << b.y << "," << b.w << "," << b.h;
+  return out.str();
 }
 
 Box clip_initial_box(const Box& box, const ImageDesc& frame) {
@@ -21,6 +24,11 @@ Box clip_initial_box(const Box& box, const ImageDesc& frame) {
   if (x1 - x0 < 1 || y1 - y0 < 1)
     throw Error(ErrorKind::invalid_argument, "the initial box " + describe(box) + " does not overlap the " + std::to_string(W) + "x" +
                                                  std::to_string(H) + " frame by a pixel");
+  // A box over the whole frame (0,0,1e9,1e9 is a slip of the keyboard, not a target) leaves nothing
+  // to tell the target from: every tracker learns it against its surroundings.
+  if (x1 - x0 >= W && y1 - y0 >= H)
+    throw Error(ErrorKind::invalid_argument, "the initial box " + describe(box) + " covers the whole " + std::to_string(W) + "x" +
+                                                 std::to_string(H) + " frame: nothing is left to tell the target from");
   return {x0, y0, x1 - x0, y1 - y0};
 }
 

@@ -99,8 +99,9 @@ class HandmadeMaps final : public MapSource {
 
 class BackboneMaps final : public MapSource {
  public:
-  BackboneMaps(Device& device, const ImageDesc& desc, const SiamParams& p)
-      : device_(device), backbone_(p.backbone_onnx), exemplar_samples_(p.exemplar_cells * AQV_SIAM_CELL),
+  // `backbone`: the tracker's, loaded when it was made; it outlives these maps.
+  BackboneMaps(Device& device, const ImageDesc& desc, const SiamParams& p, OnnxBackbone& backbone)
+      : device_(device), backbone_(backbone), exemplar_samples_(p.exemplar_cells * AQV_SIAM_CELL),
         search_samples_(p.search_cells * AQV_SIAM_CELL) {
     HostImage probe(ImageDesc{exemplar_samples_, exemplar_samples_, desc.channels, PixelFormat::u8});
     const FeatureMaps z = backbone_.features(probe.view());
@@ -136,7 +137,7 @@ class BackboneMaps final : public MapSource {
 
  private:
   Device& device_;
-  OnnxBackbone backbone_;
+  OnnxBackbone& backbone_;
   int exemplar_samples_, search_samples_, channels_ = 0, exemplar_cells_ = 0, search_cells_ = 0;
   ConstImageView frame_;
   reference::siam::FillColour fill_{};
@@ -149,6 +150,9 @@ class SiamTracker final : public Tracker {
       : device_(device), params_(params), kalman_(params.kalman, params.process_noise, params.measurement_noise, params.still_step_rate),
         host_frame_(device) {
     validate(params_);
+    // The weights are read now, so that a missing or broken file fails at start-up (exit 3 or 2), not at
+    // the first frame the tracker starts on (in `run`, the first wake, frames later).
+    if (!params_.backbone_onnx.empty()) backbone_ = std::make_unique<OnnxBackbone>(params_.backbone_onnx);
     k_ = int(params_.anchor_ratios.size());
     stream_ = device_.create_stream();
   }
@@ -260,7 +264,7 @@ class SiamTracker final : public Tracker {
     desc_ = desc;
     const int exemplars = k_ * (1 + kBackgroundCrops);
     if (params_.backbone_onnx.empty()) maps_ = std::make_unique<HandmadeMaps>(device_, desc, params_, exemplars);
-    else maps_ = std::make_unique<BackboneMaps>(device_, desc, params_);
+    else maps_ = std::make_unique<BackboneMaps>(device_, desc, params_, *backbone_);
     C_ = maps_->channels();
     n_ = maps_->exemplar_cells();
     N_ = maps_->search_cells();
@@ -358,6 +362,7 @@ class SiamTracker final : public Tracker {
   HostFrameImage host_frame_;
   HostImage host_pixels_;  // the frame downloaded when the caller gave no host pixels
   std::unique_ptr<Stream> stream_;
+  std::unique_ptr<OnnxBackbone> backbone_;  // declared before maps_, which use it: destroyed after them
   std::unique_ptr<MapSource> maps_;
   std::unique_ptr<DeviceTensor> exemplar_maps_, search_maps_, cls_kernels_, reg_kernels_, cls_out_, reg_out_;
   std::unique_ptr<CrossCorrelation> classify_, regress_;
