@@ -3,9 +3,9 @@
 #pragma once
 #include <ostream>
 #include <string>
-#include <vector>
 
 #include "aquavis/pipeline.hpp"
+#include "latency_histogram.hpp"
 
 namespace aquavis::cli {
 
@@ -21,20 +21,18 @@ class RunStats {
  public:
   // One processed frame; `mode_after` is the pipeline's mode once the frame is done.
   void add(const PipelineFrame& r, PipelineMode mode_after, bool enhanced);
-  int frames() const { return int(total_ms_.size()); }
+  int frames() const { return int(total_ms_.count()); }
   void print(std::ostream& out, const RunEnd& end) const;
 
   std::string corrupt;     // skipped files of an image sequence: LoopResult::corrupt_note()
   int size_changes = 0;    // pipeline restarts at a new frame size
 
  private:
-  std::vector<double> enhance_ms_, detect_ms_, track_ms_, stereo_ms_, total_ms_;
+  // Constant memory for runs of days (latency_histogram.hpp: p50/p95/p99 within 0.5 %).
+  LatencyHistogram enhance_ms_, detect_ms_, track_ms_, stereo_ms_, total_ms_;
   int altitude_frames_ = 0, ranged_tracks_ = 0;  // stereo frames with an altitude, with a track box's range
   int mode_changes_ = 0, track_frames_ = 0;
   PipelineMode last_mode_ = PipelineMode::detect;
 };
-
-// The q-quantile of `v` (nearest rank); 0 for none.
-double percentile(std::vector<double> v, double q);
 
 }  // namespace aquavis::cli
