@@ -2,6 +2,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <functional>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -41,6 +42,26 @@ HostImage to_host(const cv::Mat& m) {
   return img;
 }
 
+bool is_jpeg(const fs::path& p) {
+  const std::string e = lower_extension(p);
+  return e == ".jpg" || e == ".jpeg" || e == ".jpe";
+}
+
+// libjpeg decodes a JPEG cut short as far as it goes and fills the rest with grey, saying so only on
+// stderr: a frame that is part grey is not a frame. A whole JPEG ends with the end-of-image marker
+// FF D9 (which cannot occur inside the coded data, where FF is stuffed); some cameras pad after it, so
+// the last 4 KB are searched.
+bool has_jpeg_end_marker(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  const std::streamoff tail = std::min<std::streamoff>(size, 4096);
+  std::string bytes(std::size_t(tail), '\0');
+  in.seekg(size - tail);
+  in.read(bytes.data(), tail);
+  return in && bytes.find("\xFF\xD9") != std::string::npos;
+}
+
 HostImage read_image(const fs::path& p) {
   std::error_code ec;
   if (!fs::exists(p, ec)) throw io_error(p, "no such file");
@@ -49,6 +70,7 @@ HostImage read_image(const fs::path& p) {
   if (m.empty()) throw io_error(p, "cannot decode the image (unreadable, truncated or not an image)");
   if (m.cols == 0 || m.rows == 0) throw io_error(p, "zero-sized image");
   if (m.channels() == 2) throw io_error(p, "2-channel images are not supported");
+  if (is_jpeg(p) && !has_jpeg_end_marker(p)) throw io_error(p, "truncated JPEG (no end-of-image marker): the file was cut short");
   return to_host(m);
 }
 
