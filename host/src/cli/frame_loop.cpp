@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <new>
 #include <optional>
 
 #include "aquavis/error.hpp"
@@ -74,6 +75,9 @@ void run_frame_loop(io::FrameSource& source, const FrameLoopOptions& options, co
       std::optional<io::Frame> frame;
       try {
         frame = source.next();
+      } catch (const std::bad_alloc&) {
+        throw Error(ErrorKind::invalid_argument, options.input + ": frame " + std::to_string(number) +
+                                                     " is too large for the memory this process may use (out of memory while decoding it)");
       } catch (const io::InputLost& e) {
         spdlog::error("input lost: {}", e.what());
         result.end = LoopEnd::input_lost;
@@ -89,7 +93,13 @@ void run_frame_loop(io::FrameSource& source, const FrameLoopOptions& options, co
       }
       if (!frame) break;
       ++result.frames;
-      handlers.on_frame(FrameSlot{number, &*frame, {}});
+      try {
+        handlers.on_frame(FrameSlot{number, &*frame, {}});
+      } catch (const std::bad_alloc&) {
+        // Whatever backend ran out: the message names the frame and its size, not "std::bad_alloc".
+        throw Error(ErrorKind::invalid_argument, options.input + ": frame " + std::to_string(number) + " (" + to_string(frame->image.desc) +
+                                                     ") is too large for the memory this process may use (out of memory while processing it)");
+      }
       progress.tick(handlers.status ? handlers.status() : std::string());
     }
   } catch (...) {

@@ -8,7 +8,9 @@
 //    truncated video) ends the loop: what was written is kept, the summary printed, exit 6;
 //  - SIGINT (Ctrl-C) or SIGTERM ends it after the current frame: summary, exit 130 (143);
 //  - any other error ends it too: outputs closed, summary printed, then the error;
-//  - an output that could not be written (disk full) is an error (exit 3), never a short file.
+//  - an output that could not be written (disk full) is an error (exit 3), never a short file;
+//  - a frame the process has no memory for (std::bad_alloc) is an error naming the frame and its size
+//    (exit 2, as the GPU backends' size checks), not "unexpected failure".
 // Frame numbers are 1-based positions in the input, corrupt files included, so they match the file
 // names, `t` and a sequence's ground truth.
 #pragma once

@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <iostream>
+#include <new>
 
 #include "aquavis/error.hpp"
 #include "aquavis/io.hpp"
@@ -74,6 +75,9 @@ int run_command(int argc, char** argv) {
   } catch (const Error& e) {
     spdlog::error("{}", e.what());
     return exit_code_for(e.kind());
+  } catch (const std::bad_alloc&) {
+    spdlog::error("out of memory (std::bad_alloc): the input is too large for the memory this process may use");
+    return cli::exit_failure;
   } catch (const std::exception& e) {
     spdlog::error("unexpected failure: {}", e.what());
     return cli::exit_failure;
