@@ -76,6 +76,16 @@ target_link_libraries(cli_test PRIVATE nlohmann_json::nlohmann_json ${AQUAVIS_OP
 # Its one video test needs videoio; without it, the test that a video is a clear error instead.
 set_source_files_properties(cli/cli_test.cpp PROPERTIES COMPILE_DEFINITIONS "AQUAVIS_HAS_VIDEOIO=${AQUAVIS_HAS_VIDEOIO}")
 add_dependencies(cli_test aquavis_cli)
+# The bad-input table (docs/reliability.md, "Bad input"): every row's exit code, message and what stays written.
+aquavis_test(bad_input_test cli cli/bad_input_test.cpp)
+target_compile_definitions(bad_input_test PRIVATE AQUAVIS_EXE="$<TARGET_FILE:aquavis_cli>")
+find_package(ZLIB REQUIRED)  # the test deflates a 20000 x 20000 PNG of its own
+target_link_libraries(bad_input_test PRIVATE nlohmann_json::nlohmann_json ZLIB::ZLIB ${AQUAVIS_OPENCV_VIDEOIO})
+set_source_files_properties(cli/bad_input_test.cpp PROPERTIES COMPILE_DEFINITIONS "AQUAVIS_HAS_VIDEOIO=${AQUAVIS_HAS_VIDEOIO}")
+add_dependencies(bad_input_test aquavis_cli)
+# run's summary histogram, compiled from the command's source (the command is an executable, not a library).
+aquavis_test(latency_histogram_test cli cli/latency_histogram_test.cpp ${PROJECT_SOURCE_DIR}/host/src/cli/latency_histogram.cpp)
+target_include_directories(latency_histogram_test PRIVATE ${PROJECT_SOURCE_DIR}/host/src/cli)
 aquavis_test(stereo_cli_test cli cli/stereo_cli_test.cpp)
 target_compile_definitions(stereo_cli_test PRIVATE AQUAVIS_EXE="$<TARGET_FILE:aquavis_cli>")
 target_link_libraries(stereo_cli_test PRIVATE nlohmann_json::nlohmann_json)
