@@ -97,8 +97,14 @@ TEST_P(SiamTrackerOnDevice, BadInitialBoxesFramesAndParamsAreClearErrors) {
   EXPECT_THROW(make_siam_tracker(*device, bad), Error);
   bad = SiamParams{};
   bad.backbone_onnx = "/nonexistent/backbone.onnx";
-  auto with_missing_model = make_siam_tracker(*device, bad);
-  EXPECT_THROW(with_missing_model->init(scene(0).view(), truth(0)), Error);
+  // The weights are read when the tracker is made (start-up), not when it starts on a frame.
+  try {
+    (void)make_siam_tracker(*device, bad);
+    ADD_FAILURE() << "a missing backbone must fail when the tracker is made";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::io) << e.what();
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/backbone.onnx: no such file"), std::string::npos) << e.what();
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(AllDevices, SiamTrackerOnDevice, testing::ValuesIn(test::device_cases()), test::case_name);
