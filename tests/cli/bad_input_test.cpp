@@ -188,6 +188,9 @@ struct Row {
   const char* limits = "";                             // shell limits for the child (ulimit -v)
 };
 
+// The row's name in test output, not its bytes.
+void PrintTo(const Row& row, std::ostream* out) { *out << row.name; }
+
 std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
 
 const std::vector<Row>& rows() {
@@ -683,6 +686,25 @@ TEST_F(StopMidRun, TrackKeepsWholeRows) {
   EXPECT_EQ(r.code, 130) << r.output;
   EXPECT_NE(r.output.find("track: "), std::string::npos) << "the summary\n" << r.output;
   EXPECT_EQ(expect_whole_json_lines(dir / "t.jsonl"), lines_in(dir / "b.txt"));
+}
+
+TEST_F(StopMidRun, EvalDetectStopsWithoutAReportFile) {
+  write_image(dir / "mask.png", cv::Mat(240, 320, CV_8UC1, cv::Scalar(0)));
+  fs::create_directories(dir / "cd/input");
+  fs::create_directories(dir / "cd/groundtruth");
+  for (int t = 1; t <= kFrames; ++t) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%06d.png", t);
+    fs::create_symlink(dir / "frame.png", dir / "cd/input" / ("in" + std::string(name)));
+    fs::create_symlink(dir / "mask.png", dir / "cd/groundtruth" / ("gt" + std::string(name)));
+  }
+  const auto r = stop("eval detect " + q(dir / "cd") + " --backend cpu -q --json " + q(dir / "d.json"), SIGTERM,
+                      [&] { return read_bytes(dir / "log.txt").find("device:") != std::string::npos && (usleep(300000), true); });
+  EXPECT_TRUE(r.exited) << r.output;
+  EXPECT_EQ(r.code, 143) << r.output;
+  EXPECT_NE(r.output.find("SIGTERM: stopping after 0 of 1 sequences"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "d.json"));
+  expect_no_partial_files(dir);
 }
 
 TEST_F(StopMidRun, EvalTrackSummarisesWhatItFinishedAndWritesNoReport) {

@@ -345,6 +345,8 @@ void write_image_atomically(const fs::path& target, const HostImage& img) {
   try {
     ok = cv::imwrite(tmp.string(), as_mat(img));
   } catch (const cv::Exception& e) {
+    std::error_code ignored;
+    fs::remove(tmp, ignored);  // an encoder that failed halfway leaves no hidden temporary
     throw io_error(target, std::string("cannot write the image: ") + e.what());
   }
   std::error_code ec;
