@@ -59,8 +59,6 @@ std::vector<HostImage> read_frames(const otb::Sequence& seq, const StopSignals& 
   return frames;
 }
 
-// OTB: one pass, started on frame 0, timed over frames 1..n-1. VOT: the reset-based protocol over frames
-// 0..n-1, timed whole (re-initialisations included).
 // The frames and the ground-truth rows of a sequence should be as many. When they are not, only the
 // shorter of the two is scored, and the report says which frames that was.
 std::string coverage_warning(const otb::Sequence& seq, std::size_t frames) {
@@ -72,6 +70,8 @@ std::string coverage_warning(const otb::Sequence& seq, std::size_t frames) {
                      rows, frames, frames, frames + 1, rows);
 }
 
+// OTB: one pass, started on frame 0, timed over frames 1..n-1. VOT: the reset-based protocol over frames
+// 0..n-1, timed whole (re-initialisations included).
 Run run_tracker(const std::string& name, const otb::Sequence& seq, std::size_t n, const Driven& tracker, Protocol protocol) {
   Run run{name, {}, 0, {}, {}};
   if (protocol == Protocol::vot) {
