@@ -2,7 +2,9 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <cstdio>
 #include <iostream>
+#include <new>
 
 #include "aquavis/error.hpp"
 #include "aquavis/io.hpp"
@@ -23,9 +25,18 @@ int exit_code_for(ErrorKind kind) {
   return cli::exit_failure;
 }
 
-}  // namespace
+// stdout is an output like any other: a summary, a report or `config --dump` lost to a full disk (or a
+// closed pipe) is an error, not a success. Buffered text shows its failure only when flushed, so this
+// flushes and checks once at the end; an earlier failure keeps its own exit code.
+int check_standard_output(int code) {
+  std::cout.flush();
+  const bool failed = std::fflush(stdout) != 0 || std::ferror(stdout) != 0 || !std::cout;
+  if (!failed) return code;
+  spdlog::error("cannot write standard output (disk full?)");
+  return code == cli::exit_ok ? cli::exit_io : code;
+}
 
-int main(int argc, char** argv) {
+int run_command(int argc, char** argv) {
   spdlog::set_default_logger(spdlog::stderr_color_mt("aquavis"));
   spdlog::set_pattern("aquavis: %^%l%$: %v");
   CLI::App app{"aquavis: a portable vision pipeline for small underwater robots (Vulkan, OpenCL, CPU)"};
@@ -64,9 +75,16 @@ int main(int argc, char** argv) {
   } catch (const Error& e) {
     spdlog::error("{}", e.what());
     return exit_code_for(e.kind());
+  } catch (const std::bad_alloc&) {
+    spdlog::error("out of memory (std::bad_alloc): the input is too large for the memory this process may use");
+    return cli::exit_failure;
   } catch (const std::exception& e) {
     spdlog::error("unexpected failure: {}", e.what());
     return cli::exit_failure;
   }
   return cli::exit_ok;
 }
+
+}  // namespace
+
+int main(int argc, char** argv) { return check_standard_output(run_command(argc, argv)); }
