@@ -25,7 +25,9 @@
 #include "cpu_threads.hpp"
 #include "msrcr_constants.h"
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+// Not under ThreadSanitizer: the clones' ifunc resolver runs at relocation time, before TSan's run time
+// is up, and its instrumented code crashes the process before main.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_THREAD__)
 #define AQV_MULTIVERSION __attribute__((target_clones("avx512f", "avx2", "default")))
 #else
 #define AQV_MULTIVERSION
