@@ -11,7 +11,7 @@
 # files of host/src/core are named, each in its layer; the check at the end catches one left out.
 
 # --- aquavis::device -------------------------------------------------------------------------------
-set(AQUAVIS_DEVICE_CORE src/core/device_registry.cpp src/core/region_records.cpp)
+set(AQUAVIS_DEVICE_CORE src/core/device_registry.cpp src/core/region_records.cpp src/core/fault_injection.cpp)
 file(GLOB AQUAVIS_DEVICE_SOURCES CONFIGURE_DEPENDS src/ops/*.cpp src/cpu/*.cpp)
 if(AQUAVIS_WITH_VULKAN)
   file(GLOB AQUAVIS_VULKAN_SOURCES CONFIGURE_DEPENDS src/vulkan/*.cpp)

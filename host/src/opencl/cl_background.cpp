@@ -94,7 +94,7 @@ ClBackgroundModel::ClBackgroundModel(ClDevice& device, const Spec& spec) : Backg
 
 MemHandle ClBackgroundModel::buffer(std::size_t bytes) {
   cl_int err = CL_SUCCESS;
-  MemHandle mem(clCreateBuffer(device_.context(), CL_MEM_READ_WRITE, bytes, nullptr, &err));
+  MemHandle mem(create_buffer(device_.context(), CL_MEM_READ_WRITE, bytes, nullptr, &err));
   AQV_CL_CHECK_CODE("clCreateBuffer", err);
   return mem;
 }

@@ -6,6 +6,7 @@
 #include <utility>
 #include <vector>
 
+#include "../core/fault_injection.hpp"
 #include "aquavis/device.hpp"
 #include "aquavis/error.hpp"
 
@@ -38,6 +39,18 @@ inline std::size_t floor_pow2(std::size_t v) {
   return p;
 }
 
+}  // namespace aquavis::opencl
+
+namespace aquavis::opencl {
+// clCreateBuffer at the allocation fault-injection point (core/fault_injection.hpp): when a test arms
+// it, no buffer is made and *err is CL_MEM_OBJECT_ALLOCATION_FAILURE, as from a driver out of memory.
+inline cl_mem create_buffer(cl_context context, cl_mem_flags flags, std::size_t size, void* host, cl_int* err) {
+  if (fault_injection::fails(fault_injection::Point::alloc)) {
+    *err = CL_MEM_OBJECT_ALLOCATION_FAILURE;
+    return nullptr;
+  }
+  return clCreateBuffer(context, flags, size, host, err);
+}
 }  // namespace aquavis::opencl
 
 // Checks a call that returns a cl_int.

@@ -62,7 +62,9 @@ void ClStream::record(std::string name, cl_event event) { recording_.steps.empla
 void ClStream::dispatch(const char* name, cl_kernel kernel, cl_uint dims, const std::size_t* global,
                         const std::size_t* local) {
   cl_event event = nullptr;
-  const cl_int rc = clEnqueueNDRangeKernel(queue_.get(), kernel, dims, nullptr, global, local, 0, nullptr, &event);
+  const cl_int rc = fault_injection::fails(fault_injection::Point::submit)
+                       ? CL_OUT_OF_RESOURCES
+                       : clEnqueueNDRangeKernel(queue_.get(), kernel, dims, nullptr, global, local, 0, nullptr, &event);
   if (rc != CL_SUCCESS) throw_cl_error(("clEnqueueNDRangeKernel(" + std::string(name) + ")").c_str(), rc, __FILE__, __LINE__);
   record(name, event);
 }
@@ -94,11 +96,16 @@ void ClStream::wait(std::chrono::milliseconds timeout) {
   if (last) {
     using clock = std::chrono::steady_clock;
     const auto deadline = clock::now() + timeout;
+    // An injected fault (core/fault_injection.hpp) stands for the poll's result: the call failing, or
+    // the deadline passing with the command still running.
+    const fault_injection::Effect injected = fault_injection::check(fault_injection::Point::wait);
     for (;;) {
       cl_int status = CL_QUEUED;
-      AQV_CL_CHECK(clGetEventInfo(last, CL_EVENT_COMMAND_EXECUTION_STATUS, sizeof status, &status, nullptr));
-      if (status <= CL_COMPLETE) break;  // complete, or failed (negative): reported below
-      const auto now = clock::now();
+      AQV_CL_CHECK(injected == fault_injection::Effect::fail
+                       ? CL_OUT_OF_RESOURCES
+                       : clGetEventInfo(last, CL_EVENT_COMMAND_EXECUTION_STATUS, sizeof status, &status, nullptr));
+      if (status <= CL_COMPLETE && injected != fault_injection::Effect::timeout) break;  // complete, or failed (negative): reported below
+      const auto now = injected == fault_injection::Effect::timeout ? deadline : clock::now();
       if (now >= deadline) {
         // A failed command may keep the rest of the queue from ever completing: report it if so.
         for (const auto& batch : submitted_)
@@ -110,7 +117,8 @@ void ClStream::wait(std::chrono::milliseconds timeout) {
                                                  "' failed: " + cl_error_name(st) + " (" + std::to_string(st) + ")");
             }
           }
-        throw Error(ErrorKind::timeout, "OpenCL stream wait on '" + owner_->info().name + "' timed out after " +
+        throw Error(ErrorKind::timeout, "OpenCL stream wait (clGetEventInfo CL_EVENT_COMMAND_EXECUTION_STATUS polled) on '" +
+                                            owner_->info().name + "' timed out after " +
                                             std::to_string(timeout.count()) + " ms, waiting for " + std::to_string(pending) +
                                             " submitted commands");
       }
@@ -239,7 +247,7 @@ std::unique_ptr<DeviceImage> ClDevice::new_image(const ImageDesc& desc) {
                                                  " bytes, more than the largest allocation of '" + info_.name + "' (" +
                                                  std::to_string(max_allocation()) + ")");
   cl_int err = CL_SUCCESS;
-  MemHandle mem(clCreateBuffer(context_.get(), CL_MEM_READ_WRITE, bytes, nullptr, &err));
+  MemHandle mem(create_buffer(context_.get(), CL_MEM_READ_WRITE, bytes, nullptr, &err));
   AQV_CL_CHECK_CODE("clCreateBuffer", err);
   return std::make_unique<ClImage>(*this, desc, std::move(mem));
 }
@@ -308,7 +316,7 @@ std::unique_ptr<DeviceTensor> ClDevice::new_tensor(const reference::TensorShape&
   std::vector<float> zeros(floats, 0.0f);
   cl_int err = CL_SUCCESS;
   MemHandle mem(
-      clCreateBuffer(context_.get(), CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR, floats * sizeof(float), zeros.data(), &err));
+      create_buffer(context_.get(), CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR, floats * sizeof(float), zeros.data(), &err));
   AQV_CL_CHECK_CODE("clCreateBuffer(tensor)", err);
   return std::make_unique<ClTensor>(*this, shape, std::move(mem));
 }

@@ -131,7 +131,7 @@ ClFctScorer::ClFctScorer(ClDevice& device, const Spec& spec) : FctScorer(spec), 
   ii_ = buffer(ii_words * sizeof(cl_uint));
   {
     cl_int err = CL_SUCCESS;
-    bank_ = MemHandle(clCreateBuffer(device.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+    bank_ = MemHandle(create_buffer(device.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
                                      bank.words.size() * sizeof(cl_int), const_cast<std::int32_t*>(bank.words.data()), &err));
     AQV_CL_CHECK_CODE("clCreateBuffer(fct bank)", err);
     std::vector<cl_int> offsets;
@@ -139,7 +139,7 @@ ClFctScorer::ClFctScorer(ClDevice& device, const Spec& spec) : FctScorer(spec), 
       for (const fct::Offset& o : *list) offsets.insert(offsets.end(), {o.dx, o.dy});
     fine_first_ = setup().coarse.size();
     positives_first_ = fine_first_ + setup().fine.size();
-    offsets_ = MemHandle(clCreateBuffer(device.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+    offsets_ = MemHandle(create_buffer(device.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
                                         offsets.size() * sizeof(cl_int), offsets.data(), &err));
     AQV_CL_CHECK_CODE("clCreateBuffer(fct offsets)", err);
   }
@@ -149,7 +149,7 @@ ClFctScorer::ClFctScorer(ClDevice& device, const Spec& spec) : FctScorer(spec), 
 
 MemHandle ClFctScorer::buffer(std::size_t bytes, cl_mem_flags flags) const {
   cl_int err = CL_SUCCESS;
-  MemHandle mem(clCreateBuffer(device_.context(), flags, bytes, nullptr, &err));
+  MemHandle mem(create_buffer(device_.context(), flags, bytes, nullptr, &err));
   AQV_CL_CHECK_CODE("clCreateBuffer", err);
   return mem;
 }

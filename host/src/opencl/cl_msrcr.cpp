@@ -140,7 +140,7 @@ ClMsrcr::ClMsrcr(ClDevice& device, const Spec& spec)
 
 MemHandle ClMsrcr::buffer(std::size_t bytes, cl_mem_flags flags, const void* data) {
   cl_int err = CL_SUCCESS;
-  MemHandle mem(clCreateBuffer(device_.context(), flags, bytes, const_cast<void*>(data), &err));
+  MemHandle mem(create_buffer(device_.context(), flags, bytes, const_cast<void*>(data), &err));
   AQV_CL_CHECK_CODE("clCreateBuffer", err);
   return mem;
 }

@@ -101,6 +101,14 @@ void write_binary(const std::filesystem::path& dir, const std::filesystem::path&
   }
 }
 
+// clBuildProgram at the build fault-injection point (core/fault_injection.hpp): armed, the build is not
+// run and its result is CL_BUILD_PROGRAM_FAILURE. A cached binary's build counts too (a failure there
+// falls back to the source, as a rejected binary does).
+cl_int build_for_device(cl_program program, cl_device_id device, const std::string& options) {
+  if (fault_injection::fails(fault_injection::Point::build)) return CL_BUILD_PROGRAM_FAILURE;
+  return clBuildProgram(program, 1, &device, options.c_str(), nullptr, nullptr);
+}
+
 std::vector<unsigned char> program_binary(cl_program program) {
   std::size_t size = 0;
   AQV_CL_CHECK(clGetProgramInfo(program, CL_PROGRAM_BINARY_SIZES, sizeof size, &size, nullptr));
@@ -134,7 +142,7 @@ ProgramHandle build_program(const ProgramTarget& target, std::string_view label,
         cl_int status = CL_SUCCESS, err = CL_SUCCESS;
         ProgramHandle program(clCreateProgramWithBinary(target.context, 1, &target.device, &size, &ptr, &status, &err));
         if (err == CL_SUCCESS && status != CL_SUCCESS) err = status;
-        if (err == CL_SUCCESS) err = clBuildProgram(program.get(), 1, &target.device, options.c_str(), nullptr, nullptr);
+        if (err == CL_SUCCESS) err = build_for_device(program.get(), target.device, options);
         if (err == CL_SUCCESS) {
           say(target.log, LogLevel::debug, "OpenCL program cache: loaded {} from {}", label, file.string());
           return program;
@@ -153,7 +161,7 @@ ProgramHandle build_program(const ProgramTarget& target, std::string_view label,
   cl_int err = CL_SUCCESS;
   ProgramHandle program(clCreateProgramWithSource(target.context, 1, &text, &length, &err));
   AQV_CL_CHECK_CODE("clCreateProgramWithSource", err);
-  const cl_int rc = clBuildProgram(program.get(), 1, &target.device, options.c_str(), nullptr, nullptr);
+  const cl_int rc = build_for_device(program.get(), target.device, options);
   if (rc != CL_SUCCESS)
     throw_cl_error("clBuildProgram", rc, __FILE__, __LINE__,
                    "OpenCL program '" + std::string(label) + "' with options '" + options + "', build log:\n" +

@@ -118,7 +118,7 @@ ClMaskRegions::ClMaskRegions(ClDevice& device, const Spec& spec) : MaskRegions(s
 
 MemHandle ClMaskRegions::buffer(std::size_t bytes) const {
   cl_int err = CL_SUCCESS;
-  MemHandle mem(clCreateBuffer(device_.context(), CL_MEM_READ_WRITE, bytes, nullptr, &err));
+  MemHandle mem(create_buffer(device_.context(), CL_MEM_READ_WRITE, bytes, nullptr, &err));
   AQV_CL_CHECK_CODE("clCreateBuffer", err);
   return mem;
 }

@@ -31,7 +31,7 @@ MemHandle ClRemap::upload(const void* data, std::size_t bytes, const char* what)
                                                  " bytes, more than this device's largest allocation (" +
                                                  std::to_string(device_.max_allocation()) + ")");
   cl_int err = CL_SUCCESS;
-  MemHandle mem(clCreateBuffer(device_.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, bytes, const_cast<void*>(data), &err));
+  MemHandle mem(create_buffer(device_.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, bytes, const_cast<void*>(data), &err));
   AQV_CL_CHECK_CODE("clCreateBuffer(remap map)", err);
   return mem;
 }

@@ -50,7 +50,7 @@ ClSiamFeatures::ClSiamFeatures(ClDevice& device, const Spec& spec) : SiamFeature
   }
   cl_int err = CL_SUCCESS;
   crops_ = MemHandle(
-      clCreateBuffer(device.context(), CL_MEM_READ_ONLY, std::size_t(max_crops) * 4 * sizeof(cl_int), nullptr, &err));
+      create_buffer(device.context(), CL_MEM_READ_ONLY, std::size_t(max_crops) * 4 * sizeof(cl_int), nullptr, &err));
   AQV_CL_CHECK_CODE("clCreateBuffer(siam crops)", err);
 }
 

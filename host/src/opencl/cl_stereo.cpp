@@ -85,7 +85,7 @@ ClStereoMatcher::ClStereoMatcher(ClDevice& device, const Spec& spec)
 
 MemHandle ClStereoMatcher::buffer(std::size_t bytes) const {
   cl_int err = CL_SUCCESS;
-  MemHandle mem(clCreateBuffer(device_.context(), CL_MEM_READ_WRITE, bytes, nullptr, &err));
+  MemHandle mem(create_buffer(device_.context(), CL_MEM_READ_WRITE, bytes, nullptr, &err));
   AQV_CL_CHECK_CODE("clCreateBuffer", err);
   return mem;
 }

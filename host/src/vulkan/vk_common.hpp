@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "aquavis/device.hpp"
+#include "../core/fault_injection.hpp"
 #include "aquavis/error.hpp"
 
 namespace aquavis::vk {
@@ -25,6 +26,14 @@ const char* result_name(VkResult result);
 #define AQV_VK_CHECK(call)                                                                  \
   do {                                                                                      \
     const VkResult aqv_vk_result_ = (call);                                                 \
+    if (aqv_vk_result_ != VK_SUCCESS) ::aquavis::vk::throw_failure(aqv_vk_result_, #call, __FILE__, __LINE__); \
+  } while (0)
+
+// AQV_VK_CHECK at a fault-injection point (core/fault_injection.hpp): when a test arms that point, the
+// call is not made and `injected` is its result, so the failure takes the real one's path.
+#define AQV_VK_CHECK_AT(point, injected, call)                                              \
+  do {                                                                                      \
+    const VkResult aqv_vk_result_ = ::aquavis::fault_injection::fails(point) ? (injected) : (call); \
     if (aqv_vk_result_ != VK_SUCCESS) ::aquavis::vk::throw_failure(aqv_vk_result_, #call, __FILE__, __LINE__); \
   } while (0)
 

@@ -63,7 +63,7 @@ Buffer::Buffer(VulkanDevice& device, VkDeviceSize size, VkBufferUsageFlags usage
     alloc.sType = VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO;
     alloc.allocationSize = req.size;
     alloc.memoryTypeIndex = type;
-    AQV_VK_CHECK(vkAllocateMemory(device_, &alloc, nullptr, &memory_));
+    AQV_VK_CHECK_AT(fault_injection::Point::alloc, VK_ERROR_OUT_OF_DEVICE_MEMORY, vkAllocateMemory(device_, &alloc, nullptr, &memory_));
     AQV_VK_CHECK(vkBindBufferMemory(device_, buffer_, memory_, 0));
     const VkMemoryPropertyFlags flags = device.details().memory.memoryTypes[type].propertyFlags;
     if (use == MemoryUse::staging && (flags & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT)) {
@@ -353,7 +353,10 @@ void VulkanStream::wait(std::chrono::milliseconds timeout) {
     Batch& b = *in_flight_.front();
     const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - std::chrono::steady_clock::now());
     const std::uint64_t ns = left.count() > 0 ? std::uint64_t(left.count()) : 0;
-    const VkResult r = vkWaitForFences(device_.handle(), 1, &b.fence, VK_TRUE, ns);
+    const fault_injection::Effect injected = fault_injection::check(fault_injection::Point::wait);
+    const VkResult r = injected == fault_injection::Effect::timeout ? VK_TIMEOUT
+                       : injected == fault_injection::Effect::fail  ? VK_ERROR_DEVICE_LOST
+                                                                    : vkWaitForFences(device_.handle(), 1, &b.fence, VK_TRUE, ns);
     if (r == VK_TIMEOUT) {
       const std::string call = "vkWaitForFences (Stream::wait, timeout " + std::to_string(timeout.count()) + " ms)";
       throw Error(ErrorKind::timeout, api_failure(call.c_str(), "VK_TIMEOUT", "vk_device.cpp", __LINE__));
@@ -572,7 +575,9 @@ VkPipeline VulkanDevice::pipeline(const std::string& kernel, std::span<const std
   info.stage.pSpecializationInfo = &spec;
   info.layout = pipeline_layout_;
   VkPipeline p = VK_NULL_HANDLE;
-  const VkResult r = vkCreateComputePipelines(device_, pipeline_cache_, 1, &info, nullptr, &p);
+  const VkResult r = fault_injection::fails(fault_injection::Point::build)
+                         ? VK_ERROR_OUT_OF_DEVICE_MEMORY
+                         : vkCreateComputePipelines(device_, pipeline_cache_, 1, &info, nullptr, &p);
   vkDestroyShaderModule(device_, module, nullptr);
   if (r != VK_SUCCESS) throw_failure(r, ("vkCreateComputePipelines(" + kernel + ")").c_str(), __FILE__, __LINE__);
   pipelines_.emplace(key, p);
@@ -605,7 +610,7 @@ void VulkanDevice::queue_submit(VkCommandBuffer cmd, VkFence fence) {
   submit.commandBufferCount = 1;
   submit.pCommandBuffers = &cmd;
   std::lock_guard lock(queue_mutex_);
-  AQV_VK_CHECK(vkQueueSubmit(queue_, 1, &submit, fence));
+  AQV_VK_CHECK_AT(fault_injection::Point::submit, VK_ERROR_DEVICE_LOST, vkQueueSubmit(queue_, 1, &submit, fence));
 }
 
 void VulkanDevice::run_now(const std::function<void(VkCommandBuffer)>& record) {
