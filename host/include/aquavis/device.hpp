@@ -138,9 +138,13 @@ struct DeviceOptions {
   std::string opencl_tuning;       // OpenCL work shapes for measurements ("vec=1,unroll=1,fused=0,parts=0"
                                    // runs the GPU code path on a CPU device); empty: chosen per device
   LogSink log;                     // empty: log_to_spdlog
+  std::uint64_t cpu_memory_limit = 0;  // CPU backend: bytes its images, tensors and scratch may hold in all;
+                                       // a larger input is Error(invalid_argument) up front. 0: half the
+                                       // physical memory, at most half the address-space limit (ulimit -v)
 
   // OMP_NUM_THREADS (its first level), AQUAVIS_VULKAN_VALIDATION=1, AQUAVIS_CACHE_DIR (else
-  // $XDG_CACHE_HOME/aquavis, else $HOME/.cache/aquavis), AQUAVIS_OPENCL_TUNING.
+  // $XDG_CACHE_HOME/aquavis, else $HOME/.cache/aquavis), AQUAVIS_OPENCL_TUNING, AQUAVIS_CPU_MEMORY_LIMIT
+  // (bytes, or with a K, M or G suffix: 512M); throws Error(invalid_argument) for a malformed one.
   static DeviceOptions from_environment();
 };
 

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <iostream>
+#include <new>
 
 #include "aquavis/error.hpp"
 #include "aquavis/io.hpp"
@@ -64,6 +65,10 @@ int main(int argc, char** argv) {
   } catch (const Error& e) {
     spdlog::error("{}", e.what());
     return exit_code_for(e.kind());
+  } catch (const std::bad_alloc&) {  // past the CPU backend's memory guard: a host copy, a decoder
+    spdlog::error("out of memory: an allocation failed (std::bad_alloc); the input needs more memory than this process may "
+                  "use (the machine's memory, or ulimit -v)");
+    return cli::exit_failure;
   } catch (const std::exception& e) {
     spdlog::error("unexpected failure: {}", e.what());
     return cli::exit_failure;

@@ -1,5 +1,7 @@
+#include <algorithm>
 #include <cstdlib>
 #include <sstream>
+#include <string>
 
 #include <spdlog/spdlog.h>
 
@@ -116,6 +118,24 @@ void log_to_spdlog(LogLevel level, std::string_view message) {
   }
 }
 
+namespace {
+// "1048576", "512K", "64M", "2G" (powers of 1024); throws Error(invalid_argument) naming `what`.
+std::uint64_t parse_byte_count(const char* what, const std::string& text) {
+  std::size_t used = 0;
+  unsigned long long n = 0;
+  try {
+    n = std::stoull(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  const std::string suffix = text.substr(std::min(used, text.size()));
+  const int shift = suffix.empty() ? 0 : suffix == "K" || suffix == "k" ? 10 : suffix == "M" || suffix == "m" ? 20 : suffix == "G" || suffix == "g" ? 30 : -1;
+  if (used == 0 || n == 0 || shift < 0 || text[0] == '-' || n > (~0ull >> shift))
+    throw Error(ErrorKind::invalid_argument, std::string(what) + "='" + text + "': expected a positive byte count (e.g. 1073741824, 512M, 2G)");
+  return std::uint64_t(n) << shift;
+}
+}  // namespace
+
 DeviceOptions DeviceOptions::from_environment() {
   auto env = [](const char* name) -> std::string {
     const char* v = std::getenv(name);
@@ -128,6 +148,7 @@ DeviceOptions DeviceOptions::from_environment() {
   else if (const std::string x = env("XDG_CACHE_HOME"); !x.empty()) o.cache_dir = x + "/aquavis";
   else if (const std::string h = env("HOME"); !h.empty()) o.cache_dir = h + "/.cache/aquavis";
   o.opencl_tuning = env("AQUAVIS_OPENCL_TUNING");
+  if (const std::string m = env("AQUAVIS_CPU_MEMORY_LIMIT"); !m.empty()) o.cpu_memory_limit = parse_byte_count("AQUAVIS_CPU_MEMORY_LIMIT", m);
   return o;
 }
 

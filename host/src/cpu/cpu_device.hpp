@@ -2,13 +2,19 @@
 // it is recorded (the stream is synchronous).
 #pragma once
 #include "aquavis/device.hpp"
+#include "cpu_memory.hpp"
 #include "cpu_threads.hpp"
 
 namespace aquavis::cpu {
 
 class CpuImage final : public DeviceImage {
  public:
-  explicit CpuImage(const ImageDesc& d) : DeviceImage(d), pixels(d) {}
+  CpuImage(const ImageDesc& d, Reservation memory) : DeviceImage(d), memory_(std::move(memory)), pixels(d) {}
+
+ private:
+  Reservation memory_;  // held against the device's MemoryBudget for the image's life
+
+ public:
   HostImage pixels;
 };
 
@@ -24,6 +30,8 @@ class CpuDevice final : public Device {
   const OpTable& op_table() const override;
   // The arena every kernel of this device runs in.
   Arena& arena() { return arena_; }
+  // The memory guard: images, tensors and image-sized scratch reserve their bytes here first.
+  MemoryBudget& memory() { return memory_; }
 
  protected:
   std::unique_ptr<DeviceImage> new_image(const ImageDesc& desc) override;
@@ -35,6 +43,7 @@ class CpuDevice final : public Device {
 
  private:
   DeviceInfo info_;
+  MemoryBudget memory_;
   Arena arena_;
 };
 

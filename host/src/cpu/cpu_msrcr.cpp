@@ -254,10 +254,15 @@ constexpr std::uint32_t no_bin = 0xffffffffu;
 
 }  // namespace
 
-MsrcrRunner::MsrcrRunner(reference::MsrcrPlan plan, Arena& arena)
+MsrcrRunner::MsrcrRunner(reference::MsrcrPlan plan, Arena& arena, MemoryBudget& memory)
     : plan_(std::move(plan)), arena_(arena), scratch_([this] { return make_scratch(); }) {
   const int w = plan_.width, h = plan_.height, C = plan_.out_channels;
   const std::size_t n = std::size_t(w) * std::size_t(h);
+  // levels, blurred planes, retinex and bins, then each thread's two blur planes.
+  const std::uint64_t bytes = std::uint64_t(n) * (std::uint64_t(C) * 2 + std::uint64_t(plan_.planes()) * 4 + std::uint64_t(C) * 4 +
+                                                  std::uint64_t(C) * 2 + std::uint64_t(arena_.threads()) * 8);
+  memory_ = memory.reserve(bytes, "MSRCR of a " + std::to_string(w) + "x" + std::to_string(h) + " image (" +
+                                      std::to_string(plan_.planes()) + " blurred planes)");
   levels_.resize(std::size_t(C) * n);
   blurred_.resize(std::size_t(plan_.planes()) * n);
   retinex_.resize(std::size_t(C) * n);
@@ -436,7 +441,8 @@ namespace {
 class CpuMsrcr final : public Msrcr {
  public:
   CpuMsrcr(CpuDevice& device, const Spec& spec)
-      : runner_(reference::plan_msrcr(spec.params, spec.input.width, spec.input.height, spec.input.channels), device.arena()) {}
+      : runner_(reference::plan_msrcr(spec.params, spec.input.width, spec.input.height, spec.input.channels), device.arena(),
+                device.memory()) {}
   void enqueue_read_intermediates(Stream&, std::vector<float>& blurred, std::vector<float>& retinex,
                                   std::vector<std::uint32_t>& bounds) override {
     blurred = runner_.blurred();

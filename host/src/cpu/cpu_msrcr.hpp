@@ -10,13 +10,15 @@
 
 #include "aquavis/image.hpp"
 #include "aquavis/reference/msrcr.hpp"
+#include "cpu_memory.hpp"
 #include "cpu_threads.hpp"
 
 namespace aquavis::cpu {
 
 class MsrcrRunner {
  public:
-  MsrcrRunner(reference::MsrcrPlan plan, Arena& arena);
+  // Reserves its buffers (and every thread's scratch) against `memory` before allocating them.
+  MsrcrRunner(reference::MsrcrPlan plan, Arena& arena, MemoryBudget& memory);
   void run(ConstImageView input, ImageView output);
   const reference::MsrcrPlan& plan() const { return plan_; }
   // Intermediates of the last run, in the reference's layouts.
@@ -48,6 +50,7 @@ class MsrcrRunner {
 
   reference::MsrcrPlan plan_;
   Arena& arena_;
+  Reservation memory_;
   tbb::enumerable_thread_specific<Scratch> scratch_;
   std::vector<std::uint16_t> levels_;  // I = pixel + 1, [c][y][x]
   std::vector<float> blurred_;         // [c][s][y][x]
