@@ -8,8 +8,11 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <cstdio>
 #include <iostream>
+#include <functional>
 #include <optional>
+#include <thread>
 #include <tuple>
 
 #include "aquavis/config.hpp"
@@ -68,10 +71,20 @@ struct SceneScore {
   }
 };
 
+// "160x120" -> {160, 120}; 16..8192 per side, as `aquavis scene` takes them.
+std::pair<int, int> parse_scene_size(const std::string& text) {
+  int w = 0, h = 0;
+  char x = 0, rest = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || x != 'x' || w < 16 || h < 16 || w > 8192 || h > 8192)
+    throw Error(ErrorKind::invalid_argument, "--scene-size '" + text + "': expected WIDTHxHEIGHT, 16 to 8192 each (e.g. 160x120)");
+  return {w, h};
+}
+
 struct RunCommand {
   std::string input, config;
   RunOutputPaths outputs;
   int frames = 0;
+  std::string scene_size;  // WxH of the synthetic scene; empty: its default
   double sequence_fps = 0, open_timeout_s = 10, read_timeout_s = 10, reconnect_delay_s = 1;
   int reconnect_attempts = 0;
   bool quiet = false;
@@ -113,6 +126,7 @@ struct RunCommand {
     if (path.empty()) {
       SyntheticSceneParams sp;
       if (frames > 0) sp.frames = frames;
+      if (!scene_size.empty()) std::tie(sp.width, sp.height) = parse_scene_size(scene_size);
       spdlog::info("input: built-in synthetic underwater scene, {}x{}, {} frames", sp.width, sp.height, sp.frames);
       return std::make_unique<SceneSource>(sp);
     }
@@ -132,6 +146,7 @@ struct RunCommand {
   void run() const {
     const PipelineParams pp = params();  // a bad configuration fails before anything is opened
     stereo.check(!input.empty());
+    if (!scene_size.empty() && !input.empty()) throw Error(ErrorKind::invalid_argument, "--scene-size is for the synthetic scene (no INPUT)");
     if (pp.guidance.range_setpoint > 0 && !stereo.enabled())
       spdlog::warn("guidance.range_setpoint is {} but the input is not a stereo source: guidance holds the box size", pp.guidance.range_setpoint);
     const auto geometry = stereo.enabled() ? std::make_unique<StereoGeometry>(stereo) : nullptr;  // reads the rig
@@ -148,12 +163,42 @@ struct RunCommand {
     };
     std::unique_ptr<Pipeline> pipeline = start_pipeline();
     spdlog::info("tracker: {}", pipeline->tracker_name());
+    // With --reconnect a device fault on a frame (ErrorKind device or timeout: a failed allocation, submit,
+    // wait or build) is taken as transient: the device is opened again, the pipeline restarted (detect
+    // mode), and the same frame processed again, up to --reconnect times in a row. Nothing of the failed
+    // frame was written, so the outputs stay one line per frame.
+    int device_reopens = 0;
+    auto reopen_device = [&] {
+      auto fresh = device.open();  // the old one stays until the new one is there (the summary names it)
+      pipeline.reset();            // everything made on the old device goes before it does
+      if (geometry) geometry->release_device();
+      dev = std::move(fresh);
+      pipeline = start_pipeline();
+    };
+    auto with_device_recovery = [&](int number, const std::function<void()>& process) {
+      for (int attempt = 0;; ++attempt) {
+        try {
+          if (attempt > 0) reopen_device();
+          process();
+          return;
+        } catch (const Error& e) {
+          const bool device_fault = e.kind() == ErrorKind::device || e.kind() == ErrorKind::timeout;
+          if (!device_fault || attempt >= reconnect_attempts) throw;
+          ++device_reopens;
+          spdlog::warn("frame {}: device fault: {}; reopening the device and restarting the pipeline in detect mode (attempt {} of {}, "
+                       "--reconnect)",
+                       number, e.what(), attempt + 1, reconnect_attempts);
+          if (reconnect_delay_s > 0) std::this_thread::sleep_for(std::chrono::milliseconds(std::llround(reconnect_delay_s * 1000)));
+        }
+      }
+    };
 
     RunStats stats;
     SceneScore score;
     std::optional<ImageDesc> size;
     const auto started = std::chrono::steady_clock::now();
     FrameHandlers handlers;
+    std::function<void(int, const io::Frame&)> process_frame;  // one frame through the pipeline to the outputs
     handlers.on_frame = [&](const FrameSlot& slot) {
       if (!slot.frame) return;  // a corrupt file: no line; the next line's frame number and t keep its slot
       const io::Frame& frame = *slot.frame;
@@ -167,11 +212,14 @@ struct RunCommand {
         pipeline = start_pipeline();
       }
       size = frame.image.desc;
+      with_device_recovery(slot.number, [&] { process_frame(slot.number, frame); });
+    };
+    process_frame = [&](int number, const io::Frame& frame) {
       if (!pairs) {
         const PipelineFrame r = pipeline->process(frame.image.view(), frame.t);
         stats.add(r, pipeline->mode(), pp.enhance);
         if (scene) score.add(r, scene->scene().target_box(frame.index));
-        out.write(slot.number, frame, r, *pipeline);
+        out.write(number, frame, r, *pipeline);
         return;
       }
       // The rectified left frame is what the stages, the disparity and the outputs see, so that every
@@ -188,7 +236,7 @@ struct RunCommand {
       if (!pipeline->has_stereo()) pipeline->set_stereo(geometry->q(left.image.desc.width, left.image.desc.height));
       const PipelineFrame r = pipeline->process(left.image.view(), right, frame.t);
       stats.add(r, pipeline->mode(), pp.enhance);
-      out.write(slot.number, left, r, *pipeline);
+      out.write(number, left, r, *pipeline);
     };
     handlers.status = [&] { return std::string(pipeline->mode() == PipelineMode::track ? "mode track" : "mode detect"); };
     handlers.close = [&] { out.close(); };
@@ -198,7 +246,8 @@ struct RunCommand {
       end.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
       end.input = (scene ? std::string("the synthetic scene") : std::string(io::to_string(source->kind())) + " " + input) + ", t from " +
                   std::string(io::to_string(source->time_base())) +
-                  (source->reconnects() ? ", reconnected " + std::to_string(source->reconnects()) + " times" : std::string());
+                  (source->reconnects() ? ", reconnected " + std::to_string(source->reconnects()) + " times" : std::string()) +
+                  (device_reopens ? ", device reopened " + std::to_string(device_reopens) + " times after a fault" : std::string());
       if (pairs) end.stereo = stereo.describe(input);
       stats.print(std::cout, end);
       if (scene)
@@ -232,13 +281,15 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--masks", state->outputs.masks, "folder for the foreground mask of each detection frame (PNG, 255 = foreground)");
   cmd->add_option("-o,--output", state->outputs.enhanced, "folder for the enhanced frames, as the stages saw them");
   cmd->add_option("--frames", state->frames, "stop after this many frames (the synthetic scene: its length)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--scene-size", state->scene_size, "the synthetic scene's frame size, WxH (default 320x240; with no INPUT)");
   cmd->add_option("--fps", state->sequence_fps, "frame rate of an image sequence, for t (0: t = frame index)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--open-timeout", state->open_timeout_s, "network streams: seconds to wait for the connection")
       ->check(CLI::PositiveNumber)->capture_default_str();
   cmd->add_option("--read-timeout", state->read_timeout_s, "network streams: seconds to wait for a frame before the stream counts as lost")
       ->check(CLI::PositiveNumber)->capture_default_str();
   cmd->add_option("--reconnect", state->reconnect_attempts,
-                  "cameras and streams: open a dropped input again up to this many times in a row before it counts as lost")
+                  "cameras and streams: open a dropped input again up to this many times in a row before it counts as lost; "
+                  "a device fault on a frame (exit 1 or 5 without it): reopen the device and restart the pipeline as often")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
   cmd->add_option("--reconnect-delay", state->reconnect_delay_s, "seconds between reconnection attempts")
       ->check(CLI::NonNegativeNumber)->capture_default_str();

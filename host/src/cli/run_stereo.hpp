@@ -79,6 +79,8 @@ class StereoGeometry {
   // The pair rectified through the rig on `device` (which must outlive this; only when rectifies():
   // without a rig the pairs are used as they are).
   std::pair<HostImage, HostImage> rectify(Device& device, ConstImageView left, ConstImageView right);
+  // Forgets what was made on the device (the rectifier), before that device is closed and reopened.
+  void release_device() { rectifier_.reset(); }
   // Q for pairs of width x height: the rig's, or horizontal_rig_q.
   std::array<double, 16> q(int width, int height) const;
 
