@@ -7,6 +7,7 @@ packages=(
   ocl-icd-opencl-dev opencl-headers pocl-opencl-icd clinfo
   libopencv-dev libopencv-contrib-dev libeigen3-dev
   libgtest-dev libgmock-dev python3-onnx protobuf-compiler libprotobuf-dev
+  ffmpeg  # the live-stream loss test serves an MJPEG stream on 127.0.0.1 with it (tests/cli/live_stream_test.cpp)
   libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev libyaml-cpp-dev libtbb-dev
 )
 missing=()

@@ -90,6 +90,23 @@ if(AQUAVIS_WITH_VIDEOIO)  # `aquavis run` on videos, cameras and streams
   target_link_libraries(run_test PRIVATE nlohmann_json::nlohmann_json Threads::Threads ${AQUAVIS_OPENCV_VIDEOIO})
   add_dependencies(run_test aquavis_cli)
 endif()
+# Device faults injected at the backends' seam (issue 18): the Error of each point, in-process and through
+# `aquavis run` (exit codes, outputs kept, --reconnect); the CPU backend's memory guard.
+aquavis_test(fault_injection_test parity parity/fault_injection_test.cpp)
+aquavis_test(cpu_memory_guard_test device parity/cpu_memory_guard_test.cpp)
+target_compile_definitions(cpu_memory_guard_test PRIVATE AQUAVIS_EXE="$<TARGET_FILE:aquavis_cli>")
+target_link_libraries(cpu_memory_guard_test PRIVATE ${AQUAVIS_OPENCV_IMAGE})
+add_dependencies(cpu_memory_guard_test aquavis_cli)
+aquavis_test(device_fault_test cli cli/device_fault_test.cpp)
+target_compile_definitions(device_fault_test PRIVATE AQUAVIS_EXE="$<TARGET_FILE:aquavis_cli>")
+target_link_libraries(device_fault_test PRIVATE nlohmann_json::nlohmann_json)
+add_dependencies(device_fault_test aquavis_cli)
+if(AQUAVIS_WITH_VIDEOIO)  # a live MJPEG stream from an FFmpeg server the test starts and kills
+  aquavis_test(live_stream_test cli cli/live_stream_test.cpp)
+  target_compile_definitions(live_stream_test PRIVATE AQUAVIS_EXE="$<TARGET_FILE:aquavis_cli>")
+  target_link_libraries(live_stream_test PRIVATE nlohmann_json::nlohmann_json)
+  add_dependencies(live_stream_test aquavis_cli)
+endif()
 aquavis_test(config_test cli cli/config_test.cpp)
 aquavis_test(calibrate_test cli cli/calibrate_test.cpp)
 target_compile_definitions(calibrate_test PRIVATE AQUAVIS_EXE="$<TARGET_FILE:aquavis_cli>")
