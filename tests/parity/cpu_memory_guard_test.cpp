@@ -18,6 +18,7 @@
 #include "aquavis/device.hpp"
 #include "aquavis/enhancer.hpp"
 #include "aquavis/error.hpp"
+#include "aquavis/ops/background_model.hpp"
 #include "aquavis/pipeline.hpp"
 #include "aquavis/synthetic_scene.hpp"
 
@@ -83,6 +84,19 @@ TEST(CpuMemoryGuard, MsrcrsPlanesAreReservedUpFront) {
   auto roomy = cpu_with_limit(64u << 20);
   FrameEnhancer fits(*roomy, MsrcrParams{});
   EXPECT_NO_THROW(fits.enhance(scene.frame(0).view()));
+}
+
+TEST(CpuMemoryGuard, TheBackgroundModelIsReservedUpFront) {
+  // GMM, 3 components: 15 floats a pixel, 4.6 MB at 320x240.
+  auto device = cpu_with_limit(4u << 20);
+  try {
+    make_background_model(*device, BackgroundParams{}, ImageDesc{320, 240, 3});
+    FAIL() << "a 320x240 GMM fits 4 MiB";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::invalid_argument);
+    EXPECT_TRUE(contains(e.what(), "background model of a 320x240 frame")) << e.what();
+  }
+  EXPECT_NO_THROW(make_background_model(*device, BackgroundParams{}, ImageDesc{80, 60, 3}));
 }
 
 TEST(CpuMemoryGuard, ThePipelineUnderASmallLimitIsRefusedUpFront) {

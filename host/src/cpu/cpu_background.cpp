@@ -171,7 +171,7 @@ void BackgroundRunner::AlignedDelete::operator()(float* p) const { ::operator de
 
 // The reference's initial model (reference::make_background_state) built in place: weights and means 0,
 // variances var0. The spec was checked (BackgroundModel::check).
-BackgroundRunner::BackgroundRunner(const BackgroundParams& params, const ImageDesc& frame, Arena& arena)
+BackgroundRunner::BackgroundRunner(const BackgroundParams& params, const ImageDesc& frame, Arena& arena, MemoryBudget& memory)
     : params_(params), lanes_(blocks_impl().lanes), arena_(arena) {
   shape_.width = frame.width;
   shape_.height = frame.height;
@@ -181,6 +181,8 @@ BackgroundRunner::BackgroundRunner(const BackgroundParams& params, const ImageDe
   const int K = shape_.components, P = K * (2 + shape_.channels);
   const std::size_t L = std::size_t(lanes_), blocks = (shape_.pixels() + L - 1) / L;
   const std::size_t bytes = blocks * std::size_t(P) * L * sizeof(float);
+  memory_ = memory.reserve(bytes, "the background model of a " + std::to_string(frame.width) + "x" + std::to_string(frame.height) +
+                                      " frame (" + std::to_string(P) + " planes)");
   blocks_.reset(static_cast<float*>(::operator new[](bytes, std::align_val_t(64))));
   float* st = blocks_.get();
   for (std::size_t b = 0; b < blocks; ++b)
@@ -262,7 +264,7 @@ namespace {
 class CpuBackgroundModel final : public BackgroundModel {
  public:
   CpuBackgroundModel(CpuDevice& device, const Spec& spec)
-      : BackgroundModel(spec), runner_(spec.params, spec.frame, device.arena()) {}
+      : BackgroundModel(spec), runner_(spec.params, spec.frame, device.arena(), device.memory()) {}
   void enqueue_read_state(Stream&, reference::BackgroundState& state) override { runner_.read_state(state); }
   long long frames_learned() const override { return runner_.frames(); }
   void restart_learning() override { runner_.restart_learning(); }

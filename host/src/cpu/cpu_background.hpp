@@ -6,13 +6,15 @@
 
 #include "aquavis/ops/background_model.hpp"
 #include "aquavis/reference/background.hpp"
+#include "cpu_memory.hpp"
 #include "cpu_threads.hpp"
 
 namespace aquavis::cpu {
 
 class BackgroundRunner {
  public:
-  BackgroundRunner(const BackgroundParams& params, const ImageDesc& frame, Arena& arena);
+  // Reserves the model's state against `memory` before allocating it.
+  BackgroundRunner(const BackgroundParams& params, const ImageDesc& frame, Arena& arena, MemoryBudget& memory);
   void run(ConstImageView frame, ImageView mask);
   // The model in the reference's planes, and back (the state fits: BackgroundModel::write_state checked).
   void read_state(reference::BackgroundState& state) const;
@@ -27,6 +29,7 @@ class BackgroundRunner {
     void operator()(float* p) const;
   };
   BackgroundParams params_;
+  Reservation memory_;                // the state's bytes, held against the device's budget
   reference::BackgroundState shape_;  // the model's fields and frame count; its planes stay empty
   int lanes_;                         // pixels per block of the layout: the vector width of the build in use
   // The state in blocks of lanes_ pixels: each block holds the reference's K*(2+C) planes for its pixels,
