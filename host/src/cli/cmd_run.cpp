@@ -9,8 +9,8 @@
 
 #include <chrono>
 #include <cstdio>
-#include <iostream>
 #include <functional>
+#include <iostream>
 #include <optional>
 #include <thread>
 #include <tuple>
@@ -169,7 +169,7 @@ struct RunCommand {
     // frame was written, so the outputs stay one line per frame.
     int device_reopens = 0;
     auto reopen_device = [&] {
-      auto fresh = device.open();  // the old one stays until the new one is there (the summary names it)
+      auto fresh = device.open();  // first: should it fail, the old device is still there for the summary
       pipeline.reset();            // everything made on the old device goes before it does
       if (geometry) geometry->release_device();
       dev = std::move(fresh);

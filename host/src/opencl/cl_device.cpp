@@ -65,7 +65,10 @@ void ClStream::dispatch(const char* name, cl_kernel kernel, cl_uint dims, const 
   const cl_int rc = fault_injection::fails(fault_injection::Point::submit)
                        ? CL_OUT_OF_RESOURCES
                        : clEnqueueNDRangeKernel(queue_.get(), kernel, dims, nullptr, global, local, 0, nullptr, &event);
-  if (rc != CL_SUCCESS) throw_cl_error(("clEnqueueNDRangeKernel(" + std::string(name) + ")").c_str(), rc, __FILE__, __LINE__);
+  if (rc != CL_SUCCESS) {
+    drain();
+    throw_cl_error(("clEnqueueNDRangeKernel(" + std::string(name) + ")").c_str(), rc, __FILE__, __LINE__);
+  }
   record(name, event);
 }
 
@@ -93,7 +96,7 @@ void ClStream::wait(std::chrono::milliseconds timeout) {
     pending += it->steps.size();
     if (!last && !it->steps.empty()) last = it->steps.back().second.get();
   }
-  if (last) {
+  if (last) try {
     using clock = std::chrono::steady_clock;
     const auto deadline = clock::now() + timeout;
     // An injected fault (core/fault_injection.hpp) stands for the poll's result: the call failing, or
@@ -101,9 +104,10 @@ void ClStream::wait(std::chrono::milliseconds timeout) {
     const fault_injection::Effect injected = fault_injection::check(fault_injection::Point::wait);
     for (;;) {
       cl_int status = CL_QUEUED;
-      AQV_CL_CHECK(injected == fault_injection::Effect::fail
-                       ? CL_OUT_OF_RESOURCES
-                       : clGetEventInfo(last, CL_EVENT_COMMAND_EXECUTION_STATUS, sizeof status, &status, nullptr));
+      const cl_int polled = injected == fault_injection::Effect::fail
+                                ? CL_OUT_OF_RESOURCES
+                                : clGetEventInfo(last, CL_EVENT_COMMAND_EXECUTION_STATUS, sizeof status, &status, nullptr);
+      AQV_CL_CHECK_CODE("clGetEventInfo(CL_EVENT_COMMAND_EXECUTION_STATUS)", polled);
       if (status <= CL_COMPLETE && injected != fault_injection::Effect::timeout) break;  // complete, or failed (negative): reported below
       const auto now = injected == fault_injection::Effect::timeout ? deadline : clock::now();
       if (now >= deadline) {
@@ -127,11 +131,23 @@ void ClStream::wait(std::chrono::milliseconds timeout) {
       waiter_->cv.wait_for(lock, slice, [&] { return waiter_->signalled; });
       waiter_->signalled = false;
     }
+  } catch (...) {
+    drain();
+    throw;
   }
   // The queue is in order: the last command's completion means every earlier one has completed.
   std::deque<Batch> done;
   done.swap(submitted_);
   for (auto& batch : done) complete(batch);
+}
+
+void ClStream::drain() noexcept {
+  // OpenCL cannot cancel a command: one still running may yet write host memory (a download's
+  // destination, an op's result buffer) that the caller frees while the error unwinds. Waiting for
+  // the queue here makes that memory safe to free; a device that never finishes would block here as
+  // it would in the stream's destructor anyway (found by the fault-injection tests: heap corruption
+  // after an injected wait timeout).
+  (void)clFinish(queue_.get());
 }
 
 void ClStream::complete(Batch& batch) {

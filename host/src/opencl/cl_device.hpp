@@ -108,6 +108,7 @@ class ClStream final : public Stream {
     bool signalled = false;
   };
   void complete(Batch& batch);  // after its last event completed: timings, release
+  void drain() noexcept;        // before an error leaves wait() or dispatch(): no command still writes host memory
 
   ClDevice* owner_;
   QueueHandle queue_;
