@@ -62,8 +62,13 @@ void ClStream::record(std::string name, cl_event event) { recording_.steps.empla
 void ClStream::dispatch(const char* name, cl_kernel kernel, cl_uint dims, const std::size_t* global,
                         const std::size_t* local) {
   cl_event event = nullptr;
-  const cl_int rc = clEnqueueNDRangeKernel(queue_.get(), kernel, dims, nullptr, global, local, 0, nullptr, &event);
-  if (rc != CL_SUCCESS) throw_cl_error(("clEnqueueNDRangeKernel(" + std::string(name) + ")").c_str(), rc, __FILE__, __LINE__);
+  const cl_int rc = fault_injection::fails(fault_injection::Point::submit)
+                       ? CL_OUT_OF_RESOURCES
+                       : clEnqueueNDRangeKernel(queue_.get(), kernel, dims, nullptr, global, local, 0, nullptr, &event);
+  if (rc != CL_SUCCESS) {
+    drain();
+    throw_cl_error(("clEnqueueNDRangeKernel(" + std::string(name) + ")").c_str(), rc, __FILE__, __LINE__);
+  }
   record(name, event);
 }
 
@@ -91,14 +96,20 @@ void ClStream::wait(std::chrono::milliseconds timeout) {
     pending += it->steps.size();
     if (!last && !it->steps.empty()) last = it->steps.back().second.get();
   }
-  if (last) {
+  if (last) try {
     using clock = std::chrono::steady_clock;
     const auto deadline = clock::now() + timeout;
+    // An injected fault (core/fault_injection.hpp) stands for the poll's result: the call failing, or
+    // the deadline passing with the command still running.
+    const fault_injection::Effect injected = fault_injection::check(fault_injection::Point::wait);
     for (;;) {
       cl_int status = CL_QUEUED;
-      AQV_CL_CHECK(clGetEventInfo(last, CL_EVENT_COMMAND_EXECUTION_STATUS, sizeof status, &status, nullptr));
-      if (status <= CL_COMPLETE) break;  // complete, or failed (negative): reported below
-      const auto now = clock::now();
+      const cl_int polled = injected == fault_injection::Effect::fail
+                                ? CL_OUT_OF_RESOURCES
+                                : clGetEventInfo(last, CL_EVENT_COMMAND_EXECUTION_STATUS, sizeof status, &status, nullptr);
+      AQV_CL_CHECK_CODE("clGetEventInfo(CL_EVENT_COMMAND_EXECUTION_STATUS)", polled);
+      if (status <= CL_COMPLETE && injected != fault_injection::Effect::timeout) break;  // complete, or failed (negative): reported below
+      const auto now = injected == fault_injection::Effect::timeout ? deadline : clock::now();
       if (now >= deadline) {
         // A failed command may keep the rest of the queue from ever completing: report it if so.
         for (const auto& batch : submitted_)
@@ -110,7 +121,8 @@ void ClStream::wait(std::chrono::milliseconds timeout) {
                                                  "' failed: " + cl_error_name(st) + " (" + std::to_string(st) + ")");
             }
           }
-        throw Error(ErrorKind::timeout, "OpenCL stream wait on '" + owner_->info().name + "' timed out after " +
+        throw Error(ErrorKind::timeout, "OpenCL stream wait (clGetEventInfo CL_EVENT_COMMAND_EXECUTION_STATUS polled) on '" +
+                                            owner_->info().name + "' timed out after " +
                                             std::to_string(timeout.count()) + " ms, waiting for " + std::to_string(pending) +
                                             " submitted commands");
       }
@@ -119,11 +131,23 @@ void ClStream::wait(std::chrono::milliseconds timeout) {
       waiter_->cv.wait_for(lock, slice, [&] { return waiter_->signalled; });
       waiter_->signalled = false;
     }
+  } catch (...) {
+    drain();
+    throw;
   }
   // The queue is in order: the last command's completion means every earlier one has completed.
   std::deque<Batch> done;
   done.swap(submitted_);
   for (auto& batch : done) complete(batch);
+}
+
+void ClStream::drain() noexcept {
+  // OpenCL cannot cancel a command: one still running may yet write host memory (a download's
+  // destination, an op's result buffer) that the caller frees while the error unwinds. Waiting for
+  // the queue here makes that memory safe to free; a device that never finishes would block here as
+  // it would in the stream's destructor anyway (found by the fault-injection tests: heap corruption
+  // after an injected wait timeout).
+  (void)clFinish(queue_.get());
 }
 
 void ClStream::complete(Batch& batch) {
@@ -239,7 +263,7 @@ std::unique_ptr<DeviceImage> ClDevice::new_image(const ImageDesc& desc) {
                                                  " bytes, more than the largest allocation of '" + info_.name + "' (" +
                                                  std::to_string(max_allocation()) + ")");
   cl_int err = CL_SUCCESS;
-  MemHandle mem(clCreateBuffer(context_.get(), CL_MEM_READ_WRITE, bytes, nullptr, &err));
+  MemHandle mem(create_buffer(context_.get(), CL_MEM_READ_WRITE, bytes, nullptr, &err));
   AQV_CL_CHECK_CODE("clCreateBuffer", err);
   return std::make_unique<ClImage>(*this, desc, std::move(mem));
 }
@@ -308,7 +332,7 @@ std::unique_ptr<DeviceTensor> ClDevice::new_tensor(const reference::TensorShape&
   std::vector<float> zeros(floats, 0.0f);
   cl_int err = CL_SUCCESS;
   MemHandle mem(
-      clCreateBuffer(context_.get(), CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR, floats * sizeof(float), zeros.data(), &err));
+      create_buffer(context_.get(), CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR, floats * sizeof(float), zeros.data(), &err));
   AQV_CL_CHECK_CODE("clCreateBuffer(tensor)", err);
   return std::make_unique<ClTensor>(*this, shape, std::move(mem));
 }
