@@ -24,6 +24,17 @@ AQV_NN_INLINE vf load(const float* p) {
   return v;
 }
 AQV_NN_INLINE void store(float* p, vf v) { std::memcpy(p, &v, sizeof v); }
+// Lanes of a and b picked by mask (mask[l] < L: a[mask[l]], else b[mask[l] - L]): GCC's __builtin_shuffle.
+// Clang has no form with a run-time mask, so a lane loop there (only the fuzz build uses Clang).
+AQV_NN_INLINE vf shuffle2(vf a, vf b, vi mask) {
+#if defined(__clang__)
+  vf out;
+  for (int l = 0; l < L; ++l) out[l] = mask[l] < L ? a[mask[l]] : b[mask[l] - L];
+  return out;
+#else
+  return __builtin_shuffle(a, b, mask);
+#endif
+}
 AQV_NN_INLINE vf splat(float x) { return x - vf{}; }  // x - 0 folds to a broadcast (and keeps -0)
 AQV_NN_INLINE vf fma(vf a, vf b, vf c) { return AQV_NN_FMA(a, b, c); }
 AQV_NN_INLINE float fmaf(float a, float b, float c) { return AQV_NN_FMAF(a, b, c); }
@@ -200,8 +211,8 @@ AQV_NN_INLINE void phase_rows_s(const float* src, int h, int w, int pad, int r0,
         auto vec = [&](int u) {
           const float* from = row + (2 * u - pad);
           const vf a = load(from), b = load(from + L);
-          store(d + u, __builtin_shuffle(a, b, even));
-          store(d1 + u, __builtin_shuffle(a, b, odd));
+          store(d + u, shuffle2(a, b, even));
+          store(d1 + u, shuffle2(a, b, odd));
         };
         for (int u = u_lo; u < u_max; u += L) vec(u);
         vec(u_max);
@@ -322,8 +333,8 @@ AQV_NN_INLINE void transpose(vf (&v)[L], const TransposeMasks& m) {
     AQV_NN_UNROLL for (int r = 0; r < L; ++r)
       if ((r & b) == 0) {
         const vf a = v[r], c = v[r + b];
-        v[r] = __builtin_shuffle(a, c, lo);
-        v[r + b] = __builtin_shuffle(a, c, hi);
+        v[r] = shuffle2(a, c, lo);
+        v[r + b] = shuffle2(a, c, hi);
       }
   }
 }

@@ -15,7 +15,9 @@
 #include "cpu_threads.hpp"
 #include "stereo_constants.h"
 
-#if defined(__x86_64__) || defined(__i386__)
+// The AVX-512 / AVX2 builds need GCC's `#pragma GCC target` (as cpu_nn.cpp's); Clang (the fuzz build)
+// compiles the baseline only.
+#if (defined(__x86_64__) || defined(__i386__)) && defined(__GNUC__) && !defined(__clang__)
 #define AQV_SGM_X86 1
 #endif
 

@@ -69,7 +69,9 @@ inline void path_steps(const std::uint16_t* const* prev, const std::uint16_t* pr
   std::uint16_t l0 = 0xffff, l1 = 0xffff, l2 = 0xffff, l3 = 0xffff;
   // The buffers never overlap (the sweep's rows, vectors and volumes are separate); without this GCC
   // versions the loop on run-time overlap checks and ran the scalar copy here (measured: 4x slower).
+#if !defined(__clang__)
 #pragma GCC ivdep
+#endif
   for (int d = 0; d < nd; ++d) {
     const std::uint16_t c = std::uint16_t(cost[d] + lane_penalty[d]);
     const std::uint16_t v0 = std::uint16_t(c + std::min(std::min(q0[d], std::uint16_t(std::min(q0[d - 1], q0[d + 1]) + p1)), j0) - m0);
