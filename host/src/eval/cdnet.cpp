@@ -8,6 +8,7 @@
 
 #include "aquavis/error.hpp"
 #include "aquavis/io.hpp"
+#include "../io/image_decode.hpp"
 
 namespace aquavis::cdnet {
 namespace fs = std::filesystem;
@@ -36,13 +37,13 @@ int frame_number(const fs::path& p) {
 HostImage read_roi(const fs::path& root, const fs::path& first_frame) {
   const fs::path file = root / "ROI.bmp";
   if (!fs::exists(file)) {
-    const cv::Mat first = cv::imread(first_frame.string(), cv::IMREAD_UNCHANGED);
+    const cv::Mat first = io::decode_image_file(first_frame, cv::IMREAD_UNCHANGED);
     if (first.empty()) throw Error(ErrorKind::io, first_frame.string() + ": cannot decode the image");
     HostImage all(ImageDesc{first.cols, first.rows, 1, PixelFormat::u8});
     std::fill(all.bytes.begin(), all.bytes.end(), std::uint8_t(255));
     return all;
   }
-  const cv::Mat roi = cv::imread(file.string(), cv::IMREAD_GRAYSCALE);
+  const cv::Mat roi = io::decode_image_file(file, cv::IMREAD_GRAYSCALE);
   if (roi.empty()) throw Error(ErrorKind::io, file.string() + ": unreadable");
   HostImage img(ImageDesc{roi.cols, roi.rows, 1, PixelFormat::u8});
   for (int y = 0; y < roi.rows; ++y) std::copy_n(roi.ptr<std::uint8_t>(y), roi.cols, img.bytes.data() + std::size_t(y) * roi.cols);

@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "aquavis/error.hpp"
+#include "../io/image_decode.hpp"
 
 namespace fs = std::filesystem;
 
@@ -32,7 +33,7 @@ HostImage to_host(const cv::Mat& m) {
 }
 
 cv::Mat read_image(const fs::path& path, int flags) {
-  cv::Mat m = cv::imread(path.string(), flags);
+  cv::Mat m = io::decode_image_file(path, flags);
   if (m.empty()) throw Error(ErrorKind::io, "stereo scene: cannot read " + path.string());
   return m;
 }

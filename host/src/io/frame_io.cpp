@@ -17,6 +17,7 @@
 
 #include "aquavis/error.hpp"
 #include "aquavis/io.hpp"
+#include "image_decode.hpp"
 
 namespace aquavis::io {
 namespace fs = std::filesystem;
@@ -45,7 +46,7 @@ HostImage read_image(const fs::path& p) {
   std::error_code ec;
   if (!fs::exists(p, ec)) throw io_error(p, "no such file");
   if (fs::file_size(p, ec) == 0) throw io_error(p, "the file is empty");
-  cv::Mat m = cv::imread(p.string(), cv::IMREAD_UNCHANGED);
+  cv::Mat m = decode_image_file(p, cv::IMREAD_UNCHANGED);
   if (m.empty()) throw io_error(p, "cannot decode the image (unreadable, truncated or not an image)");
   if (m.cols == 0 || m.rows == 0) throw io_error(p, "zero-sized image");
   if (m.channels() == 2) throw io_error(p, "2-channel images are not supported");

@@ -1,0 +1,69 @@
+#include "image_decode.hpp"
+
+#include <algorithm>
+#include <cstdint>
+#include <cstdlib>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <optional>
+#include <string>
+
+#include "aquavis/error.hpp"
+
+namespace aquavis::io {
+namespace {
+
+struct DeclaredSize {
+  std::int64_t width = 0, height = 0;
+};
+
+std::uint32_t big_endian32(const unsigned char* p) {
+  return std::uint32_t(p[0]) << 24 | std::uint32_t(p[1]) << 16 | std::uint32_t(p[2]) << 8 | std::uint32_t(p[3]);
+}
+
+std::int32_t little_endian32(const unsigned char* p) {
+  return std::int32_t(std::uint32_t(p[0]) | std::uint32_t(p[1]) << 8 | std::uint32_t(p[2]) << 16 | std::uint32_t(p[3]) << 24);
+}
+
+// The size a PNG's IHDR or a BMP's info header declares; nullopt for other formats (only for messages).
+std::optional<DeclaredSize> declared_size(const std::filesystem::path& file) {
+  unsigned char h[26] = {};
+  std::ifstream in(file, std::ios::binary);
+  in.read(reinterpret_cast<char*>(h), sizeof h);
+  const std::streamsize n = in.gcount();
+  static const unsigned char png[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (n >= 24 && std::equal(png, png + 8, h)) return DeclaredSize{big_endian32(h + 16), big_endian32(h + 20)};
+  if (n >= 26 && h[0] == 'B' && h[1] == 'M') {
+    const std::int64_t height = little_endian32(h + 22);  // negative: stored top-down
+    return DeclaredSize{little_endian32(h + 18), height < 0 ? -height : height};
+  }
+  return std::nullopt;
+}
+
+// OpenCV's decoder limits (loadsave.cpp): OPENCV_IO_MAX_IMAGE_PIXELS, default 2^30, and 2^20 per side.
+std::string opencv_limits() {
+  const char* env = std::getenv("OPENCV_IO_MAX_IMAGE_PIXELS");
+  const std::string pixels = env && *env ? std::string(env) : std::to_string(1ull << 30);
+  return "OpenCV decodes at most " + pixels + " pixels (OPENCV_IO_MAX_IMAGE_PIXELS) and " + std::to_string(1 << 20) +
+         " pixels per side";
+}
+
+}  // namespace
+
+cv::Mat decode_image_file(const std::filesystem::path& file, int flags) {
+  try {
+    return cv::imread(file.string(), flags);
+  } catch (const cv::Exception& e) {
+    if (e.err.find("CV_IO_MAX_IMAGE") != std::string::npos) {
+      const auto size = declared_size(file);
+      const std::string declared =
+          size ? "its header declares " + std::to_string(size->width) + "x" + std::to_string(size->height) + " (" +
+                     std::to_string(size->width * size->height) + " pixels)"
+               : "its header declares a size over the limit";
+      throw Error(ErrorKind::io, file.string() + ": the image is too large to decode: " + declared + "; " + opencv_limits());
+    }
+    throw Error(ErrorKind::io, file.string() + ": cannot decode the image: " + e.err);
+  }
+}
+
+}  // namespace aquavis::io
