@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "aquavis/box.hpp"
@@ -17,6 +18,8 @@ namespace aquavis::otb {
 // groundtruth.txt (VOT polygons). NaN rows (and rows of zeros) become nullopt: not scored. Throws
 // Error(io) naming the file and line on anything else.
 std::vector<std::optional<Box>> read_groundtruth(const std::filesystem::path& file);
+// The same from the file's text; `name` names it in the errors.
+std::vector<std::optional<Box>> parse_groundtruth(std::string_view text, const std::string& name);
 
 struct Sequence {
   std::string name;

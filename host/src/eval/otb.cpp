@@ -1,11 +1,11 @@
 #include "aquavis/otb.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <regex>
 #include <sstream>
 
 #include "aquavis/error.hpp"
@@ -13,29 +13,43 @@
 namespace aquavis::otb {
 namespace fs = std::filesystem;
 
-std::vector<std::optional<Box>> read_groundtruth(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw Error(ErrorKind::io, file.string() + ": cannot read the ground truth");
+namespace {
+
+// The fields of a row: runs of commas and white space separate them (OTB's files use all three).
+std::vector<std::string> fields_of(const std::string& line) {
+  std::vector<std::string> fields;
+  std::size_t i = 0;
+  const auto separator = [&](std::size_t k) { return line[k] == ',' || std::isspace(static_cast<unsigned char>(line[k])); };
+  while (i < line.size()) {
+    while (i < line.size() && separator(i)) ++i;
+    const std::size_t start = i;
+    while (i < line.size() && !separator(i)) ++i;
+    if (i > start) fields.push_back(line.substr(start, i - start));
+  }
+  return fields;
+}
+
+}  // namespace
+
+std::vector<std::optional<Box>> parse_groundtruth(std::string_view text, const std::string& name) {
   std::vector<std::optional<Box>> rows;
+  std::istringstream in{std::string(text)};
   std::string line;
-  const std::regex separators("[,\\s]+");
   for (int number = 1; std::getline(in, line); ++number) {
     line.erase(std::remove(line.begin(), line.end(), '\r'), line.end());
     std::vector<double> v;
-    for (std::sregex_token_iterator it(line.begin(), line.end(), separators, -1), end; it != end; ++it) {
-      const std::string token = *it;
-      if (token.empty()) continue;
+    for (const std::string& token : fields_of(line)) {
       try {
         std::size_t used = 0;
         v.push_back(std::stod(token, &used));
         if (used != token.size()) throw std::invalid_argument(token);
       } catch (const std::exception&) {
-        throw Error(ErrorKind::io, file.string() + ":" + std::to_string(number) + ": '" + token + "' is not a number");
+        throw Error(ErrorKind::io, name + ":" + std::to_string(number) + ": '" + token + "' is not a number");
       }
     }
     if (v.empty()) continue;  // a blank line (e.g. at the end)
     if (v.size() != 4 && v.size() != 8)
-      throw Error(ErrorKind::io, file.string() + ":" + std::to_string(number) + ": expected 4 (x,y,w,h) or 8 (polygon) values, got " +
+      throw Error(ErrorKind::io, name + ":" + std::to_string(number) + ": expected 4 (x,y,w,h) or 8 (polygon) values, got " +
                                      std::to_string(v.size()));
     if (std::any_of(v.begin(), v.end(), [](double d) { return !std::isfinite(d); })) {
       rows.emplace_back();
@@ -52,8 +66,16 @@ std::vector<std::optional<Box>> read_groundtruth(const fs::path& file) {
     if (b.w <= 0 || b.h <= 0) rows.emplace_back();
     else rows.push_back(b);
   }
-  if (rows.empty()) throw Error(ErrorKind::io, file.string() + ": no ground-truth rows");
+  if (rows.empty()) throw Error(ErrorKind::io, name + ": no ground-truth rows");
   return rows;
+}
+
+std::vector<std::optional<Box>> read_groundtruth(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw Error(ErrorKind::io, file.string() + ": cannot read the ground truth");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_groundtruth(text.str(), file.string());
 }
 
 Sequence open_sequence(const fs::path& root) {
