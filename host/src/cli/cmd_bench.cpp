@@ -9,6 +9,7 @@
 #include "aquavis/bench/bench.hpp"
 #include "aquavis/error.hpp"
 #include "cli_common.hpp"
+#include "json_text.hpp"
 
 namespace aquavis::cli {
 namespace {
@@ -73,7 +74,7 @@ struct BenchCommand {
       if (!(f << text)) throw Error(ErrorKind::io, path + ": cannot write");
       spdlog::info("wrote {}", path);
     };
-    if (!json.empty()) write(json, bench::to_json(machine, results, o).dump(2) + "\n");
+    if (!json.empty()) write(json, json_text(bench::to_json(machine, results, o), 2) + "\n");
     if (!markdown.empty()) write(markdown, bench::to_markdown(machine, results, o));
     if (!plot.empty()) {
       bench::write_plot(plot, machine, results.rows);

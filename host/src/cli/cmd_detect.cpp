@@ -10,6 +10,7 @@
 #include "cli_common.hpp"
 #include "detect_options.hpp"
 #include "frame_loop.hpp"
+#include "json_text.hpp"
 
 namespace aquavis::cli {
 namespace {
@@ -60,7 +61,7 @@ struct DetectCommand {
                             {"global_change", d.global_change}};
         for (const auto& r : d.regions) line["regions"].push_back(region_json(r));
         if (d.target) line["target"] = region_json(*d.target);
-        boxes_out.write(line.dump());
+        boxes_out.write(json_text(line));
       }
     };
     handlers.close = [&] {

@@ -17,6 +17,7 @@
 #include "cli_common.hpp"
 #include "detect_options.hpp"
 #include "detection_report.hpp"
+#include "json_text.hpp"
 
 namespace aquavis::cli {
 namespace {
@@ -150,7 +151,7 @@ struct EvalDetectCommand {
     print_report(report);
     std::fflush(stdout);  // the report before the log lines on stderr
     if (!json.empty()) {
-      std::ofstream(json) << to_json(report).dump(2) << "\n";
+      std::ofstream(json) << json_text(to_json(report), 2) << "\n";
       spdlog::info("scores written to {}", json);
     }
     if (!markdown_file.empty()) {

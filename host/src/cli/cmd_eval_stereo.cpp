@@ -16,6 +16,7 @@
 #include "aquavis/stereo_depth.hpp"
 #include "aquavis/stereo_split.hpp"
 #include "cli_common.hpp"
+#include "json_text.hpp"
 #include "key_options.hpp"
 
 namespace aquavis::cli {
@@ -208,7 +209,7 @@ struct EvalStereoCommand {
     if (ref < names.size()) table += fmt::format("scenes more than 1 point worse than {}: {}\n", kReferenceAnchor, worse_scenes);
     std::fputs(table.c_str(), stdout);
     std::fflush(stdout);
-    if (!json.empty()) write_text_file(json, j.dump(2) + "\n", "--json");
+    if (!json.empty()) write_text_file(json, json_text(j, 2) + "\n", "--json");
     if (!markdown_file.empty()) write_text_file(markdown_file, "```\n" + table + "```\n", "--markdown");
   }
 };

@@ -22,6 +22,7 @@
 #include "aquavis/tracking_split.hpp"
 #include "aquavis/vot.hpp"
 #include "cli_common.hpp"
+#include "json_text.hpp"
 #include "track_options.hpp"
 
 namespace aquavis::cli {
@@ -505,7 +506,7 @@ struct EvalTrackCommand {
       }
       if (!m.ablation.empty()) std::printf("%s\n", m.ablation.c_str());
     }
-    if (!json.empty()) write(json, to_json(sequences, all, summaries).dump(2) + "\n");
+    if (!json.empty()) write(json, json_text(to_json(sequences, all, summaries), 2) + "\n");
     if (!markdown.empty()) write(markdown, to_markdown(sequences, all, summaries));
     if (!plots.empty()) {
       std::vector<otb::Curve> mean;

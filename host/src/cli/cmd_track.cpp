@@ -11,6 +11,7 @@
 #include "box_text.hpp"
 #include "cli_common.hpp"
 #include "frame_loop.hpp"
+#include "json_text.hpp"
 #include "track_options.hpp"
 
 namespace aquavis::cli {
@@ -44,7 +45,7 @@ struct TrackCommand {
         nlohmann::json line{{"frame", n}, {"box", {r.box.x, r.box.y, r.box.w, r.box.h}}, {"state", std::string(to_string(r.state))},
                             {"score", r.score}};
         if (corrupt) line["corrupt"] = true;
-        json_out.write(line.dump());
+        json_out.write(json_text(line));
       }
     };
     FrameHandlers handlers;

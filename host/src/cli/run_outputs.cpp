@@ -5,6 +5,7 @@
 
 #include "annotate.hpp"
 #include "aquavis/error.hpp"
+#include "json_text.hpp"
 #include "run_json.hpp"
 
 namespace aquavis::cli {
@@ -42,7 +43,7 @@ RunOutputs::~RunOutputs() {
 }
 
 void RunOutputs::write(int frame_number, const io::Frame& frame, const PipelineFrame& r, const Pipeline& pipeline) {
-  if (json_.is_open()) json_.write(frame_json(frame_number, frame.t, r).dump());
+  if (json_.is_open()) json_.write(json_text(frame_json(frame_number, frame.t, r)));
   if (video_) {
     HostImage img = annotate(frame.image, r, frame_number);
     if (video_is_file_) {
