@@ -197,8 +197,9 @@ Key number_list(std::string path, Get get) {
   const std::size_t min_items = FixedSize<Field>::value ? max_items : 1;
   const std::string count = min_items == max_items ? std::to_string(max_items) : "1 to " + std::to_string(max_items);
   Key k{path, spec.help, count + " values, each " + item.text(), {}, true, nullptr, nullptr};
-  k.set = [get, item, min_items, max_items, count](PipelineParams& p, const Value& v) {
-    if (v.items.size() < min_items || v.items.size() > max_items)
+  // An init-capture: in the std::vector instantiation min_items is a constant, which Clang warns about capturing.
+  k.set = [get, item, min_count = min_items, max_items, count](PipelineParams& p, const Value& v) {
+    if (v.items.size() < min_count || v.items.size() > max_items)
       throw BadValue{"takes " + count + " values, got " + std::to_string(v.items.size())};
     std::vector<T> out;
     for (const auto& s : v.items) out.push_back(parse_number<T>(s, item));
