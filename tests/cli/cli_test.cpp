@@ -168,6 +168,39 @@ TEST_F(Cli, MixedSizesStopWithTheFramesWrittenSoFarIntact) {
   EXPECT_FALSE(fs::exists(dir / "out/b.png"));
 }
 
+TEST_F(Cli, AnImageWhoseHeaderDeclaresTooManyPixelsIsAnIoErrorNamingTheLimit) {
+  // Issue 18: a PNG header declaring 65535x65535 (over OpenCV's 2^30 pixels) gave OpenCV's assertion
+  // text and exit 1. (fuzz/corpus/image_decode/huge-65535x65535.png, made by fuzz/make_corpus.py.)
+  static const unsigned char huge[] = {
+      0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a, 0x00, 0x00, 0x00, 0x0d, 0x49, 0x48, 0x44, 0x52, 0x00, 0x00, 0xff,
+      0xff, 0x00, 0x00, 0xff, 0xff, 0x08, 0x02, 0x00, 0x00, 0x00, 0x39, 0x67, 0x4e, 0x07, 0x00, 0x00, 0x00, 0x0b, 0x49,
+      0x44, 0x41, 0x54, 0x78, 0x9c, 0x63, 0x60, 0x40, 0x05, 0x00, 0x00, 0x10, 0x00, 0x01, 0x39, 0xbd, 0x8f, 0x65, 0x00,
+      0x00, 0x00, 0x00, 0x49, 0x45, 0x4e, 0x44, 0xae, 0x42, 0x60, 0x82};
+  std::ofstream(dir / "huge.png", std::ios::binary).write(reinterpret_cast<const char*>(huge), sizeof huge);
+  const auto r = run("enhance " + (dir / "huge.png").string() + " -o " + (dir / "out.png").string() + " --backend cpu -q");
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("huge.png: the image is too large to decode: its header declares 65535x65535 (4294836225 pixels)"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("OpenCV decodes at most 1073741824 pixels (OPENCV_IO_MAX_IMAGE_PIXELS)"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("Assertion failed"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out.png"));
+}
+
+TEST_F(Cli, AConfigurationFileOverTheSizeLimitIsAnIoError) {
+  {
+    std::ofstream big(dir / "big.yaml");
+    big << "detect:\n  every: [";
+    for (int i = 0; i < 600000; ++i) big << "1,";
+    big << "1]\n";
+  }
+  const auto r = run("config --check " + (dir / "big.yaml").string());
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("big.yaml: " + std::to_string(fs::file_size(dir / "big.yaml")) + " bytes, over the 1048576-byte (1 MiB) limit"),
+            std::string::npos)
+      << r.output;
+}
+
 TEST_F(Cli, AnUnwritableOutputIsAnIoError) {
   const auto in = write_png("in.png", 20, 10);
   const auto r = run("enhance " + in.string() + " -o " + (dir / "no/such/dir/out.png").string() + " --backend cpu");

@@ -416,6 +416,31 @@ TEST(Config, FilesThatCannotBeReadAreIoErrors) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(Config, AFileOverTheSizeLimitIsRefusedBeforeParsing) {
+  // Issue 18: a 50 MB YAML list took 3.9 GB and 21 s to reject. Just over the limit is refused, naming
+  // the file, its size and the limit; just under it is parsed (and this list is then a wrong value).
+  const auto dir = std::filesystem::temp_directory_path() / ("aquavis_config_cap_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto write_list = [&](const std::filesystem::path& file, std::uintmax_t bytes) {
+    std::ofstream out(file, std::ios::binary);
+    const std::string head = "enhance:\n  msrcr:\n    sigmas: [";
+    out << head;
+    for (std::uintmax_t n = head.size(); n + 2 < bytes; n += 2) out << "1,";
+    out << "1]";
+  };
+  write_list(dir / "big.yaml", kMaxConfigFileBytes + 1);
+  const std::string m = error_of([&] { load_config(dir / "big.yaml"); }, ErrorKind::io);
+  EXPECT_TRUE(contains(m, (dir / "big.yaml").string())) << m;
+  EXPECT_TRUE(contains(m, std::to_string(std::filesystem::file_size(dir / "big.yaml")) + " bytes")) << m;
+  EXPECT_TRUE(contains(m, "1048576-byte (1 MiB) limit")) << m;
+  write_list(dir / "under.yaml", kMaxConfigFileBytes);
+  EXPECT_LE(std::filesystem::file_size(dir / "under.yaml"), kMaxConfigFileBytes);
+  EXPECT_TRUE(contains(error_of([&] { load_config(dir / "under.yaml"); }, ErrorKind::invalid_argument), "sigmas"));
+  // The dump of every key is far under the limit.
+  EXPECT_LT(dump_config().size(), kMaxConfigFileBytes / 32);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Config, CommandLineValuesGoThroughTheSameTable) {
   PipelineParams p;
   set_config_value(p, "enhance.msrcr.sigmas", "3,9,27", "--sigmas");

@@ -9,6 +9,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
+#include "aquavis/config.hpp"
 #include "aquavis/error.hpp"
 #include "aquavis/stereo_calibration.hpp"
 #include "aquavis/stereo_rig.hpp"
@@ -173,6 +174,18 @@ TEST_F(RigFile, BadFilesAreErrorsNamingFileAndKey) {
   expect_error([&] { read_rig(path("shape.yaml")); }, ErrorKind::invalid_argument, {"shape.yaml", "M1", "4 values"});
   // Writing into a folder that does not exist.
   expect_error([&] { write_rig(path("no/such/rig.yaml"), rig); }, ErrorKind::io, {"no/such/rig.yaml"});
+}
+
+TEST_F(RigFile, AFileOverTheSizeLimitIsRefusedBeforeParsing) {
+  // Issue 18: a 50 MB YAML list took 3.9 GB and 21 s to reject; the limit is checked before OpenCV parses.
+  {
+    std::ofstream big(path("big.yaml"));
+    big << "%YAML:1.0\n---\nM1: [";
+    for (std::uintmax_t written = 0; written <= kMaxConfigFileBytes; written += 3) big << "1, ";
+    big << "1]\n";
+  }
+  expect_error([&] { read_rig(path("big.yaml")); }, ErrorKind::io,
+               {"big.yaml", std::to_string(fs::file_size(path("big.yaml"))) + " bytes", "1048576-byte (1 MiB) limit"});
 }
 
 TEST(ChessboardBoard, ParsesAndRefuses) {

@@ -4,6 +4,7 @@
 // One table in config.cpp holds the keys; the YAML files, the dump and the command line all go through it.
 // Their ranges and help come from aquavis/param_ranges.hpp, the same ranges that validate() checks.
 #pragma once
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -24,8 +25,13 @@ std::vector<ConfigKeyInfo> config_keys();
 // One key; throws Error(invalid_argument) for an unknown key.
 ConfigKeyInfo config_key(std::string_view key);
 
+// The largest configuration (or stereo rig) file aquavis reads: checked before parsing, because the YAML
+// parser needs ~80 times a file's size in memory (a 50 MB list took 3.9 GB and 21 s to reject). The
+// dump of every key is under 20 KiB.
+inline constexpr std::uintmax_t kMaxConfigFileBytes = 1u << 20;
+
 // Reads a YAML file over `base` and validates the result as a whole (validate(PipelineParams)).
-// Throws Error(io) when the file cannot be read, and Error(invalid_argument) "FILE:LINE: KEY: what is
+// Throws Error(io) when the file cannot be read or is over kMaxConfigFileBytes, and Error(invalid_argument) "FILE:LINE: KEY: what is
 // wrong" for a YAML syntax error, an unknown key, a value of the wrong type or outside its range.
 // (Overloads rather than default arguments: GCC 12 warns falsely about a defaulted PipelineParams temporary.)
 PipelineParams load_config(const std::filesystem::path& file, const PipelineParams& base);

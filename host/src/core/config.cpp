@@ -494,6 +494,9 @@ PipelineParams load_config(const std::filesystem::path& file, const PipelinePara
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec))
     throw Error(ErrorKind::io, file.string() + ": " + (std::filesystem::exists(file, ec) ? "not a file" : "no such file"));
+  if (const auto size = std::filesystem::file_size(file, ec); !ec && size > kMaxConfigFileBytes)
+    throw Error(ErrorKind::io, file.string() + ": " + std::to_string(size) + " bytes, over the " + std::to_string(kMaxConfigFileBytes) +
+                                   "-byte (1 MiB) limit for configuration files");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw Error(ErrorKind::io, file.string() + ": cannot read (permissions?)");
   std::ostringstream text;

@@ -11,6 +11,7 @@
 #include <optional>
 #include <string>
 
+#include "aquavis/config.hpp"
 #include "aquavis/error.hpp"
 
 namespace aquavis {
@@ -27,6 +28,10 @@ struct RigFiles {
       name += path;
       std::error_code ec;
       if (!std::filesystem::is_regular_file(path, ec)) throw Error(ErrorKind::io, "rig file " + path + ": no such file");
+      // Before parsing: OpenCV's parser needs many times a file's size in memory.
+      if (const auto size = std::filesystem::file_size(path, ec); !ec && size > kMaxConfigFileBytes)
+        throw Error(ErrorKind::io, "rig file " + path + ": " + std::to_string(size) + " bytes, over the " +
+                                       std::to_string(kMaxConfigFileBytes) + "-byte (1 MiB) limit for rig files");
       cv::FileStorage fs;
       try {
         fs.open(path, cv::FileStorage::READ);
