@@ -39,12 +39,16 @@ struct RigFiles {
         throw Error(ErrorKind::io, "rig file " + path + ": not a YAML or XML file OpenCV can read (" + e.err + ")");
       }
       if (!fs.isOpened()) throw Error(ErrorKind::io, "rig file " + path + ": cannot be opened as YAML or XML");
+      // fs[key] asserts (cv::Exception) on a root that is not a map: a file holding one scalar or a list.
+      if (const cv::FileNode root = fs.root(); !root.isMap() && !root.isNone())
+        throw Error(ErrorKind::io, "rig file " + path + ": not a map of keys (M1 D1 M2 D2 R T ...)");
       files.push_back(std::move(fs));
     }
   }
 
   cv::FileNode find(const char* key) const {
     for (const cv::FileStorage& fs : files) {
+      if (!fs.root().isMap()) continue;  // an empty file
       cv::FileNode node = fs[key];
       if (!node.empty() && !node.isNone()) return node;
     }
@@ -115,8 +119,13 @@ void check_camera(const RigFiles& f, const char* key, const std::array<double, 9
   if (!(k[0] > 0 && k[4] > 0) || k[8] != 1.0) f.bad(key, "is not a camera matrix (fx, fy > 0, last element 1)");
 }
 
-StereoRig read_files(const std::vector<std::string>& paths) {
-  const RigFiles f(paths);
+// An image side from a key's number, checked before the conversion (a double outside int's range is UB).
+int side_of(const RigFiles& f, const char* key, double v) {
+  if (!(v >= 0 && v <= 65535)) f.bad(key, "gives an image side of " + std::to_string(v) + " (0 to 65535)");
+  return int(v);
+}
+
+StereoRig read_values(const RigFiles& f) {
   StereoRig rig;
   rig.k1 = to_array<9>(f.required("M1", {9}, "K1"));
   rig.k2 = to_array<9>(f.required("M2", {9}, "K2"));
@@ -137,12 +146,12 @@ StereoRig read_files(const std::vector<std::string>& paths) {
   const auto w = f.scalar("image_width"), h = f.scalar("image_height");
   if (w || h) {
     if (!w || !h) f.bad(w ? "image_height" : "image_width", "is missing (image_width and image_height come together)");
-    rig.width = int(*w);
-    rig.height = int(*h);
+    rig.width = side_of(f, "image_width", *w);
+    rig.height = side_of(f, "image_height", *h);
   } else if (auto size = f.numbers("image_size") ? f.numbers("image_size") : f.numbers("imageSize")) {
     if (size->size() != 2) f.bad("image_size", "must be [width, height]");
-    rig.width = int((*size)[0]);
-    rig.height = int((*size)[1]);
+    rig.width = side_of(f, "image_size", (*size)[0]);
+    rig.height = side_of(f, "image_size", (*size)[1]);
   }
   if (rig.width < 0 || rig.height < 0 || (rig.width == 0) != (rig.height == 0) || rig.width > 65535 || rig.height > 65535)
     f.bad("image_width", "gives an image size of " + std::to_string(rig.width) + "x" + std::to_string(rig.height));
@@ -163,6 +172,15 @@ StereoRig read_files(const std::vector<std::string>& paths) {
   rig.p2 = to_array<12>(f.required("P2", {12}));
   rig.q = to_array<16>(f.required("Q", {16}));
   return rig;
+}
+
+StereoRig read_files(const std::vector<std::string>& paths) {
+  const RigFiles f(paths);
+  try {
+    return read_values(f);
+  } catch (const cv::Exception& e) {  // an OpenCV assertion on values that passed the checks (stereoRectify, Rodrigues)
+    throw Error(ErrorKind::invalid_argument, "rig file " + f.name + ": OpenCV cannot use its values (" + e.err + ")");
+  }
 }
 
 cv::Mat mat(const double* data, int rows, int cols) { return cv::Mat(rows, cols, CV_64F, const_cast<double*>(data)).clone(); }
