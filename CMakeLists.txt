@@ -20,6 +20,7 @@ list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(GNUInstallDirs)
 include(AquavisWarnings)
 include(AquavisSanitize)
+include(AquavisFuzz)
 include(AquavisEmbed)
 
 # Optional parts, each ON by default. A part that is ON and whose dependency is missing stops the
@@ -44,6 +45,10 @@ endif()
 if(AQUAVIS_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+# The fuzz targets (AQUAVIS_FUZZ), or with tests their corpus replays (ctest -L fuzz).
+if(AQUAVIS_FUZZ OR AQUAVIS_BUILD_TESTS)
+  add_subdirectory(fuzz)
 endif()
 
 include(AquavisInstall)

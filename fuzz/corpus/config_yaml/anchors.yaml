@@ -1,0 +1,2 @@
+a: &x {every: 3}
+detect: *x

@@ -1,0 +1,2 @@
+enhance:
+  enabled: off

@@ -1,0 +1,3 @@
+detect:
+  every: 2
+  every: 3

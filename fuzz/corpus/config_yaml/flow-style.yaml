@@ -1,0 +1,1 @@
+{enhance: {msrcr: {sigmas: [3, 9]}}, guidance: {dead_band: 0.2}}

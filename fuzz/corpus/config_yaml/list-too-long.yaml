@@ -1,0 +1,3 @@
+enhance:
+  msrcr:
+    sigmas: [1, 2, 3, 4, 5, 6, 7, 8, 9]

@@ -1,0 +1,3 @@
+detect: {every: 1}
+---
+detect: {every: 2}

@@ -1,0 +1,2 @@
+guidance:
+  dead_band: .nan

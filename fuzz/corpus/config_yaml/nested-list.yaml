@@ -1,0 +1,3 @@
+enhance:
+  msrcr:
+    sigmas: [[1], [2]]

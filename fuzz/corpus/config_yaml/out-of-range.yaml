@@ -1,0 +1,2 @@
+detect:
+  downscale: 99

@@ -1,0 +1,5 @@
+track:
+  kalman:
+    model: "off"
+  siam:
+    backbone_onnx: ""

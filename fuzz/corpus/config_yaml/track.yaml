@@ -1,0 +1,7 @@
+track:
+  tracker: fct
+  kalman:
+    model: ca
+    gate: 6
+  fct:
+    features: 50

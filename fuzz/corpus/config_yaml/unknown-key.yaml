@@ -1,0 +1,3 @@
+enhance:
+  msrcr:
+    sigmass: [5]

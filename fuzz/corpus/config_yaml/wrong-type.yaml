@@ -1,0 +1,2 @@
+detect:
+  every: two

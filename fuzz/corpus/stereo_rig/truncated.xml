@@ -1,0 +1,5 @@
+<?xml version="1.0"?>
+<opencv_storage>
+<imageSize>640 480</imageSize>
+<K1 type_id="opencv-matrix"><rows>3</rows><cols>3</cols><dt>d</dt><data>500. 0. 320. 0. 500. 240. 0. 0. 1.</data></K1>
+<D1 type_id
