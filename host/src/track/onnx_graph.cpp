@@ -34,7 +34,7 @@ template <class T>
 std::vector<T> values_of(const std::string& raw, const google::protobuf::RepeatedField<T>& typed) {
   if (raw.empty()) return std::vector<T>(typed.begin(), typed.end());
   std::vector<T> v(raw.size() / sizeof(T));
-  std::memcpy(v.data(), raw.data(), v.size() * sizeof(T));
+  if (!v.empty()) std::memcpy(v.data(), raw.data(), v.size() * sizeof(T));  // memcpy to an empty vector's null is UB
   return v;
 }
 
@@ -44,6 +44,12 @@ Tensor tensor_of(const ::onnx::TensorProto& t, const std::string& source) {
   if (t.data_location() == ::onnx::TensorProto::EXTERNAL)
     throw Error(ErrorKind::invalid_argument, source + ": tensor '" + t.name() + "' keeps its data in an external file; "
                                                       "aquavis reads self-contained ONNX files only");
+  // Raw bytes that are not whole values (found by fuzz_onnx_model: 1 to 3 bytes of a float tensor).
+  const std::size_t value_bytes = t.data_type() == ::onnx::TensorProto::FLOAT ? sizeof(float)
+                                  : t.data_type() == ::onnx::TensorProto::INT64 ? sizeof(std::int64_t) : 1;
+  if (t.raw_data().size() % value_bytes != 0)
+    throw Error(ErrorKind::invalid_argument, source + ": tensor '" + t.name() + "' has " + std::to_string(t.raw_data().size()) +
+                                                 " bytes of raw data, not a whole number of " + std::to_string(value_bytes) + "-byte values");
   switch (t.data_type()) {
     case ::onnx::TensorProto::FLOAT: out.floats = values_of<float>(t.raw_data(), t.float_data()); break;
     case ::onnx::TensorProto::INT64: out.ints = values_of<std::int64_t>(t.raw_data(), t.int64_data()); break;
