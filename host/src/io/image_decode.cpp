@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <fstream>
+#include <initializer_list>
 #include <opencv2/imgcodecs.hpp>
 #include <optional>
 #include <string>
@@ -40,6 +41,23 @@ std::optional<DeclaredSize> declared_size(const std::filesystem::path& file) {
   return std::nullopt;
 }
 
+// The formats aquavis reads (is_image_file's extensions), by signature: OpenCV picks its decoder by the
+// bytes, not the name, so without this a file named .png holding OpenEXR, JPEG 2000, Radiance HDR or Sun
+// raster data reaches those decoders too. fuzz_image_decode found an OpenEXR header whose attribute
+// sizes kept OpenEXR 3.1 allocating for over 10 s (corpus/image_decode/finding-exr-*).
+bool is_aquavis_format(const std::filesystem::path& file) {
+  unsigned char h[12] = {};
+  std::ifstream in(file, std::ios::binary);
+  in.read(reinterpret_cast<char*>(h), sizeof h);
+  const std::streamsize n = in.gcount();
+  const auto starts = [&](std::initializer_list<unsigned char> sig, std::size_t at = 0) {
+    return std::size_t(n) >= at + sig.size() && std::equal(sig.begin(), sig.end(), h + at);
+  };
+  return starts({0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'}) || starts({0xff, 0xd8, 0xff}) || starts({'B', 'M'}) ||
+         starts({'I', 'I', '*', 0}) || starts({'M', 'M', 0, '*'}) || (starts({'R', 'I', 'F', 'F'}) && starts({'W', 'E', 'B', 'P'}, 8)) ||
+         (n >= 2 && h[0] == 'P' && h[1] >= '1' && h[1] <= '6');  // PBM, PGM, PPM (plain and raw)
+}
+
 // OpenCV's decoder limits (loadsave.cpp): OPENCV_IO_MAX_IMAGE_PIXELS, default 2^30, and 2^20 per side.
 std::string opencv_limits() {
   const char* env = std::getenv("OPENCV_IO_MAX_IMAGE_PIXELS");
@@ -51,6 +69,7 @@ std::string opencv_limits() {
 }  // namespace
 
 cv::Mat decode_image_file(const std::filesystem::path& file, int flags) {
+  if (!is_aquavis_format(file)) return {};
   try {
     return cv::imread(file.string(), flags);
   } catch (const cv::Exception& e) {

@@ -7,7 +7,8 @@
 
 namespace aquavis::io {
 
-// cv::imread(file, flags): empty when OpenCV cannot decode the file (the caller says what it expected).
+// cv::imread(file, flags): empty when OpenCV cannot decode the file or it is not PNG, JPEG, BMP, TIFF,
+// PBM/PGM/PPM or WebP by its first bytes (the caller says what it expected).
 // Throws Error(io) "FILE: the image is too large to decode: its header declares WxH ..." naming OpenCV's
 // limits, or "FILE: cannot decode the image: ..." for any other OpenCV failure.
 cv::Mat decode_image_file(const std::filesystem::path& file, int flags);
