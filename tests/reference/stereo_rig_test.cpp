@@ -184,8 +184,8 @@ TEST_F(RigFile, AFileOverTheSizeLimitIsRefusedBeforeParsing) {
     for (std::uintmax_t written = 0; written <= kMaxConfigFileBytes; written += 3) big << "1, ";
     big << "1]\n";
   }
-  expect_error([&] { read_rig(path("big.yaml")); }, ErrorKind::io,
-               {"big.yaml", std::to_string(fs::file_size(path("big.yaml"))) + " bytes", "1048576-byte (1 MiB) limit"});
+  const std::string size = std::to_string(fs::file_size(path("big.yaml"))) + " bytes";
+  expect_error([&] { read_rig(path("big.yaml")); }, ErrorKind::io, {"big.yaml", size.c_str(), "1048576-byte (1 MiB) limit"});
 }
 
 TEST(ChessboardBoard, ParsesAndRefuses) {

@@ -18,6 +18,7 @@
 #include "detect_options.hpp"
 #include "detection_report.hpp"
 #include "json_text.hpp"
+#include "../io/image_decode.hpp"
 
 namespace aquavis::cli {
 namespace {
@@ -31,7 +32,7 @@ HostImage to_host(const cv::Mat& m) {
 }
 
 cv::Mat read(const std::filesystem::path& p, int flags) {
-  cv::Mat m = cv::imread(p.string(), flags);
+  cv::Mat m = io::decode_image_file(p, flags);  // OpenCV's own exceptions (a header over its limits) as Error(io)
   if (m.empty()) throw Error(ErrorKind::io, p.string() + ": cannot decode the image");
   return m;
 }

@@ -86,7 +86,12 @@ StereoCalibration calibrate_stereo(const std::vector<std::string>& left, const s
     for (int k = 0; k < 2 && pair.skipped.empty(); ++k) {
       const std::string& file = k == 0 ? left[i] : right[i];
       const char* side = k == 0 ? "left" : "right";
-      const cv::Mat grey = cv::imread(file, cv::IMREAD_GRAYSCALE);
+      cv::Mat grey;
+      try {
+        grey = cv::imread(file, cv::IMREAD_GRAYSCALE);
+      } catch (const cv::Exception& e) {  // a header over OpenCV's size limits, a decoder's assertion
+        throw Error(ErrorKind::io, "cannot read " + file + " as an image: " + e.err);
+      }
       if (grey.empty()) throw Error(ErrorKind::io, "cannot read " + file + " as an image");
       if (size.empty()) size = grey.size();
       if (grey.size() != size)
