@@ -421,12 +421,12 @@ TEST(Config, AFileOverTheSizeLimitIsRefusedBeforeParsing) {
   // the file, its size and the limit; just under it is parsed (and this list is then a wrong value).
   const auto dir = std::filesystem::temp_directory_path() / ("aquavis_config_cap_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
-  const auto write_list = [&](const std::filesystem::path& file, std::uintmax_t bytes) {
-    std::ofstream out(file, std::ios::binary);
-    const std::string head = "enhance:\n  msrcr:\n    sigmas: [";
-    out << head;
-    for (std::uintmax_t n = head.size(); n + 2 < bytes; n += 2) out << "1,";
-    out << "1]";
+  const auto write_list = [&](const std::filesystem::path& file, std::size_t bytes) {  // exactly `bytes` long
+    std::string text = "enhance:\n  msrcr:\n    sigmas: [";
+    while (text.size() + 4 <= bytes) text += "1,";
+    text += "1]";
+    text.append(bytes - text.size(), ' ');
+    std::ofstream(file, std::ios::binary) << text;
   };
   write_list(dir / "big.yaml", kMaxConfigFileBytes + 1);
   const std::string m = error_of([&] { load_config(dir / "big.yaml"); }, ErrorKind::io);
@@ -434,7 +434,7 @@ TEST(Config, AFileOverTheSizeLimitIsRefusedBeforeParsing) {
   EXPECT_TRUE(contains(m, std::to_string(std::filesystem::file_size(dir / "big.yaml")) + " bytes")) << m;
   EXPECT_TRUE(contains(m, "1048576-byte (1 MiB) limit")) << m;
   write_list(dir / "under.yaml", kMaxConfigFileBytes);
-  EXPECT_LE(std::filesystem::file_size(dir / "under.yaml"), kMaxConfigFileBytes);
+  EXPECT_EQ(std::filesystem::file_size(dir / "under.yaml"), kMaxConfigFileBytes);
   EXPECT_TRUE(contains(error_of([&] { load_config(dir / "under.yaml"); }, ErrorKind::invalid_argument), "sigmas"));
   // The dump of every key is far under the limit.
   EXPECT_LT(dump_config().size(), kMaxConfigFileBytes / 32);
