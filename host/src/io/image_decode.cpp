@@ -46,13 +46,17 @@ std::optional<DeclaredSize> declared_size(const std::filesystem::path& file) {
 // raster data reaches those decoders too. fuzz_image_decode found an OpenEXR header whose attribute
 // sizes kept OpenEXR 3.1 allocating for over 10 s (corpus/image_decode/finding-exr-*).
 bool is_aquavis_format(const std::filesystem::path& file) {
-  unsigned char h[12] = {};
+  unsigned char h[132] = {};
   std::ifstream in(file, std::ios::binary);
   in.read(reinterpret_cast<char*>(h), sizeof h);
   const std::streamsize n = in.gcount();
   const auto starts = [&](std::initializer_list<unsigned char> sig, std::size_t at = 0) {
     return std::size_t(n) >= at + sig.size() && std::equal(sig.begin(), sig.end(), h + at);
   };
+  // OpenCV takes the first decoder whose signature matches; when the one these bytes name refuses them
+  // ("P6" and a NUL), DICOM's ("DICM" at 128) is the one that looks past the start: GDCM 3.0 then
+  // aborts on an assert() (found by fuzz_image_decode, corpus/image_decode/finding-dicom-after-p6).
+  if (starts({'D', 'I', 'C', 'M'}, 128)) return false;
   return starts({0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'}) || starts({0xff, 0xd8, 0xff}) || starts({'B', 'M'}) ||
          starts({'I', 'I', '*', 0}) || starts({'M', 'M', 0, '*'}) || (starts({'R', 'I', 'F', 'F'}) && starts({'W', 'E', 'B', 'P'}, 8)) ||
          (n >= 2 && h[0] == 'P' && h[1] >= '1' && h[1] <= '6');  // PBM, PGM, PPM (plain and raw)
