@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <optional>
 #include <string>
 
@@ -16,6 +17,15 @@
 
 namespace aquavis {
 namespace {
+
+// A NUL byte sends OpenCV 4.6's XML parser to a null pointer (SIGSEGV in FileStorage::Impl::open; found by
+// fuzz_stereo_rig, corpus/stereo_rig/finding-xml-nul-bytes); YAML, XML and JSON text never holds one.
+void refuse_nul_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  if (const auto at = bytes.find('\0'); at != std::string::npos)
+    throw Error(ErrorKind::io, "rig file " + path + ": a NUL byte at offset " + std::to_string(at) + " (not a YAML, XML or JSON text file)");
+}
 
 // The open files of one rig and the name messages give them.
 struct RigFiles {
@@ -32,6 +42,7 @@ struct RigFiles {
       if (const auto size = std::filesystem::file_size(path, ec); !ec && size > kMaxConfigFileBytes)
         throw Error(ErrorKind::io, "rig file " + path + ": " + std::to_string(size) + " bytes, over the " +
                                        std::to_string(kMaxConfigFileBytes) + "-byte (1 MiB) limit for rig files");
+      refuse_nul_bytes(path);
       cv::FileStorage fs;
       try {
         fs.open(path, cv::FileStorage::READ);
