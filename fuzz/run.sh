@@ -27,6 +27,9 @@ nice ninja -C "$build" -j"${JOBS:-2}" "${targets[@]/#/fuzz_}"
 
 # The same decoder limit as the corpus replays (fuzz/CMakeLists.txt: AQUAVIS_FUZZ_ENV).
 export OPENCV_IO_MAX_IMAGE_PIXELS=65536
+# No allocation stacks and a 16 MiB quarantine: about twice the executions for the allocation-heavy
+# targets (JSON, YAML). A finding still stops the run; replay its file for the full report.
+export ASAN_OPTIONS=${ASAN_OPTIONS:-malloc_context_size=0:quarantine_size_mb=16}
 status=0
 printf '%-16s %12s %8s %8s %8s\n' target executions seconds corpus findings
 for t in "${targets[@]}"; do
