@@ -91,11 +91,24 @@ std::string yaml_word(const std::string& s) {
   return special.count(s) ? "\"" + s + "\"" : s;
 }
 
+// A YAML double-quoted scalar. Control characters are escaped: a raw line break inside the quotes reads
+// back as a space (YAML folds it), so a path holding one did not survive config --dump (found by
+// fuzz_config_yaml, corpus/config_yaml/finding-newline-in-a-text-value).
 std::string quoted(const std::string& s) {
   std::string out = "\"";
   for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (u < 0x20 || u == 0x7f) {
+      static const char hex[] = "0123456789abcdef";
+      out += "\\x";
+      out += hex[u >> 4];
+      out += hex[u & 15];
+    } else {
+      out += c;
+    }
   }
   return out + "\"";
 }
