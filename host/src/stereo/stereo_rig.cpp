@@ -6,6 +6,7 @@
 #include <opencv2/core.hpp>
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -84,6 +85,12 @@ struct RigFiles {
       } else if (node.isReal() || node.isInt()) {
         out.push_back(double(node));
       } else {
+        // The declared size first: OpenCV allocates rows x cols before reading the data, so "rows: </rows3"
+        // made it ask for 48 GB (found by fuzz_stereo_rig, corpus/stereo_rig/finding-matrix-rows-not-a-number).
+        const cv::FileNode rows = node.isMap() ? node["rows"] : cv::FileNode(), cols = node.isMap() ? node["cols"] : cv::FileNode();
+        if (!rows.isInt() || !cols.isInt()) bad(key, "is not a matrix of numbers (no integer rows and cols)");
+        if (int(rows) < 0 || int(cols) < 0 || std::int64_t(int(rows)) * int(cols) > 16)
+          bad(key, "declares a " + std::to_string(int(rows)) + "x" + std::to_string(int(cols)) + " matrix (a rig's have at most 16 values)");
         cv::Mat m;
         node >> m;
         if (m.empty() || m.channels() != 1) bad(key, "is not a matrix of numbers");
