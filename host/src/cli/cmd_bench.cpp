@@ -8,6 +8,7 @@
 #include "aquavis/bench/bench.hpp"
 #include "aquavis/error.hpp"
 #include "cli_common.hpp"
+#include "json_text.hpp"
 
 namespace aquavis::cli {
 namespace {
@@ -68,7 +69,7 @@ struct BenchCommand {
     const auto machine = bench::describe_machine();
     bench::print_table(std::cout, machine, results, o);
     if (!json.empty()) {
-      write_text_file(json, bench::to_json(machine, results, o).dump(2) + "\n", "--json");
+      write_text_file(json, json_text(bench::to_json(machine, results, o), 2) + "\n", "--json");
       spdlog::info("wrote {}", json);
     }
     if (!markdown.empty()) {

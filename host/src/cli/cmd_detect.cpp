@@ -11,6 +11,7 @@
 #include "detect_options.hpp"
 #include "frame_loop.hpp"
 #include "stop_signals.hpp"
+#include "json_text.hpp"
 
 namespace aquavis::cli {
 namespace {
@@ -63,7 +64,7 @@ struct DetectCommand {
                             {"global_change", d.global_change}};
         for (const auto& r : d.regions) line["regions"].push_back(region_json(r));
         if (d.target) line["target"] = region_json(*d.target);
-        boxes_out.write(line.dump());
+        boxes_out.write(json_text(line));
       }
     };
     handlers.close = [&] {

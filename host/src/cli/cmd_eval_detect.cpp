@@ -17,6 +17,8 @@
 #include "detect_options.hpp"
 #include "detection_report.hpp"
 #include "stop_signals.hpp"
+#include "json_text.hpp"
+#include "../io/image_decode.hpp"
 
 namespace aquavis::cli {
 namespace {
@@ -30,7 +32,7 @@ HostImage to_host(const cv::Mat& m) {
 }
 
 cv::Mat read(const std::filesystem::path& p, int flags) {
-  cv::Mat m = cv::imread(p.string(), flags);
+  cv::Mat m = io::decode_image_file(p, flags);  // OpenCV's own exceptions (a header over its limits) as Error(io)
   if (m.empty()) throw Error(ErrorKind::io, p.string() + ": cannot decode the image");
   return m;
 }
@@ -168,7 +170,7 @@ struct EvalDetectCommand {
     print_report(report);
     std::fflush(stdout);  // the report before the log lines on stderr
     if (!json.empty()) {
-      write_text_file(json, to_json(report).dump(2) + "\n", "--json");
+      write_text_file(json, json_text(to_json(report), 2) + "\n", "--json");
       spdlog::info("scores written to {}", json);
     }
     if (!markdown_file.empty()) {

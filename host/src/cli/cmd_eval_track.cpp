@@ -22,6 +22,7 @@
 #include "aquavis/vot.hpp"
 #include "cli_common.hpp"
 #include "stop_signals.hpp"
+#include "json_text.hpp"
 #include "track_options.hpp"
 
 namespace aquavis::cli {
@@ -541,7 +542,7 @@ struct EvalTrackCommand {
     for (const std::string& warning : coverage)
       if (!warning.empty()) std::printf("warning: %s\n", warning.c_str());
     if (interrupted) throw ExitStatus{128 + interrupted};
-    if (!json.empty()) write_text_file(json, to_json(sequences, all, summaries, coverage).dump(2) + "\n", "--json");
+    if (!json.empty()) write_text_file(json, json_text(to_json(sequences, all, summaries, coverage), 2) + "\n", "--json");
     if (!markdown.empty()) write_text_file(markdown, to_markdown(sequences, all, summaries, coverage), "--markdown");
     if (!plots.empty()) {
       std::vector<otb::Curve> mean;

@@ -8,28 +8,14 @@
 
 #include "aquavis/error.hpp"
 #include "aquavis/io.hpp"
+#include "box_text.hpp"
 #include "cli_common.hpp"
 #include "frame_loop.hpp"
+#include "json_text.hpp"
 #include "track_options.hpp"
 
 namespace aquavis::cli {
 namespace {
-
-Box parse_box(const std::string& text) {
-  std::vector<double> v;
-  std::stringstream in(text);
-  for (std::string part; std::getline(in, part, ',');) {
-    try {
-      std::size_t used = 0;
-      v.push_back(std::stod(part, &used));
-      if (used != part.size()) throw std::invalid_argument(part);
-    } catch (const std::exception&) {
-      throw Error(ErrorKind::invalid_argument, "--init: '" + part + "' is not a number (expected X,Y,W,H)");
-    }
-  }
-  if (v.size() != 4) throw Error(ErrorKind::invalid_argument, "--init takes four numbers X,Y,W,H, got '" + text + "'");
-  return {v[0], v[1], v[2], v[3]};
-}
 
 std::string csv(const Box& b) {
   std::ostringstream out;
@@ -59,7 +45,7 @@ struct TrackCommand {
         nlohmann::json line{{"frame", n}, {"box", {r.box.x, r.box.y, r.box.w, r.box.h}}, {"state", std::string(to_string(r.state))},
                             {"score", r.score}};
         if (corrupt) line["corrupt"] = true;
-        json_out.write(line.dump());
+        json_out.write(json_text(line));
       }
     };
     FrameHandlers handlers;

@@ -91,11 +91,24 @@ std::string yaml_word(const std::string& s) {
   return special.count(s) ? "\"" + s + "\"" : s;
 }
 
+// A YAML double-quoted scalar. Control characters are escaped: a raw line break inside the quotes reads
+// back as a space (YAML folds it), so a path holding one did not survive config --dump (found by
+// fuzz_config_yaml, corpus/config_yaml/finding-newline-in-a-text-value).
 std::string quoted(const std::string& s) {
   std::string out = "\"";
   for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (u < 0x20 || u == 0x7f) {
+      static const char hex[] = "0123456789abcdef";
+      out += "\\x";
+      out += hex[u >> 4];
+      out += hex[u & 15];
+    } else {
+      out += c;
+    }
   }
   return out + "\"";
 }
@@ -197,8 +210,9 @@ Key number_list(std::string path, Get get) {
   const std::size_t min_items = FixedSize<Field>::value ? max_items : 1;
   const std::string count = min_items == max_items ? std::to_string(max_items) : "1 to " + std::to_string(max_items);
   Key k{path, spec.help, count + " values, each " + item.text(), {}, true, nullptr, nullptr};
-  k.set = [get, item, min_items, max_items, count](PipelineParams& p, const Value& v) {
-    if (v.items.size() < min_items || v.items.size() > max_items)
+  // An init-capture: in the std::vector instantiation min_items is a constant, which Clang warns about capturing.
+  k.set = [get, item, min_count = min_items, max_items, count](PipelineParams& p, const Value& v) {
+    if (v.items.size() < min_count || v.items.size() > max_items)
       throw BadValue{"takes " + count + " values, got " + std::to_string(v.items.size())};
     std::vector<T> out;
     for (const auto& s : v.items) out.push_back(parse_number<T>(s, item));
@@ -493,6 +507,9 @@ PipelineParams load_config(const std::filesystem::path& file, const PipelinePara
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec))
     throw Error(ErrorKind::io, file.string() + ": " + (std::filesystem::exists(file, ec) ? "not a file" : "no such file"));
+  if (const auto size = std::filesystem::file_size(file, ec); !ec && size > kMaxConfigFileBytes)
+    throw Error(ErrorKind::io, file.string() + ": " + std::to_string(size) + " bytes, over the " + std::to_string(kMaxConfigFileBytes) +
+                                   "-byte (1 MiB) limit for configuration files");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw Error(ErrorKind::io, file.string() + ": cannot read (permissions?)");
   std::ostringstream text;
