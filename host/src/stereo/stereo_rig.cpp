@@ -49,6 +49,10 @@ struct RigFiles {
         fs.open(path, cv::FileStorage::READ);
       } catch (const cv::Exception& e) {
         throw Error(ErrorKind::io, "rig file " + path + ": not a YAML or XML file OpenCV can read (" + e.err + ")");
+      } catch (const std::exception& e) {
+        // OpenCV 4.6's YAML parser lets std::length_error out on an empty key (found by fuzz_stereo_rig,
+        // corpus/stereo_rig/finding-yaml-length-error).
+        throw Error(ErrorKind::io, "rig file " + path + ": not a YAML or XML file OpenCV can read (" + e.what() + ")");
       }
       if (!fs.isOpened()) throw Error(ErrorKind::io, "rig file " + path + ": cannot be opened as YAML or XML");
       // fs[key] asserts (cv::Exception) on a root that is not a map: a file holding one scalar or a list.
