@@ -28,6 +28,32 @@ void refuse_nul_bytes(const std::string& path) {
     throw Error(ErrorKind::io, "rig file " + path + ": a NUL byte at offset " + std::to_string(at) + " (not a YAML, XML or JSON text file)");
 }
 
+// OpenCV 4.6's XML parser also dereferences a null pointer when the file ends inside a tag (`<q _i=`;
+// found by fuzz_stereo_rig, corpus/stereo_rig/finding-xml-ends-inside-a-tag): an XML file must close every
+// tag, comment and quoted attribute it opens.
+void refuse_unclosed_xml(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  const std::string t{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  const std::size_t first = t.find_first_not_of(" \t\r\n");
+  if (first == std::string::npos || t[first] != '<') return;  // not XML
+  for (std::size_t i = t.find('<', first); i != std::string::npos; i = t.find('<', i)) {
+    std::size_t end = std::string::npos;
+    if (t.compare(i, 4, "<!--") == 0) {
+      end = t.find("-->", i + 4);
+    } else {
+      char quote = 0;
+      for (std::size_t k = i + 1; k < t.size() && end == std::string::npos; ++k) {
+        if (quote) quote = t[k] == quote ? 0 : quote;
+        else if (t[k] == '"' || t[k] == '\'') quote = t[k];
+        else if (t[k] == '>') end = k;
+      }
+    }
+    if (end == std::string::npos)
+      throw Error(ErrorKind::io, "rig file " + path + ": the XML tag at offset " + std::to_string(i) + " is never closed (truncated?)");
+    i = end + 1;
+  }
+}
+
 // The open files of one rig and the name messages give them.
 struct RigFiles {
   std::vector<cv::FileStorage> files;
@@ -44,6 +70,7 @@ struct RigFiles {
         throw Error(ErrorKind::io, "rig file " + path + ": " + std::to_string(size) + " bytes, over the " +
                                        std::to_string(kMaxConfigFileBytes) + "-byte (1 MiB) limit for rig files");
       refuse_nul_bytes(path);
+      refuse_unclosed_xml(path);
       cv::FileStorage fs;
       try {
         fs.open(path, cv::FileStorage::READ);
