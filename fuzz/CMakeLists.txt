@@ -39,7 +39,10 @@ aquavis_fuzz_target(init_box SOURCES ${AQUAVIS_CLI_DIR}/box_text.cpp INCLUDES ${
 aquavis_fuzz_target(board_text LIBS aquavis::aquavis)
 aquavis_fuzz_target(image_decode LIBS aquavis::io)
 aquavis_fuzz_target(cdnet_sequence LIBS aquavis::io ${AQUAVIS_OPENCV_IMAGE})
+# detection_report writes its plots through cli_common's write_text_file (which holds stop signals).
 aquavis_fuzz_target(json_names SOURCES ${AQUAVIS_CLI_DIR}/detection_report.cpp ${AQUAVIS_CLI_DIR}/json_text.cpp
-                    INCLUDES ${AQUAVIS_CLI_DIR} LIBS aquavis::aquavis nlohmann_json::nlohmann_json fmt::fmt ${AQUAVIS_OPENCV_IMAGE})
+                    ${AQUAVIS_CLI_DIR}/cli_common.cpp ${AQUAVIS_CLI_DIR}/stop_signals.cpp
+                    INCLUDES ${AQUAVIS_CLI_DIR} LIBS aquavis::aquavis nlohmann_json::nlohmann_json fmt::fmt CLI11::CLI11
+                    ${AQUAVIS_OPENCV_IMAGE})
 aquavis_fuzz_target(stereo_rig LIBS aquavis::aquavis)
 aquavis_fuzz_target(onnx_model INCLUDES ${AQUAVIS_TRACK_DIR} LIBS aquavis::aquavis)
