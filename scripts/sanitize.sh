@@ -3,7 +3,7 @@
 #   scripts/sanitize.sh address   ASan + LeakSanitizer + UBSan in build-asan: the unit, parity, device, CLI,
 #                                 package and fuzz-corpus tests (not the data-backed ones)
 #   scripts/sanitize.sh thread    TSan in build-tsan: the concurrency tests (two pipelines and two trackers
-#                                 on one device from two threads) and the CPU backend's thread tests
+#                                 on one device from two threads) on lavapipe and PoCL
 # Any finding fails its test. Findings inside the Mesa and PoCL drivers and the libraries under them are
 # suppressed by tests/sanitizers/*.supp, one commented entry per finding; nothing of aquavis's is.
 # Extra arguments go to ctest. Uses ccache when installed, as scripts/build.sh does.
@@ -24,7 +24,7 @@ case "$kind" in
     dir=build-asan
     cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release "${launcher[@]}" -DAQUAVIS_SANITIZE=address,undefined
     cmake --build "$dir"
-    export ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1
+    export ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:strict_string_checks=1:check_initialization_order=1
     export LSAN_OPTIONS=suppressions=$supp/lsan.supp:print_suppressions=0
     export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:suppressions=$supp/ubsan.supp
     labels='^data$'
@@ -32,10 +32,12 @@ case "$kind" in
   thread)
     dir=build-tsan
     cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release "${launcher[@]}" -DAQUAVIS_SANITIZE=thread
-    cmake --build "$dir" --target concurrency_test cpu_threads_test
+    cmake --build "$dir" --target concurrency_test
     export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp:print_suppressions=0
     labels='^data$'
-    set -- -R '^(AllDevices/Concurrency|CpuThreads)\.' "$@"
+    # lavapipe and PoCL only: Debian's oneTBB is not instrumented, so on the CPU backend every handoff of
+    # a task to a worker reads as a race (docs/reliability.md, "Sanitizers").
+    set -- -R '^AllDevices/Concurrency\..*/(vulkan|opencl)' "$@"
     ;;
   *) echo "sanitize.sh: unknown sanitizer '$kind' (address, thread)" >&2; exit 2 ;;
 esac

@@ -9,8 +9,15 @@ target_link_libraries(aquavis_test_support PUBLIC aquavis::aquavis aquavis::kern
 set_source_files_properties(support/backends.cpp PROPERTIES
   COMPILE_DEFINITIONS "AQUAVIS_HAS_VULKAN=${AQUAVIS_HAS_VULKAN};AQUAVIS_HAS_OPENCL=${AQUAVIS_HAS_OPENCL}")
 
-# Tests run with the Vulkan validation layer on; any validation message fails the test.
-set(AQUAVIS_TEST_ENV "AQUAVIS_VULKAN_VALIDATION=1" "AQUAVIS_CACHE_DIR=${CMAKE_BINARY_DIR}/test-cache"
+# Tests run with the Vulkan validation layer on; any validation message fails the test. Not in a sanitized
+# build (AQUAVIS_SANITIZE): the loader unloads the layer at vkDestroyInstance, leaving allocations that
+# LeakSanitizer reports from an unnamed module, which no suppression can name; the plain build runs every
+# test under the layer.
+set(aquavis_test_validation 1)
+if(AQUAVIS_SANITIZE)
+  set(aquavis_test_validation 0)
+endif()
+set(AQUAVIS_TEST_ENV "AQUAVIS_VULKAN_VALIDATION=${aquavis_test_validation}" "AQUAVIS_CACHE_DIR=${CMAKE_BINARY_DIR}/test-cache"
     "POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/test-cache/pocl")
 
 function(aquavis_test name label)
