@@ -589,6 +589,11 @@ TEST_P(BadInput, ExitsWithItsCodeAndMessageAndKeepsWhatWasWritten) {
     if (std::system("command -v setpriv > /dev/null") != 0) GTEST_SKIP() << "running as root without setpriv: no read-only folder";
     prefix = "setpriv --reuid=65534 --regid=65534 --clear-groups ";
   }
+#ifdef __SANITIZE_ADDRESS__
+  // ASan reserves terabytes of shadow address space at start, so no ulimit -v can apply to its
+  // binaries; the plain build runs these rows.
+  if (*row.limits) GTEST_SKIP() << "an address-space limit under AddressSanitizer (the plain build runs this row)";
+#endif
   const Outcome r = run_aquavis(args, row.limits, prefix);
   SCOPED_TRACE("aquavis " + args);
   EXPECT_EQ(r.code, row.code) << r.output;

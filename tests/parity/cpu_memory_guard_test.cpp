@@ -172,6 +172,10 @@ TEST_F(CpuMemoryGuardCli, EnhanceOfAnImagePastTheLimitIsExit2NamingTheLimit) {
 }
 
 TEST_F(CpuMemoryGuardCli, A20000x20000PngUnderAnAddressSpaceLimitIsAClearErrorNotAnOutOfMemoryDeath) {
+#ifdef __SANITIZE_ADDRESS__
+  // ASan reserves terabytes of shadow address space at start, so no RLIMIT_AS can apply to its binaries.
+  GTEST_SKIP() << "an address-space limit under AddressSanitizer (the plain build runs this test)";
+#endif
   {
     const cv::Mat huge(20000, 20000, CV_8UC1, cv::Scalar(100));  // 400 MB here, a few hundred KB as PNG
     ASSERT_TRUE(cv::imwrite((dir / "huge.png").string(), huge, {cv::IMWRITE_PNG_COMPRESSION, 1}));

@@ -149,13 +149,16 @@ struct RunCommand {
     if (!scene_size.empty() && !input.empty()) throw Error(ErrorKind::invalid_argument, "--scene-size is for the synthetic scene (no INPUT)");
     if (pp.guidance.range_setpoint > 0 && !stereo.enabled())
       spdlog::warn("guidance.range_setpoint is {} but the input is not a stereo source: guidance holds the box size", pp.guidance.range_setpoint);
+    // Declared before everything that holds images on it (the rectifier, the pipeline), so destroyed after
+    // them: a CPU image returns its bytes to the device's memory budget when it goes.
+    std::unique_ptr<Device> dev;
     const auto geometry = stereo.enabled() ? std::make_unique<StereoGeometry>(stereo) : nullptr;  // reads the rig
     auto source = open_input();
     auto* scene = dynamic_cast<SceneSource*>(source.get());
     auto* pairs = dynamic_cast<StereoPairSource*>(source.get());
     const double out_fps = source->fps() > 0 ? source->fps() : sequence_fps;
     RunOutputs out(outputs, out_fps);
-    auto dev = device.open();
+    dev = device.open();
     auto start_pipeline = [&] {
       auto p = std::make_unique<Pipeline>(*dev, pp);
       detect.apply_roi(*p);
