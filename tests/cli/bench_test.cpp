@@ -3,6 +3,8 @@
 // cold and warm times, and bad options. Small and short (2 timed frames a row) so that it runs in seconds.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -80,8 +82,11 @@ TEST_F(Bench, EveryStageOnEveryBackendBesideItsAnchorsWithTheMachineRecord) {
   EXPECT_GT(m.at("memory_bytes").get<std::uint64_t>(), 0u);
   for (const char* key : {"os", "kernel", "compiler", "opencv_version", "aquavis_commit"})
     EXPECT_FALSE(m.at(key).get<std::string>().empty()) << key;
-  // ctest sets AQUAVIS_VULKAN_VALIDATION for every test: the record names what steers the drivers.
-  EXPECT_EQ(m.at("environment").value("AQUAVIS_VULKAN_VALIDATION", ""), "1") << m.at("environment").dump();
+  // ctest sets AQUAVIS_VULKAN_VALIDATION for every test (1; 0 in sanitized builds): the record names what
+  // steers the drivers.
+  const char* validation = std::getenv("AQUAVIS_VULKAN_VALIDATION");
+  ASSERT_NE(validation, nullptr);
+  EXPECT_EQ(m.at("environment").value("AQUAVIS_VULKAN_VALIDATION", ""), validation) << m.at("environment").dump();
   EXPECT_GE(j.at("settings").at("load_at_start").get<double>(), 0);
   std::set<std::string> machine_backends;
   for (const auto& d : m.at("devices")) {
