@@ -89,7 +89,14 @@ aquavis_test(bad_input_test cli cli/bad_input_test.cpp)
 target_compile_definitions(bad_input_test PRIVATE AQUAVIS_EXE="$<TARGET_FILE:aquavis_cli>")
 find_package(ZLIB REQUIRED)  # the test deflates a 20000 x 20000 PNG of its own
 target_link_libraries(bad_input_test PRIVATE nlohmann_json::nlohmann_json ZLIB::ZLIB ${AQUAVIS_OPENCV_VIDEOIO})
-set_source_files_properties(cli/bad_input_test.cpp PROPERTIES COMPILE_DEFINITIONS "AQUAVIS_HAS_VIDEOIO=${AQUAVIS_HAS_VIDEOIO}")
+# Without OpenCV dnn (AQUAVIS_WITH_DNN=OFF) a siam backbone is refused whatever the file: its rows expect that.
+set(aquavis_has_dnn 0)
+if(AQUAVIS_WITH_DNN)
+  set(aquavis_has_dnn 1)
+endif()
+set_source_files_properties(cli/bad_input_test.cpp PROPERTIES
+  COMPILE_DEFINITIONS "AQUAVIS_HAS_VIDEOIO=${AQUAVIS_HAS_VIDEOIO};AQUAVIS_HAS_DNN=${aquavis_has_dnn}")
+set_source_files_properties(parity/siam_tracker_test.cpp PROPERTIES COMPILE_DEFINITIONS "AQUAVIS_HAS_DNN=${aquavis_has_dnn}")
 add_dependencies(bad_input_test aquavis_cli)
 # run's summary histogram, compiled from the command's source (the command is an executable, not a library).
 aquavis_test(latency_histogram_test cli cli/latency_histogram_test.cpp ${PROJECT_SOURCE_DIR}/host/src/cli/latency_histogram.cpp)

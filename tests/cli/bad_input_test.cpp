@@ -29,6 +29,16 @@ namespace fs = std::filesystem;
 
 namespace {
 
+#if AQUAVIS_HAS_DNN
+constexpr int kMissingBackboneCode = 3;
+constexpr const char* kMissingBackboneMessage = "/nonexistent\\.onnx: no such file";
+constexpr const char* kBrokenBackboneMessage = "bad\\.onnx is not an ONNX model";
+#else  // built without OpenCV dnn: any backbone is refused at start-up, naming the build option
+constexpr int kMissingBackboneCode = 2;
+constexpr const char* kMissingBackboneMessage = "built without OpenCV dnn";
+constexpr const char* kBrokenBackboneMessage = "built without OpenCV dnn";
+#endif
+
 struct Outcome {
   int code = -1;
   std::string output;  // stderr, and stdout unless the command line redirects it
@@ -369,18 +379,19 @@ const std::vector<Row>& rows() {
        }},
       {"TrackMissingBackboneFailsAtStartUp",
        [](const fs::path& d) { return "track " + q(sequence(d / "seq", 3)) + " --init 21,17,12,12 --tracker siam --backbone /nonexistent.onnx --backend cpu -q"; },
-       3, "/nonexistent\\.onnx: no such file", {}},
+       kMissingBackboneCode, kMissingBackboneMessage, {}},
       {"RunMissingBackboneFailsAtStartUp",
        [](const fs::path& d) {
          return "run " + q(sequence(d / "seq", 3)) + " --tracker siam --set track.siam.backbone_onnx=/nonexistent.onnx --backend cpu -q --json " + q(d / "r.jsonl");
        },
-       3, "/nonexistent\\.onnx: no such file", [](const fs::path& d) { EXPECT_EQ(expect_whole_json_lines(d / "r.jsonl"), 0) << "before frame 1"; }},
+       kMissingBackboneCode, kMissingBackboneMessage,
+       [](const fs::path& d) { EXPECT_EQ(expect_whole_json_lines(d / "r.jsonl"), 0) << "before frame 1"; }},
       {"RunRandomBytesBackbone",
        [](const fs::path& d) {
          write_bytes(d / "bad.onnx", random_bytes(1000));
          return "run " + q(sequence(d / "seq", 3)) + " --tracker siam --set track.siam.backbone_onnx=" + q(d / "bad.onnx") + " --backend cpu -q";
        },
-       2, "bad\\.onnx is not an ONNX model", {}},
+       2, kBrokenBackboneMessage, {}},
       // --- configuration files ---
       {"RunMalformedYaml",
        [](const fs::path& d) {

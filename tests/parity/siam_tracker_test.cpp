@@ -102,8 +102,12 @@ TEST_P(SiamTrackerOnDevice, BadInitialBoxesFramesAndParamsAreClearErrors) {
     (void)make_siam_tracker(*device, bad);
     ADD_FAILURE() << "a missing backbone must fail when the tracker is made";
   } catch (const Error& e) {
+#if AQUAVIS_HAS_DNN
     EXPECT_EQ(e.kind(), ErrorKind::io) << e.what();
     EXPECT_NE(std::string(e.what()).find("/nonexistent/backbone.onnx: no such file"), std::string::npos) << e.what();
+#else  // built without OpenCV dnn: no backbone can run, and the message names the build option
+    EXPECT_NE(std::string(e.what()).find("built without OpenCV dnn"), std::string::npos) << e.what();
+#endif
   }
 }
 
